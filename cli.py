@@ -1,0 +1,227 @@
+"""smplan's command line: parses, calls the library, prints, maps statuses to exit codes.
+
+Exit codes (DESIGN §1): 0 solved · 10 proven infeasible · 12 incomplete · 23 timeout ·
+31 bad input · 35 internal error.
+"""
+from __future__ import annotations
+
+import logging
+import sys
+import time
+import traceback
+from pathlib import Path
+
+import click
+
+from planner import __version__
+from planner.api import EXIT_CODES, load, solve
+from planner.errors import InputError
+from planner.plan import dumps, read_plan
+from planner.problem import Status
+
+EXIT_BAD_INPUT, EXIT_INTERNAL = 31, 35
+
+
+class BadInput(click.ClickException):
+    exit_code = EXIT_BAD_INPUT
+
+    def format_message(self) -> str:
+        return self.message
+
+
+def _guard(fn):
+    """Bad input -> one line and exit 31; anything unexpected -> exit 35, never a traceback
+    unless --verbose."""
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except InputError as exc:
+            raise BadInput(str(exc)) from None
+        except (click.ClickException, click.exceptions.Exit, click.Abort):
+            raise
+        except Exception as exc:   # the last line of defence: report, don't dump
+            if logging.getLogger().isEnabledFor(logging.DEBUG):
+                traceback.print_exc()
+            click.echo(f"smplan: internal error: {type(exc).__name__}: {exc} "
+                       "(run with --verbose for the traceback)", err=True)
+            sys.exit(EXIT_INTERNAL)
+    wrapper.__name__, wrapper.__doc__ = fn.__name__, fn.__doc__
+    return wrapper
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="smplan")
+@click.option("-q", "--quiet", is_flag=True, help="Only errors.")
+@click.option("-v", "--verbose", is_flag=True, help="Log the search as it goes.")
+@click.pass_context
+def main(ctx, quiet: bool, verbose: bool) -> None:
+    """Design simple machines from found objects."""
+    level = logging.DEBUG if verbose else (logging.ERROR if quiet else logging.WARNING)
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s", force=True)
+    ctx.obj = {"quiet": quiet, "verbose": verbose}
+
+
+class _Progress:
+    """A one-line progress display on stderr, only when stderr is a terminal."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self.t0 = time.monotonic()
+        self.shown = False
+
+    def __call__(self, stats, node: str) -> None:
+        if not self.enabled:
+            return
+        line = (f"\r{time.monotonic() - self.t0:6.1f}s  nodes {stats.nodes_expanded}  "
+                f"solves {stats.solves}  restarts {stats.restarts}  {node[-60:]}")
+        click.echo(line[:120].ljust(120), err=True, nl=False)
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown:
+            click.echo("\r" + " " * 120 + "\r", err=True, nl=False)
+
+
+def _run(ctx, problem_path: str, seed, timeout):
+    started = time.monotonic()
+    problem = load(problem_path, seed)
+    progress = _Progress(sys.stderr.isatty() and not ctx.obj["quiet"])
+    try:
+        return solve(problem, timeout, progress, problem_path, started)
+    finally:
+        progress.close()
+
+
+@main.command("solve")
+@click.argument("problem", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write the plan here.")
+@click.option("--seed", type=click.IntRange(min=0), help="Override the problem's seed.")
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True),
+              help="Wall-clock budget for the whole run (s).")
+@click.pass_context
+@_guard
+def solve_cmd(ctx, problem, output, seed, timeout):
+    """Plan one design; the plan JSON goes to stdout or -o."""
+    outcome = _run(ctx, problem, seed, timeout)
+    text = dumps(outcome.plan)
+    if output:
+        Path(output).write_text(text)
+    else:
+        click.echo(text, nl=False)
+    if not ctx.obj["quiet"]:
+        click.echo(_summary(outcome.plan), err=True)
+    ctx.exit(outcome.exit_code)
+
+
+def _summary(plan: dict) -> str:
+    st = plan["stats"]
+    head = (f"{plan['problem']['name']}: {plan['status']} in {st['time_s']:.3f} s "
+            f"({st['nodes_expanded']} nodes, {st['solves']} solves, {st['restarts']} restarts)")
+    if plan["status"] == "solved" and plan.get("mechanics"):
+        m = plan["mechanics"]
+        roles = ", ".join(f"{k} = {v}" for k, v in plan["design"]["roles"].items())
+        return (f"{head}\n  {roles}\n  hand force {m['hand_force_N']:.1f} N of "
+                f"{m['max_hand_force_N']:.0f} N (margin {100 * m['force_margin']:.0f} %)")
+    if plan.get("explanation") and plan["explanation"].get("closest"):
+        c = plan["explanation"]["closest"]
+        return f"{head}\n  closest: {c['failed_action']}\n    {c['message']}"
+    return head
+
+
+@main.command("explain")
+@click.argument("problem", type=click.Path(dir_okay=False))
+@click.option("--seed", type=click.IntRange(min=0), help="Override the problem's seed.")
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True),
+              help="Wall-clock budget for the whole run (s).")
+@click.pass_context
+@_guard
+def explain_cmd(ctx, problem, seed, timeout):
+    """Why there is no design: each role assignment tried and what failed."""
+    outcome = _run(ctx, problem, seed, timeout)
+    plan = outcome.plan
+    if outcome.status is Status.SOLVED:
+        click.echo(f"{plan['problem']['name']}: solved; nothing to explain.")
+        click.echo(_summary(plan))
+        ctx.exit(0)
+    ex = plan["explanation"]
+    click.echo(f"{plan['problem']['name']}: {plan['status']} — {ex['summary']}")
+    rows = [("roles", "failed action", "binding constraint", "best E", "seed")]
+    for a in ex["attempts"]:
+        roles = ", ".join(f"{k}={v}" for k, v in a["roles"].items()) or "-"
+        e = "cached" if a["skipped_by_cache"] else (
+            f"{a['best_residual']:.3g}" if a["best_residual"] is not None else "-")
+        rows.append((roles, a["failed_action"], a["message"], e, str(a["seed"] or "-")))
+    widths = [min(max(len(r[i]) for r in rows), 70) for i in range(5)]
+    for j, r in enumerate(rows):
+        click.echo("  ".join(c[:70].ljust(w) for c, w in zip(r, widths)).rstrip())
+        if j == 0:
+            click.echo("  ".join("-" * w for w in widths))
+    if ex["binding_constraints"]:
+        click.echo("constraints that bound most often: " + ", ".join(
+            f"{k} ({v})" for k, v in ex["binding_constraints"].items()))
+    ctx.exit(outcome.exit_code)
+
+
+@main.command("validate")
+@click.argument("file", type=click.Path(dir_okay=False))
+@_guard
+def validate_cmd(file):
+    """Check a problem, domain, object, robot or plan file."""
+    from planner.problem import load_any_input
+    if file.endswith(".json"):
+        read_plan(Path(file))
+        kind = "plan"
+    else:
+        kind = load_any_input(Path(file))
+        if kind == "problem":
+            load(file)
+    click.echo(f"{file}: valid {kind} file")
+
+
+@main.command("check")
+@click.argument("plan", type=click.Path(dir_okay=False))
+@click.pass_context
+@_guard
+def check_cmd(ctx, plan):
+    """Re-verify a plan from its numbers alone."""
+    from planner.verify import mesh_files_exist, verify_plan
+    data = read_plan(Path(plan))
+    if data["status"] != "solved":
+        click.echo(f"{plan}: status {data['status']}: no design to check")
+        ctx.exit(EXIT_CODES[Status(data["status"])])
+    missing = mesh_files_exist(data)
+    if missing:
+        raise BadInput(f"{plan}: mesh file not found: {missing[0]}")
+    v = verify_plan(data)
+    failed = [c for c in v["checks"] if not c["ok"]]
+    for c in failed:
+        click.echo(f"FAIL {c['name']}: {c['value']:.6g} {c['op']} {c['limit']:.6g} "
+                   f"(tolerance {c['tolerance']:g})")
+    n = len(v["checks"])
+    if failed:
+        click.echo(f"{plan}: {len(failed)} of {n} checks failed")
+        ctx.exit(1)
+    click.echo(f"{plan}: all {n} checks pass (min clearance "
+               f"{v['min_clearance_m'] if v['min_clearance_m'] is not None else float('nan'):.4f} m)")
+
+
+@main.command("list")
+def list_cmd():
+    """Built-in domains, objects and robots."""
+    from planner.domain import builtin_domains, load_domain
+    from planner.objects import builtin_catalog
+    from planner.resources import domains_dir, robots_dir
+    from planner.robots import builtin_robots, load_robot
+    click.echo("domains:")
+    for d in builtin_domains():
+        click.echo(f"  {d:18s} {load_domain(domains_dir() / f'{d}.yaml').doc}")
+    click.echo("objects:")
+    for name, e in builtin_catalog().items():
+        click.echo(f"  {name:18s} {e.description}")
+    click.echo("robots:")
+    for r in builtin_robots():
+        click.echo(f"  {r:18s} {load_robot(robots_dir() / f'{r}.yaml').description}")
+
+
+if __name__ == "__main__":
+    main()

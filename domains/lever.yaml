@@ -1,0 +1,72 @@
+# The lever domain (DESIGN §2, seed 002 §2.1 and §3): a fulcrum on the ground on one of its
+# faces, a lever across the fulcrum's top edge with its tip at the load's lift point, and the
+# robot pushing down on the lever's free end until the load tips over.
+smplan_domain: 1
+name: lever
+doc: Overturn a load too heavy to push with a lever on a fulcrum.
+
+goal_keys:
+  overturn: {kind: object, required: true}
+  max_hand_force: {kind: number, default: robot.max_hand_force}
+
+constants:
+  load: goal.overturn
+
+# One fulcrum and one lever per design: each placing action consumes its "need".
+init:
+  - [need_fulcrum]
+  - [need_lever]
+
+goal:
+  - [overturned, load]
+
+actions:
+  - name: place_fulcrum
+    params: {$f: block}
+    pre: [[need_fulcrum], [free, $f]]
+    choose:
+      $base: faces($f)
+    place: {$f: {on_ground: $base}}
+    add: [[fulcrum, $f, $base]]
+    del: [[need_fulcrum], [free, $f]]
+    constraints:
+      - com_over_face: {face: [$f, $base]}
+      # The fulcrum stays on the robot's side of the load.
+      - min_distance: {a: $f, plane: lift_face(load), min: 0.0}
+
+  - name: place_lever
+    params: {$l: plank}
+    pre: [[need_lever], [free, $l], [fulcrum, $f, $base]]
+    choose:
+      $edge: top_edges($f, $base)
+      $tip: end_faces($l)
+      $bottom: long_faces($l)
+    place: {$l: free}
+    add: [[lever, $l, $bottom, $tip, $f, $edge]]
+    del: [[need_lever], [free, $l]]
+    constraints:
+      - edge_on_face: {edge: [$f, $edge], face: [$l, $bottom]}
+      - point_on_face:
+          point: lift_point(load)
+          face: opposite($l, $bottom)
+          near: [$l, $tip]
+          within: 0.02
+      - square_to_face: {object: $l, face: lift_face(load)}
+      # The lever does not enter the load, nor the fulcrum, nor the ground.
+      - min_distance: {a: $l, plane: lift_face(load), min: 0.0}
+      - min_distance: {a: $f, plane: [$l, $bottom], min: 0.0}
+      - above_ground: {object: $l}
+
+  - name: push
+    pre: [[lever, $l, $bottom, $tip, $f, $edge]]
+    add: [[overturned, load]]
+    constraints:
+      - lever_moment:
+          lever_face: [$l, $bottom]
+          tip: [$l, $tip]
+          edge: [$f, $edge]
+          load: load
+          lift: lift_point(load)
+          max_force: goal.max_hand_force
+          friction: world.friction
+      - reach_band: {point: hand($l), band: robot.reach_band}

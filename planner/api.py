@@ -1,0 +1,72 @@
+"""The library entry points: load a problem, plan it, get a plan dict back.
+
+    from planner.api import solve_file
+    outcome = solve_file("examples/krang_lever_50kg.yaml", seed=1)
+    outcome.status, outcome.plan["mechanics"]["hand_force_N"]
+"""
+from __future__ import annotations
+
+import dataclasses
+import logging
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from .ground import check_static_args
+from .plan import build_plan, partial_plan
+from .problem import Problem, Status, load_problem
+from .search import SearchResult, plan_search
+from .verify import verify_plan
+
+log = logging.getLogger(__name__)
+
+EXIT_CODES = {Status.SOLVED: 0, Status.INFEASIBLE: 10, Status.INCOMPLETE: 12,
+              Status.TIMEOUT: 23}
+
+
+@dataclass
+class Outcome:
+    status: Status
+    plan: dict
+    search: SearchResult
+
+    @property
+    def exit_code(self) -> int:
+        return EXIT_CODES[self.status]
+
+
+def load(path: Path | str, seed: int | None = None) -> Problem:
+    problem = load_problem(path)
+    check_static_args(problem)
+    if seed is not None:
+        problem = dataclasses.replace(problem, seed=seed)
+    return problem
+
+
+def solve(problem: Problem, timeout_s: float | None = None, progress=None,
+          problem_file: str | None = None, started: float | None = None) -> Outcome:
+    """Plan one problem. ``timeout_s`` is a wall-clock budget counted from ``started`` (default:
+    now), so a caller can include its own loading time in it."""
+    t0 = time.monotonic() if started is None else started
+    deadline = None if timeout_s is None else t0 + timeout_s
+    verdicts: dict[int, dict] = {}
+
+    def accept(model, x, path) -> bool:
+        v = verify_plan(partial_plan(problem, model, x, path))
+        if not v["ok"]:
+            bad = [c["name"] for c in v["checks"] if not c["ok"]]
+            log.info("re-check refused a design: %s", "; ".join(bad[:3]))
+        verdicts[id(x)] = v
+        return v["ok"]
+
+    result = plan_search(problem, deadline, progress, accept=accept)
+    verification = verdicts.get(id(result.x)) if result.status is Status.SOLVED else None
+    plan = build_plan(problem, result, time.monotonic() - t0, verification,
+                      problem_file or str(problem.file))
+    return Outcome(result.status, plan, result)
+
+
+def solve_file(path: Path | str, seed: int | None = None, timeout_s: float | None = None,
+               progress=None) -> Outcome:
+    started = time.monotonic()
+    return solve(load(path, seed), timeout_s, progress, str(path), started)

@@ -1,0 +1,80 @@
+"""The constraint-template registry: the names a domain file may use, mapped to code.
+
+A template turns resolved arguments (object names, ``Feature`` pairs, points, numbers) into
+residuals on a node's ``Model``. Each class declares ``ARGS`` (argument -> kind) so a domain
+file is checked when it is loaded, not when a search reaches the action.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Feature:
+    obj: str
+    name: str
+    kind: str = "face"       # face | edge
+
+    def __str__(self) -> str:
+        return f"{self.obj} {self.name}"
+
+    def json(self) -> list:
+        return [self.obj, self.name]
+
+
+@dataclass(frozen=True)
+class PointRef:
+    """A point fixed in an object's frame (a load's lift point) or named by another
+    constraint of the node (``hand``)."""
+    kind: str                 # lift | hand
+    obj: str
+    p_O: tuple | None = None
+
+    def __str__(self) -> str:
+        return f"{self.kind}({self.obj})"
+
+    def json(self) -> dict:
+        return {"kind": self.kind, "object": self.obj}
+
+
+class Template:
+    NAME = ""
+    ARGS: dict[str, str] = {}
+    OPTIONAL: dict[str, object] = {}
+
+    @classmethod
+    def optional(cls, arg: str) -> bool:
+        return arg in cls.OPTIONAL
+
+    @classmethod
+    def label(cls, args: dict) -> str:
+        shown = ", ".join(str(args[k]) for k in cls.ARGS if k in args and not isinstance(
+            args[k], (float, int, tuple)))
+        return f"{cls.NAME}[{shown}]"
+
+    @classmethod
+    def build(cls, model, args: dict, label: str) -> None:
+        raise NotImplementedError
+
+
+def json_arg(v):
+    if isinstance(v, (Feature, PointRef)):
+        return v.json()
+    if isinstance(v, tuple):
+        return [json_arg(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    return v
+
+
+from .contact import EdgeOnFace, FaceOnFace, PointOnFace, SquareToFace          # noqa: E402
+from .clearance import AboveGround, MinDistance                    # noqa: E402
+from .stability import ComOverFace                                  # noqa: E402
+from .lever import LeverMoment                                      # noqa: E402
+from .reach import ReachBand                                        # noqa: E402
+
+TEMPLATES: dict[str, type[Template]] = {t.NAME: t for t in (
+    FaceOnFace, EdgeOnFace, PointOnFace, ComOverFace, MinDistance, AboveGround, LeverMoment,
+    ReachBand, SquareToFace)}

@@ -1,0 +1,157 @@
+"""The continuous problem of one search node: variables, object poses, residuals.
+
+A child node copies its parent's model and appends, so constraints accumulate exactly as in the
+seed's Algorithm 1 (``newConsts = state.consts ∪ action.consts``). Expressions are CasADi SX.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from .geometry import R_align, Rz, quat_to_R
+from .problem import Problem
+from .tolerances import TOL
+
+
+@dataclass(frozen=True)
+class Var:
+    name: str
+    lo: float              # range random restarts sample from
+    hi: float
+
+
+@dataclass(frozen=True)
+class Residual:
+    """One scalar condition ``value OP limit`` of a named constraint instance."""
+    constraint: str        # e.g. "edge_on_face[block1 +x+z, plank_long -z]"
+    what: str              # e.g. "hand force"
+    value: ca.SX
+    op: str                # "<=", ">=" or "=="
+    limit: float
+    unit: str              # "m", "N", "" ...
+    scale: float           # divides the violation before squaring (see Tolerances)
+    margin: float = 0.0    # the solver aims this far inside an inequality
+
+    def expr(self) -> ca.SX:
+        if self.op == "==":
+            return (self.value - self.limit) / self.scale
+        if self.op == "<=":
+            return ca.fmax(0, self.value - (self.limit - self.margin)) / self.scale
+        return ca.fmax(0, (self.limit + self.margin) - self.value) / self.scale
+
+    def violation(self, value: float) -> float:
+        """How far a numeric value is from meeting the condition (0 when met), in its unit."""
+        if self.op == "==":
+            return abs(value - self.limit)
+        return max(0.0, value - self.limit) if self.op == "<=" else max(0.0, self.limit - value)
+
+    def describe(self, value: float) -> str:
+        unit = f" {self.unit}" if self.unit else ""
+        shown = {"<=": ">", ">=": "<", "==": "!="}[self.op] if self.violation(value) > 0 else self.op
+        return f"{self.constraint}: {self.what} {value:.4g}{unit} {shown} {self.limit:.4g}{unit}"
+
+
+@dataclass
+class Placement:
+    kind: str                  # fixed | on_ground | free
+    face: str | None = None
+
+
+@dataclass
+class Model:
+    problem: Problem
+    vars: list[Var] = field(default_factory=list)
+    syms: list[ca.SX] = field(default_factory=list)
+    poses: dict[str, tuple] = field(default_factory=dict)         # name -> (R_WO, p_WO)
+    placements: dict[str, Placement] = field(default_factory=dict)
+    residuals: list[Residual] = field(default_factory=list)
+    points: dict[tuple[str, str], ca.SX] = field(default_factory=dict)   # ("hand", lever) -> p_W
+    contacts: list[dict] = field(default_factory=list)             # with a symbolic "point"
+    reports: dict[str, dict[str, ca.SX]] = field(default_factory=dict)
+    constraint_keys: list[str] = field(default_factory=list)
+    constraint_uses: list[dict] = field(default_factory=list)      # template + resolved args
+
+    def child(self) -> "Model":
+        return Model(self.problem, list(self.vars), list(self.syms), dict(self.poses),
+                     dict(self.placements), list(self.residuals), dict(self.points),
+                     list(self.contacts), dict(self.reports), list(self.constraint_keys),
+                     list(self.constraint_uses))
+
+    # --- variables and poses -----------------------------------------------------------
+
+    def new_var(self, name: str, lo: float, hi: float) -> ca.SX:
+        s = ca.SX.sym(name)
+        self.vars.append(Var(name, lo, hi))
+        self.syms.append(s)
+        return s
+
+    @property
+    def x(self) -> ca.SX:
+        return ca.vertcat(*self.syms) if self.syms else ca.SX(0, 1)
+
+    def scene_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where movable objects are sampled: around the fixed objects, 2.5 m out."""
+        fixed = [o for o in self.problem.objects if o.fixed]
+        if not fixed:
+            return np.array([-2.5, -2.5]), np.array([2.5, 2.5])
+        pts = np.array([o.p_WO[:2] for o in fixed])
+        return pts.min(axis=0) - 2.5, pts.max(axis=0) + 2.5
+
+    def pose(self, name: str):
+        if name not in self.poses:
+            o = self.problem.object(name)
+            if not o.fixed:
+                raise KeyError(f"object {name} is not placed yet")
+            self.poses[name] = (ca.DM(o.R_WO), ca.DM(o.p_WO))
+            self.placements[name] = Placement("fixed")
+        return self.poses[name]
+
+    def place_on_ground(self, name: str, face: str) -> None:
+        """Rest ``face`` of the object on the ground: pose (u, v, yaw) in the ground's frame.
+        Contact holds by construction, which ENGINEERING.md measured ~5x faster than a free pose
+        with a face-on-face residual."""
+        body = self.problem.object(name).body
+        f = body.faces[face]
+        R0 = R_align(f.normal_O, np.array([0.0, 0.0, -1.0]))
+        lo, hi = self.scene_box()
+        u = self.new_var(f"{name}.u", lo[0], hi[0])
+        v = self.new_var(f"{name}.v", lo[1], hi[1])
+        yaw = self.new_var(f"{name}.yaw", -np.pi, np.pi)
+        R = Rz(yaw) @ ca.DM(R0)
+        p = ca.vertcat(u, v, 0) - R @ ca.DM(f.center_O)
+        self.poses[name] = (R, p)
+        self.placements[name] = Placement("on_ground", face)
+
+    def place_free(self, name: str) -> None:
+        """A free pose: position and a quaternion normalised inside R(q); one residual fixes the
+        quaternion's scale, which LM would otherwise wander along."""
+        lo, hi = self.scene_box()
+        ext = float(max(self.problem.object(name).body.extents_m))
+        pos = [self.new_var(f"{name}.x", lo[0], hi[0]), self.new_var(f"{name}.y", lo[1], hi[1]),
+               self.new_var(f"{name}.z", 0.0, ext)]
+        q = [self.new_var(f"{name}.q{i}", -1.0, 1.0) for i in "wxyz"]
+        qv = ca.vertcat(*q)
+        self.poses[name] = (quat_to_R(qv), ca.vertcat(*pos))
+        self.placements[name] = Placement("free")
+        self.residuals.append(Residual(f"pose[{name}]", "quaternion norm", ca.dot(qv, qv), "==",
+                                       1.0, "", 1.0))
+
+    # --- geometry in the world --------------------------------------------------------
+
+    def point_W(self, name: str, p_O) -> ca.SX:
+        R, p = self.pose(name)
+        return R @ ca.DM(np.asarray(p_O, float)) + p
+
+    def dir_W(self, name: str, v_O) -> ca.SX:
+        R, _ = self.pose(name)
+        return R @ ca.DM(np.asarray(v_O, float))
+
+    def add(self, r: Residual) -> None:
+        self.residuals.append(r)
+
+
+def length_residual(constraint: str, what: str, value, op: str, limit: float,
+                    margin: float = 0.0) -> Residual:
+    return Residual(constraint, what, value, op, float(limit), "m", TOL.length_scale_m, margin)

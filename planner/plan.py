@@ -1,0 +1,212 @@
+"""Plan JSON ``smplan/plan@1``: built from a search result, written, read and schema-checked.
+
+Floats are rounded to 10 significant digits so that the same problem and seed give the same
+bytes (apart from ``stats.time_s``) whatever noise the last bits carry.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import casadi as ca
+import jsonschema
+import numpy as np
+
+from . import __version__
+from .constraints import json_arg
+from .errors import PlanFileError
+from .geometry import R_to_quat
+from .problem import Problem, Status
+from .resources import schema_path
+from .search import SearchResult, roles_of
+from .tolerances import TOL
+
+FORMAT = "smplan/plan@1"
+
+
+def scene_block(problem: Problem) -> dict:
+    objs = {}
+    for o in problem.objects:
+        d = {"shape": o.shape, "size": list(o.size), "mass_kg": o.mass_kg, "fixed": o.fixed,
+             "com": o.body.com_O.tolist()}
+        if o.file is not None:
+            d["file"] = str(o.file)
+        if o.friction is not None:
+            d["friction"] = o.friction
+        if o.lift_O is not None:
+            d["lift"] = o.lift_O.tolist()
+        if o.fixed:
+            d["position"] = o.p_WO.tolist()
+            d["quaternion_wxyz"] = R_to_quat(o.R_WO).tolist()
+        objs[o.name] = d
+    return {"gravity": problem.world.gravity_mps2, "friction": problem.world.friction,
+            "objects": objs}
+
+
+def _num(model, x, expr) -> np.ndarray:
+    f = ca.Function("e", [model.x], [expr if isinstance(expr, ca.SX) else ca.SX(ca.DM(expr))])
+    return np.array(f(x)).ravel()
+
+
+def design_block(problem: Problem, model, x, path) -> dict:
+    roles = {**roles_of(path), **{c: problem.goal[k] for c, k in problem.domain.constants.items()}}
+    role_of = {v: k for k, v in roles.items()}
+    objects = {}
+    for name, (R, p) in model.poses.items():
+        if model.placements[name].kind == "fixed":
+            continue
+        Rn = _num(model, x, ca.vec(R)).reshape(3, 3, order="F")
+        objects[name] = {"position": _num(model, x, p).tolist(),
+                         "quaternion_wxyz": R_to_quat(Rn).tolist(),
+                         "placement": model.placements[name].kind,
+                         "base_face": model.placements[name].face,
+                         "role": role_of.get(name)}
+    contacts = [{**{k: v for k, v in c.items() if k != "point"},
+                 "point": _num(model, x, c["point"]).tolist()} for c in model.contacts]
+    constraints = [{"template": u["template"], "label": u["label"],
+                    "args": {k: json_arg(v) for k, v in u["args"].items()}}
+                   for u in model.constraint_uses]
+    return {"roles": roles,
+            "actions": [{"name": ga.action.name, "args": ga.args} for ga in path],
+            "objects": objects, "contacts": contacts, "constraints": constraints}
+
+
+def mechanics_block(model, x) -> dict | None:
+    rep = model.reports.get("lever")
+    if rep is None:
+        return None
+    v = {k: _num(model, x, e) for k, e in rep.items()}
+    const = model.reports["lever_const"]
+    hand = float(v["hand_force_N"][0])
+    fmax = const["max_hand_force_N"]
+    return {"load_weight_N": const["load_weight_N"], "tip_force_N": float(v["tip_force_N"][0]),
+            "tip_normal_force_N": float(v["tip_normal_force_N"][0]),
+            "hand_force_N": hand, "hand_point": v["hand_point"].tolist(),
+            "push_direction": v["push_direction"].tolist(), "max_hand_force_N": fmax,
+            "force_margin": (fmax - hand) / fmax,
+            "fulcrum_force_N": float(v["fulcrum_force_N"][0]),
+            "fulcrum_friction_ratio": float(v["fulcrum_friction_ratio"][0]),
+            "pivot_point": np.asarray(const["pivot_point"]).tolist(),
+            "pivot_axis": np.asarray(const["pivot_axis"]).tolist(),
+            "lever": {"load_arm_m": float(v["load_arm_m"][0]),
+                      "effort_arm_m": float(v["effort_arm_m"][0]),
+                      "angle_rad": float(v["angle_rad"][0]),
+                      "hand_offset_m": float(v["hand_offset_m"][0]),
+                      "ideal_mechanical_advantage": float(v["effort_arm_m"][0] / v["load_arm_m"][0])}}
+
+
+def robot_block(problem: Problem, mech: dict | None) -> dict | None:
+    r = problem.robot
+    if r is None:
+        return None
+    out = {"name": r.name, "max_hand_force_N": r.max_hand_force_N,
+           "reach_band": {"min_height_m": r.reach_band_m[0], "max_height_m": r.reach_band_m[1]}}
+    if mech is not None:
+        z = mech["hand_point"][2]
+        out["reach_band"]["hand_height_m"] = z
+        out["reach_band"]["ok"] = bool(r.reach_band_m[0] <= z <= r.reach_band_m[1])
+    return out
+
+
+def partial_plan(problem: Problem, model, x, path) -> dict:
+    """The parts of a plan the verifier reads: scene, design, mechanics, goal, robot."""
+    mech = mechanics_block(model, x)
+    return {"format": FORMAT, "scene": scene_block(problem),
+            "design": design_block(problem, model, x, path), "mechanics": mech,
+            "robot": robot_block(problem, mech), "tolerances": TOL.as_dict()}
+
+
+def build_plan(problem: Problem, result: SearchResult, time_s: float,
+               verification: dict | None, problem_file: str) -> dict:
+    plan = {"format": FORMAT, "smplan_version": __version__,
+            "problem": {"name": problem.name, "file": problem_file, "sha256": problem.sha256},
+            "status": result.status.value, "seed": problem.seed}
+    if result.status is Status.SOLVED:
+        part = partial_plan(problem, result.model, result.x, result.path)
+        plan.update({k: part[k] for k in ("design", "mechanics", "robot")})
+        plan["verification"] = {"residual": result.solve.E, **(verification or {})}
+    else:
+        plan.update({"design": None, "mechanics": None, "robot": None, "verification": None})
+    plan["scene"] = scene_block(problem)
+    plan["tolerances"] = TOL.as_dict()
+    s = result.stats
+    plan["stats"] = {"time_s": time_s, "nodes_expanded": s.nodes_expanded, "solves": s.solves,
+                     "restarts": s.restarts, "cache_hits": s.cache_hits,
+                     "restart_seeds": s.restart_seeds}
+    plan["explanation"] = None if result.status is Status.SOLVED else explanation(result)
+    return round_floats(plan)
+
+
+def explanation(result: SearchResult) -> dict:
+    tried = [a for a in result.attempts if not a.cached]
+    best = min(tried, key=lambda a: a.residual, default=None)
+    binding: dict[str, int] = {}
+    for a in tried:
+        kind = a.constraint.split("[")[0]
+        binding[kind] = binding.get(kind, 0) + 1
+    summary = {
+        Status.INFEASIBLE: "every role assignment was tried and none met its constraints",
+        Status.INCOMPLETE: "the search stopped before trying every role assignment",
+        Status.TIMEOUT: "the time budget ran out before a design was found",
+    }[result.status]
+    if result.reason:
+        summary += f" ({result.reason})"
+    return {"summary": summary,
+            "binding_constraints": dict(sorted(binding.items(), key=lambda kv: -kv[1])),
+            "closest": None if best is None else _attempt(best),
+            "attempts": [_attempt(a) for a in result.attempts]}
+
+
+def _attempt(a) -> dict:
+    return {"roles": a.roles, "path": list(a.path), "failed_action": a.action,
+            "constraint": a.constraint, "message": a.message,
+            "best_residual": a.residual if np.isfinite(a.residual) else None, "seed": a.seed,
+            "skipped_by_cache": a.cached}
+
+
+def round_floats(v, digits: int = 10):
+    if isinstance(v, float):
+        if not np.isfinite(v):
+            return None
+        r = float(f"{v:.{digits}g}")
+        return 0.0 if r == 0 else r
+    if isinstance(v, (np.floating, np.integer)):
+        return round_floats(v.item(), digits)
+    if isinstance(v, dict):
+        return {k: round_floats(x, digits) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [round_floats(x, digits) for x in v]
+    return v
+
+
+def dumps(plan: dict) -> str:
+    return json.dumps(plan, indent=2) + "\n"
+
+
+def schema() -> dict:
+    return json.loads(schema_path("plan.schema.json").read_text())
+
+
+def read_plan(path: Path) -> dict:
+    name = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise PlanFileError(f"cannot read plan: {exc.strerror}", file=name) from None
+    try:
+        plan = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        line = getattr(exc, "lineno", None)
+        raise PlanFileError(f"not valid JSON: {getattr(exc, 'msg', exc)}", file=name,
+                            line=line) from None
+    validate_plan(plan, name)
+    return plan
+
+
+def validate_plan(plan: dict, name: str = "<plan>") -> None:
+    errors = sorted(jsonschema.Draft202012Validator(schema()).iter_errors(plan),
+                    key=lambda e: list(e.absolute_path))
+    if errors:
+        e = errors[0]
+        key = ".".join(str(p) for p in e.absolute_path) or None
+        raise PlanFileError(f"does not match {FORMAT}: {e.message}", file=name, key=key)

@@ -1,0 +1,178 @@
+"""Algorithm 1 of seed 002: forward search over discrete roles with a stack, where an action is
+taken only when the constraints accumulated so far are feasible.
+
+Beyond the seed: a node is solved when it is popped rather than when it is generated (the same
+designs are reachable, with fewer solves when an early branch succeeds); interchangeable
+objects and symmetric features are tried once (``ground.applicable``); and a cache of
+infeasible constraint sets skips any node whose constraints contain a set that already failed.
+Completeness: ``infeasible`` is returned only when every node was expanded or failed all its
+restarts; a node budget or a solver error makes the answer ``incomplete``.
+"""
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .constraints import TEMPLATES
+from .ground import GroundAction, applicable, apply, constants, goal_literals, initial_state, \
+    resolve_args
+from .model import Model
+from .problem import Problem, Status
+from .solve import SolveResult, solve_node
+from .tolerances import TOL
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Attempt:
+    """One node whose constraints could not be met: what the explanation reports."""
+    path: tuple[str, ...]               # the ground actions leading to it, the last one failing
+    roles: dict[str, str]
+    action: str
+    message: str                        # the worst condition after all restarts
+    constraint: str
+    residual: float                     # its best E
+    seed: int | None
+    cached: bool = False                # skipped: contains a constraint set that failed
+
+
+@dataclass
+class SearchStats:
+    nodes_expanded: int = 0
+    solves: int = 0
+    restarts: int = 0
+    cache_hits: int = 0
+    restart_seeds: list[int] = field(default_factory=list)
+
+
+@dataclass
+class SearchResult:
+    status: Status
+    model: Model | None = None
+    x: np.ndarray | None = None
+    path: tuple[GroundAction, ...] = ()
+    solve: SolveResult | None = None
+    attempts: list[Attempt] = field(default_factory=list)
+    stats: SearchStats = field(default_factory=SearchStats)
+    reason: str = ""
+
+
+@dataclass
+class _Node:
+    state: frozenset
+    model: Model
+    x: np.ndarray | None
+    path: tuple[GroundAction, ...]
+
+
+def extend(problem: Problem, model: Model, ga: GroundAction) -> Model:
+    """The child's model: the parent's constraints plus the action's (placements first)."""
+    m = model.child()
+    b = {**constants(problem), **ga.args}
+    for var, (kind, face) in ga.action.place.items():
+        if kind == "on_ground":
+            m.place_on_ground(b[var], b[face.value])
+        else:
+            m.place_free(b[var])
+        m.contacts.extend(_placement_contacts(m, b[var], kind, b.get(face.value) if face else None))
+    for use in ga.action.constraints:
+        tmpl = TEMPLATES[use.template]
+        args = resolve_args(problem, use.template, use.args, b)
+        label = tmpl.label(args)
+        tmpl.build(m, args, label)
+        m.constraint_keys.append(label)
+        m.constraint_uses.append({"template": use.template, "label": label, "args": args})
+    return m
+
+
+def _placement_contacts(m: Model, name: str, kind: str, face: str | None) -> list[dict]:
+    if kind != "on_ground":
+        return []
+    f = m.problem.object(name).body.faces[face]
+    return [{"a": name, "a_feature": f"face {face}", "b": "ground", "b_feature": "plane z=0",
+             "point": m.point_W(name, f.center_O)}]
+
+
+def roles_of(path) -> dict[str, str]:
+    """Which object plays which role along a path: each placing action's first parameter."""
+    roles = {}
+    for ga in path:
+        name = ga.action.name
+        if name.startswith("place_") and ga.action.params:
+            roles[name[len("place_"):]] = ga.args[next(iter(ga.action.params))]
+    return roles
+
+
+def plan_search(problem: Problem, deadline: float | None = None, progress=None,
+                prune: bool = True, cache: bool = True, warm_start: bool = True,
+                accept=None) -> SearchResult:
+    """Depth-first search over ground actions; ``accept(model, x)`` re-checks a goal node's
+    design independently (a goal is reached only when it passes)."""
+    goal = goal_literals(problem)
+    consts = constants(problem)
+    result = SearchResult(Status.INFEASIBLE)
+    stats = result.stats
+    failed_sets: list[frozenset] = []
+    root = _Node(initial_state(problem), Model(problem), None, ())
+    stack: list[tuple[_Node, GroundAction]] = [(root, ga) for ga in
+                                               reversed(list(applicable(problem, root.state, prune)))]
+    while stack:
+        if deadline is not None and time.monotonic() > deadline:
+            result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
+            return result
+        if stats.nodes_expanded >= problem.solver.max_nodes:
+            result.status = Status.INCOMPLETE
+            result.reason = f"node budget of {problem.solver.max_nodes} spent"
+            return result
+        parent, ga = stack.pop()
+        path = parent.path + (ga,)
+        key = " ; ".join(map(str, path))
+        try:
+            model = extend(problem, parent.model, ga)
+        except (ValueError, ArithmeticError) as exc:
+            log.warning("could not build %s: %s", key, exc)
+            result.status = Status.INCOMPLETE
+            result.reason = f"could not build the constraints of {ga}: {exc}"
+            continue
+        cset = frozenset(model.constraint_keys)
+        hit = next((s for s in failed_sets if s <= cset), None) if cache else None
+        if hit is not None:
+            stats.cache_hits += 1
+            result.attempts.append(Attempt(tuple(map(str, path)), roles_of(path), str(ga),
+                                           "contains a constraint set that already failed", "",
+                                           np.inf, None, cached=True))
+            continue
+        child_state = apply(parent.state, ga, consts)
+        is_goal = goal <= child_state
+        check = (lambda x, m=model, p=path: accept(m, x, p)) if (is_goal and accept) else None
+        sol = solve_node(model, key, problem.seed, problem.solver.restarts,
+                         parent.x if warm_start else None, deadline, TOL, check)
+        stats.solves += 1
+        stats.restarts += sol.restarts
+        stats.restart_seeds.extend(sol.seeds)
+        if progress:
+            progress(stats, key)
+        if sol.timed_out and not sol.feasible:
+            result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
+            return result
+        if not sol.feasible:
+            failed_sets.append(cset)
+            w = sol.worst
+            result.attempts.append(Attempt(tuple(map(str, path)), roles_of(path), str(ga),
+                                           w.message if w else "no solution",
+                                           w.residual.constraint if w else "", sol.E, sol.seed))
+            log.debug("infeasible: %s (E=%.3g)", key, sol.E)
+            continue
+        if is_goal:
+            result.status, result.model, result.x, result.path, result.solve = (
+                Status.SOLVED, model, sol.x, path, sol)
+            return result
+        stats.nodes_expanded += 1
+        node = _Node(child_state, model, sol.x, path)
+        children = list(applicable(problem, child_state, prune))
+        stack.extend((node, c) for c in reversed(children))
+    return result

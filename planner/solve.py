@@ -1,0 +1,176 @@
+"""Feasibility of one node: the residual vector r(x) of its constraints, driven to zero by
+Levenberg–Marquardt (MINPACK through scipy) with CasADi's exact Jacobian, from a warm start
+and seeded random restarts (seed 002, eq. 1 and Algorithm 1 lines 7–9).
+
+ENGINEERING.md measured this as reliable (100 % on its toy problem) at ~1.7 ms a solve when r
+and J come from one CasADi Function evaluated once per x, which is what ``_Compiled`` does.
+"""
+from __future__ import annotations
+
+import time
+import zlib
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import least_squares
+
+from .model import Model, Residual
+from .tolerances import TOL, Tolerances
+
+
+@dataclass(frozen=True)
+class Worst:
+    """The condition farthest from being met at a node's best point."""
+    residual: Residual
+    value: float
+
+    @property
+    def message(self) -> str:
+        return self.residual.describe(self.value)
+
+    @property
+    def violation(self) -> float:
+        return self.residual.violation(self.value)
+
+
+@dataclass
+class SolveResult:
+    feasible: bool
+    x: np.ndarray | None           # the best point found (feasible or not)
+    E: float                       # its total squared scaled violation
+    restarts: int                  # restarts run
+    seed: int | None               # the restart seed that produced x (None: the warm start)
+    seeds: list[int] = field(default_factory=list)
+    worst: Worst | None = None
+    timed_out: bool = False
+    evaluations: int = 0
+
+
+# LM evaluations allowed per variable: converging restarts of the lever examples needed under
+# 10 per variable; the rest are stalled runs better spent on a new start.
+MAX_EVALS_PER_VAR = 30
+
+
+class _Compiled:
+    """r(x) and J(x) from one CasADi Function call, cached per x (scipy asks for them apart).
+    Evaluated through ``Function.buffer()`` into preallocated numpy arrays, which avoids the
+    per-call DM conversions (half the time of a plain call in ENGINEERING.md's measurement)."""
+
+    def __init__(self, model: Model):
+        x = model.x
+        r = ca.vertcat(*[res.expr() for res in model.residuals])
+        self.n, self.m = x.numel(), r.numel()
+        self.f = ca.Function("rj", [x], [r, ca.densify(ca.jacobian(r, x))])
+        self.values = ca.Function("values", [x], [ca.vertcat(*[res.value for res in
+                                                               model.residuals])])
+        self._xbuf = np.zeros(self.n)
+        self._rbuf = np.zeros(self.m)
+        self._Jbuf = np.zeros(self.m * self.n)          # column-major, as CasADi stores it
+        self._buf, self._run = self.f.buffer()
+        self._buf.set_arg(0, memoryview(self._xbuf))
+        self._buf.set_res(0, memoryview(self._rbuf))
+        self._buf.set_res(1, memoryview(self._Jbuf))
+        self._x = None
+        self.calls = 0
+        pad = max(0, self.n - self.m)                   # MINPACK's LM needs m >= n
+        self._r_out = np.zeros(self.m + pad)
+        self._J_out = np.zeros((self.m + pad, self.n))
+
+    def _eval(self, x):
+        if self._x is None or not np.array_equal(x, self._x):
+            self._xbuf[:] = x
+            self._run()
+            self._x = x.copy()
+            self._r_out[: self.m] = self._rbuf
+            self._J_out[: self.m] = self._Jbuf.reshape(self.n, self.m).T
+            self.calls += 1
+
+    def r(self, x):
+        self._eval(x)
+        return self._r_out.copy()
+
+    def J(self, x):
+        self._eval(x)
+        return self._J_out.copy()
+
+
+def restart_seed(problem_seed: int, node_key: str, k: int) -> int:
+    """A restart's seed depends only on the problem seed, the node and the restart index, so a
+    node gets the same starts whatever order the search reaches it in."""
+    ss = np.random.SeedSequence(entropy=problem_seed, spawn_key=(zlib.crc32(node_key.encode()), k + 1))
+    return int(ss.generate_state(1)[0])
+
+
+def sample(model: Model, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.array([rng.uniform(v.lo, v.hi) for v in model.vars])
+
+
+def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
+               warm: np.ndarray | None = None, deadline: float | None = None,
+               tol: Tolerances = TOL, accept=None) -> SolveResult:
+    """Try the warm start (parent's solution extended with samples) and then ``restarts``
+    seeded random starts; stop at the first whose E <= tol.feasible_E and which ``accept``
+    (the final design's independent re-check, at goal nodes) does not refuse."""
+    comp = _Compiled(model)
+    starts: list[tuple[int | None, np.ndarray]] = []
+    if warm is not None:
+        x0 = sample(model, restart_seed(problem_seed, node_key, -1))
+        x0[: len(warm)] = warm
+        starts.append((None, x0))
+    seeds = [restart_seed(problem_seed, node_key, k) for k in range(restarts)]
+    best = SolveResult(False, None, np.inf, 0, None)
+    used: list[int] = []
+    for seed, x0 in starts + [(s, None) for s in seeds]:
+        if deadline is not None and time.monotonic() > deadline:
+            best.timed_out = True
+            break
+        if x0 is None:
+            x0 = sample(model, seed)
+            used.append(seed)
+        x, E = _lm(comp, x0)
+        best.restarts += 1
+        if E < best.E:
+            best.x, best.E, best.seed = x, E, seed
+        if E <= tol.feasible_E and (accept is None or accept(x)):
+            best.feasible, best.x, best.E, best.seed = True, x, E, seed
+            break
+    best.seeds = used
+    best.evaluations = comp.calls
+    if best.x is not None:
+        best.worst = worst_condition(model, comp, best.x)
+    return best
+
+
+def _lm(comp: _Compiled, x0: np.ndarray) -> tuple[np.ndarray, float]:
+    method = "lm" if comp.m >= comp.n else "trf"
+    try:
+        sol = least_squares(comp.r, x0, jac=comp.J, method=method, xtol=1e-12, ftol=1e-12,
+                            gtol=1e-12, max_nfev=MAX_EVALS_PER_VAR * (comp.n + 1))
+        x = sol.x
+    except (ValueError, np.linalg.LinAlgError):
+        x = x0
+    r = comp.r(x)
+    E = float(r @ r)
+    return x, (E if np.isfinite(E) else np.inf)
+
+
+def worst_condition(model: Model, comp: _Compiled, x: np.ndarray) -> Worst | None:
+    if not comp.m:
+        return None
+    vals = np.array(comp.values(x)).ravel()
+    r = comp.r(x)[: comp.m]
+    i = int(np.argmax(np.abs(r)))
+    return Worst(model.residuals[i], float(vals[i]))
+
+
+def residual_values(model: Model, x: np.ndarray) -> np.ndarray:
+    f = ca.Function("v", [model.x], [ca.vertcat(*[r.value for r in model.residuals])])
+    return np.array(f(x)).ravel()
+
+
+def evaluate(model: Model, x: np.ndarray, expr) -> np.ndarray:
+    """Evaluate any expression of the node's variables at x, as a flat numpy array."""
+    f = ca.Function("e", [model.x], [ca.DM(expr) if not isinstance(expr, ca.SX) else expr])
+    return np.array(f(x)).ravel()

@@ -1,0 +1,334 @@
+"""The independent re-check of a finished design from its numbers alone (poses, features,
+masses in the plan JSON), used after every solve and by ``smplan check``.
+
+Nothing here reads the solver's variables or CasADi expressions: bodies are rebuilt with
+trimesh from the plan's scene, features are posed with numpy, interpenetration comes from FCL,
+and the lever statics are recomputed (``mechanics.lever_statics`` on numpy inputs) and compared
+with the forces the plan states.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from .catalog import Body, make_body
+from .collision import collision_object, signed_distance
+from .geometry import quat_to_R
+from .mechanics import LeverInput, face_inward_distances, lever_statics, support_reaction
+from .tolerances import Tolerances
+
+
+@dataclass
+class Check:
+    name: str
+    value: float
+    op: str
+    limit: float
+    tol: float
+
+    @property
+    def ok(self) -> bool:
+        if self.op == "<=":
+            return self.value <= self.limit + self.tol
+        if self.op == ">=":
+            return self.value >= self.limit - self.tol
+        return abs(self.value - self.limit) <= self.tol
+
+    def json(self) -> dict:
+        return {"name": self.name, "value": float(self.value), "op": self.op,
+                "limit": float(self.limit), "tolerance": float(self.tol), "ok": bool(self.ok)}
+
+
+class _Scene:
+    def __init__(self, plan: dict):
+        self.plan = plan
+        self.tol = Tolerances(**plan.get("tolerances", {}))
+        self.bodies: dict[str, Body] = {}
+        self.poses: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        spec = plan["scene"]["objects"]
+        for name, s in spec.items():
+            mesh = trimesh.load(s["file"], force="mesh") if s["shape"] == "mesh" else None
+            self.bodies[name] = make_body(s["shape"], s["size"], s["mass_kg"], s["com"], mesh)
+            if s.get("fixed"):
+                self.poses[name] = (quat_to_R(s["quaternion_wxyz"]), np.array(s["position"]))
+        for name, o in plan["design"]["objects"].items():
+            self.poses[name] = (quat_to_R(o["quaternion_wxyz"]), np.array(o["position"]))
+        self.g = plan["scene"]["gravity"]
+        self.friction = plan["scene"]["friction"]
+
+    def W(self, name: str, p_O) -> np.ndarray:
+        R, p = self.poses[name]
+        return np.atleast_2d(p_O) @ R.T + p
+
+    def W1(self, name: str, p_O) -> np.ndarray:
+        return self.W(name, p_O)[0]
+
+    def dirW(self, name: str, v_O) -> np.ndarray:
+        return self.poses[name][0] @ np.asarray(v_O, float)
+
+    def to_O(self, name: str, p_W) -> np.ndarray:
+        R, p = self.poses[name]
+        return R.T @ (np.asarray(p_W) - p)
+
+    def face(self, feat):
+        return self.bodies[feat[0]].faces[feat[1]]
+
+    def plane_dist(self, feat, p_W) -> float:
+        f = self.face(feat)
+        return float((self.to_O(feat[0], p_W) - f.center_O) @ f.normal_O)
+
+    def inside(self, feat, p_W) -> float:
+        """Smallest inward distance of p_W (projected into the face's plane) from its edges."""
+        return float(min(face_inward_distances(self.face(feat), self.to_O(feat[0], p_W))))
+
+    def mu(self, a: str, b: str) -> float:
+        own = [self.plan["scene"]["objects"][n].get("friction") for n in (a, b)]
+        own = [m for m in own if m is not None]
+        return min(own) if own else self.friction
+
+
+def _point(sc: _Scene, ref: dict) -> np.ndarray:
+    if ref["kind"] == "hand":
+        return np.array(sc.plan["mechanics"]["hand_point"])
+    lift = sc.plan["scene"]["objects"][ref["object"]]["lift"]
+    return sc.W1(ref["object"], lift)
+
+
+# --- one verifier per constraint template -------------------------------------------------
+
+def _com_over_face(sc, a, label):
+    o, f = a["face"]
+    face = sc.bodies[o].faces[f]
+    n = sc.dirW(o, face.normal_O)
+    com = sc.W1(o, sc.bodies[o].com_O)
+    c = sc.W1(o, face.center_O)
+    foot = com + ((c - com) @ n / n[2]) * np.array([0, 0, 1.0])
+    return [Check(f"{label}: support face horizontal (|n_z|)", abs(float(n[2])), ">=", 1.0,
+                  sc.tol.angle_rad),
+            Check(f"{label}: COM inside support face (m)", sc.inside(a["face"], foot), ">=",
+                  float(a.get("margin", 0.0)), sc.tol.check_slack)]
+
+
+def _edge_on_face(sc, a, label):
+    (eo, en), face = a["edge"], a["face"]
+    edge = sc.bodies[eo].edges[en]
+    p0, p1 = sc.W1(eo, edge.p0_O), sc.W1(eo, edge.p1_O)
+    t = sc.tol
+    out = [Check(f"{label}: edge end {i} on face plane (m)", abs(sc.plane_dist(face, q)), "<=",
+                 0.0, t.contact_m) for i, q in enumerate((p0, p1))]
+    body = sc.bodies[face[0]]
+    if float(a.get("across", 1.0)) != 0.0:
+        e = (p1 - p0) / np.linalg.norm(p1 - p0)
+        d = sc.dirW(face[0], np.eye(3)[body.long_axis])
+        out.append(Check(f"{label}: across the edge (|cos|)", abs(float(d @ e)), "<=", 0.0,
+                         t.angle_rad))
+        c0 = sc.W1(face[0], body.faces[face[1]].center_O)
+        s = float((c0 - p0) @ e)
+        fo = body.faces[face[1]]
+        w_ax = [i for i in range(3) if i != body.long_axis and abs(fo.normal_O[i]) < 0.5][0]
+        half_w = body.extents_m[w_ax] / 2
+        out.append(Check(f"{label}: face width on the edge (m)",
+                         min(s - half_w, edge.length_m - half_w - s), ">=", 0.0, t.contact_m))
+        out.append(Check(f"{label}: crossing inside the face (m)", sc.inside(face, p0 + s * e),
+                         ">=", 0.0, t.contact_m))
+    else:
+        # Some point of the segment inside the face: sample it finely.
+        ts = np.linspace(0, 1, 201)
+        best = max(sc.inside(face, p0 + u * (p1 - p0)) for u in ts)
+        out.append(Check(f"{label}: edge meets the face (m)", best, ">=", 0.0, t.contact_m))
+    return out
+
+
+def _point_on_face(sc, a, label):
+    p = _point(sc, a["point"])
+    t = sc.tol
+    out = [Check(f"{label}: point on face plane (m)", abs(sc.plane_dist(a["face"], p)), "<=",
+                 0.0, t.contact_m),
+           Check(f"{label}: point inside face (m)", sc.inside(a["face"], p), ">=", 0.0,
+                 t.contact_m)]
+    if a.get("near"):
+        out.append(Check(f"{label}: point near face {a['near'][1]} (m)",
+                         -sc.plane_dist(a["near"], p), "<=", float(a["within"]), t.contact_m))
+    return out
+
+
+def _face_on_face(sc, a, label):
+    fa, fb = sc.face(a["a"]), sc.face(a["b"])
+    na, nb = sc.dirW(a["a"][0], fa.normal_O), sc.dirW(a["b"][0], fb.normal_O)
+    out = [Check(f"{label}: normals opposite (1 + n_a.n_b)", float(1 + na @ nb), "<=", 0.0,
+                 sc.tol.angle_rad)]
+    for i, v in enumerate(sc.W(a["a"][0], fa.vertices_O)):
+        out.append(Check(f"{label}: corner {i} on plane (m)", abs(sc.plane_dist(a["b"], v)),
+                         "<=", 0.0, sc.tol.contact_m))
+    out.append(Check(f"{label}: centre inside (m)", sc.inside(a["b"], sc.W1(a["a"][0],
+                     fa.center_O)), ">=", 0.0, sc.tol.contact_m))
+    return out
+
+
+def _square_to_face(sc, a, label):
+    body = sc.bodies[a["object"]]
+    d = sc.dirW(a["object"], np.eye(3)[body.long_axis])
+    n = sc.dirW(a["face"][0], sc.face(a["face"]).normal_O)
+    return [Check(f"{label}: long axis in the face's normal plane (|sin|)",
+                  abs(float(d[0] * n[1] - d[1] * n[0])), "<=", 0.0, sc.tol.angle_rad)]
+
+
+def _min_distance(sc, a, label):
+    V = sc.W(a["a"], sc.bodies[a["a"]].mesh.convex_hull.vertices)
+    d = min(sc.plane_dist(a["plane"], v) for v in V)
+    return [Check(f"{label}: nearest corner beyond plane (m)", d, ">=", float(a["min"]),
+                  sc.tol.penetration_m)]
+
+
+def _above_ground(sc, a, label):
+    z = float(sc.W(a["object"], sc.bodies[a["object"]].vertices_O)[:, 2].min())
+    return [Check(f"{label}: lowest point (m)", z, ">=", 0.0, sc.tol.penetration_m)]
+
+
+def _reach_band(sc, a, label):
+    z = float(_point(sc, a["point"])[2])
+    lo, hi = a["band"]
+    return [Check(f"{label}: hand height above band floor (m)", z, ">=", lo, sc.tol.check_slack),
+            Check(f"{label}: hand height below band top (m)", z, "<=", hi, sc.tol.check_slack)]
+
+
+def _lever_moment(sc, a, label):
+    t = sc.tol
+    mech = sc.plan["mechanics"]
+    lever, bottom = a["lever_face"]
+    _, tip = a["tip"]
+    fulc, edge_name = a["edge"]
+    load = a["load"]
+    Lb, Fb, Mb = sc.bodies[lever], sc.bodies[fulc], sc.bodies[load]
+    top = Lb.faces[Lb.opposite_face(bottom)]
+    n = sc.dirW(lever, top.normal_O)
+    d = -sc.dirW(lever, Lb.faces[tip].normal_O)
+    A = _point(sc, a["lift"])
+    P, e_P = np.array(mech["pivot_point"]), np.array(mech["pivot_axis"])
+    edge = Fb.edges[edge_name]
+    E0, E1 = sc.W1(fulc, edge.p0_O), sc.W1(fulc, edge.p1_O)
+    e_C = (E1 - E0) / np.linalg.norm(E1 - E0)
+    c0 = sc.W1(lever, Lb.faces[bottom].center_O)
+    C = E0 + ((c0 - E0) @ e_C) * e_C
+    H = np.array(mech["hand_point"])
+    u = np.array(mech["push_direction"])
+    spec = sc.plan["scene"]["objects"]
+    mu = float(a["friction"])
+    q = LeverInput(A=A, n=n, P=P, e_P=e_P, c_M=sc.W1(load, Mb.com_O), m_M=spec[load]["mass_kg"],
+                   C=C, e_C=e_C, G_L=sc.W1(lever, Lb.com_O), m_L=spec[lever]["mass_kg"], H=H,
+                   u=u, mu_tip=_mu(sc, lever, load, mu), mu_fulcrum=_mu(sc, lever, fulc, mu),
+                   g=sc.g, eps=t.norm_eps)
+    s = lever_statics(q)
+    fmax = float(a["max_force"])
+    slack = t.check_slack * fmax
+    length = float(Lb.extents_m[Lb.long_axis])
+    effort_end = sc.W1(lever, top.center_O) + d * length / 2
+    out = [
+        Check(f"{label}: hand on the lever's top face (m)", abs(sc.plane_dist(
+            [lever, top.name], H)), "<=", 0.0, t.contact_m),
+        Check(f"{label}: hand inside the top face (m)", sc.inside([lever, top.name], H), ">=",
+              0.0, t.contact_m),
+        Check(f"{label}: hand offset from the effort end (m)", float((effort_end - H) @ d),
+              ">=", float(a["min_hand_offset"]), t.contact_m),
+        Check(f"{label}: pivot is the load's far bottom edge (m)", _pivot_error(sc, load, A, P,
+              e_P), "<=", 0.0, t.contact_m),
+        Check(f"{label}: tip force's arm about the pivot (m)", s["tau_push"], ">=", 0.01,
+              t.check_slack),
+        Check(f"{label}: push's arm about the fulcrum (m)", s["tau_hand"], ">=", 0.01,
+              t.check_slack),
+        Check(f"{label}: hand force (N)", s["hand_force"], "<=", fmax, slack),
+        Check(f"{label}: hand force not negative (N)", s["hand_force"], ">=", 0.0, slack),
+        Check(f"{label}: hand force as the plan states (N)", s["hand_force"], "==",
+              float(mech["hand_force_N"]), max(t.force_agreement_rel * fmax, 1e-6)),
+        Check(f"{label}: fulcrum normal force (N)", s["R_n"], ">=", 0.0, slack),
+        Check(f"{label}: fulcrum friction needed / available", s["R_t"] / max(s["R_n"], 1e-12),
+              "<=", q.mu_fulcrum, t.check_slack),
+    ]
+    base = sc.plan["design"]["objects"][fulc]["base_face"]
+    G_f = sc.W1(fulc, Fb.com_O)
+    F, cx, cy, horiz = support_reaction(s["R"], C, G_f, spec[fulc]["mass_kg"], sc.g)
+    cop = np.array([cx, cy, 0.0])
+    out.append(Check(f"{label}: fulcrum centre of pressure inside its base (m)",
+                     sc.inside([fulc, base], cop), ">=", 0.0, t.check_slack))
+    mu_g = spec[fulc].get("friction", mu)
+    out.append(Check(f"{label}: fulcrum ground friction needed / available",
+                     horiz / max(-F[2], 1e-12), "<=", mu_g, t.check_slack))
+    return out
+
+
+def _mu(sc, a, b, default):
+    own = [sc.plan["scene"]["objects"][n].get("friction") for n in (a, b)]
+    own = [m for m in own if m is not None]
+    return min(own) if own else default
+
+
+def _pivot_error(sc, load: str, A, P, e_P) -> float:
+    """How far the plan's pivot is from the load's ground edge farthest from the lift point."""
+    body = sc.bodies[load]
+    down = min(body.faces.values(), key=lambda f: float(sc.dirW(load, f.normal_O)[2]))
+    V = sc.W(load, down.vertices_O)
+    far = max(zip(V, np.roll(V, -1, axis=0)), key=lambda ab: _line_dist_xy(A, *ab))
+    return float(max(_line_dist_xy(P, *far), _line_dist_xy(P + e_P, *far)))
+
+
+def _line_dist_xy(p, a, b) -> float:
+    e = (b - a) / np.linalg.norm(b - a)
+    off = (p - a) - ((p - a) @ e) * e
+    return float(np.linalg.norm(off[:2])) + abs(float(off[2]))
+
+
+VERIFIERS = {"com_over_face": _com_over_face, "edge_on_face": _edge_on_face,
+             "point_on_face": _point_on_face, "face_on_face": _face_on_face,
+             "min_distance": _min_distance, "above_ground": _above_ground,
+             "reach_band": _reach_band, "lever_moment": _lever_moment,
+             "square_to_face": _square_to_face}
+
+
+def _global_checks(sc: _Scene) -> tuple[list[Check], list[dict], float]:
+    t = sc.tol
+    design = sc.plan["design"]
+    checks = []
+    for name, o in design["objects"].items():
+        if o.get("placement") == "on_ground":
+            z = sc.W(name, sc.bodies[name].faces[o["base_face"]].vertices_O)[:, 2]
+            checks.append(Check(f"on_ground[{name} {o['base_face']}]: base face on the ground (m)",
+                                float(np.abs(z).max()), "<=", 0.0, t.contact_m))
+        zmin = float(sc.W(name, sc.bodies[name].vertices_O)[:, 2].min())
+        checks.append(Check(f"ground[{name}]: lowest point (m)", zmin, ">=", 0.0,
+                            t.penetration_m))
+    touching = {frozenset((c["a"], c["b"])) for c in design["contacts"]}
+    names = sorted(sc.poses)
+    objs = {n: collision_object(sc.bodies[n], *sc.poses[n]) for n in names}
+    collisions, clearance = [], np.inf
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            d = signed_distance(objs[a], objs[b])
+            if frozenset((a, b)) in touching:
+                checks.append(Check(f"contact[{a}, {b}]: gap (m)", d, "<=", 0.0, t.contact_m))
+            else:
+                clearance = min(clearance, d)
+            checks.append(Check(f"collision[{a}, {b}]: signed distance (m)", d, ">=", 0.0,
+                                t.penetration_m))
+            if d < -t.penetration_m:
+                collisions.append({"a": a, "b": b, "depth_m": -d})
+    return checks, collisions, clearance
+
+
+def verify_plan(plan: dict) -> dict:
+    """Re-check every constraint of a plan's design; returns the ``verification`` block."""
+    sc = _Scene(plan)
+    checks, collisions, clearance = _global_checks(sc)
+    for use in plan["design"]["constraints"]:
+        checks.extend(VERIFIERS[use["template"]](sc, use["args"], use["label"]))
+    stable = all(c.ok for c in checks if c.name.startswith(("com_over_face", "lever_moment")))
+    return {"ok": bool(all(c.ok for c in checks)), "stable": bool(stable),
+            "min_clearance_m": None if not np.isfinite(clearance) else clearance,
+            "collisions": collisions, "checks": [c.json() for c in checks]}
+
+
+def mesh_files_exist(plan: dict) -> list[str]:
+    return [s["file"] for s in plan["scene"]["objects"].values()
+            if s["shape"] == "mesh" and not Path(s["file"]).is_file()]
