@@ -61,6 +61,23 @@ def main(ctx, quiet: bool, verbose: bool) -> None:
     ctx.obj = {"quiet": quiet, "verbose": verbose}
 
 
+def _verbosity(fn):
+    """--quiet/--verbose on a subcommand too, so `smplan solve x.yaml --quiet` works."""
+    def set_quiet(ctx, _param, value):
+        if value:
+            ctx.ensure_object(dict)["quiet"] = True
+            logging.getLogger().setLevel(logging.ERROR)
+
+    def set_verbose(ctx, _param, value):
+        if value:
+            ctx.ensure_object(dict)["verbose"] = True
+            logging.getLogger().setLevel(logging.DEBUG)
+    fn = click.option("-q", "--quiet", is_flag=True, expose_value=False, callback=set_quiet,
+                      help="Only errors.")(fn)
+    return click.option("-v", "--verbose", is_flag=True, expose_value=False,
+                        callback=set_verbose, help="Log the search as it goes.")(fn)
+
+
 class _Progress:
     """A one-line progress display on stderr, only when stderr is a terminal."""
 
@@ -98,6 +115,7 @@ def _run(ctx, problem_path: str, seed, timeout):
 @click.option("--seed", type=click.IntRange(min=0), help="Override the problem's seed.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True),
               help="Wall-clock budget for the whole run (s).")
+@_verbosity
 @click.pass_context
 @_guard
 def solve_cmd(ctx, problem, output, seed, timeout):
@@ -133,6 +151,7 @@ def _summary(plan: dict) -> str:
 @click.option("--seed", type=click.IntRange(min=0), help="Override the problem's seed.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True),
               help="Wall-clock budget for the whole run (s).")
+@_verbosity
 @click.pass_context
 @_guard
 def explain_cmd(ctx, problem, seed, timeout):
@@ -151,9 +170,9 @@ def explain_cmd(ctx, problem, seed, timeout):
         e = "cached" if a["skipped_by_cache"] else (
             f"{a['best_residual']:.3g}" if a["best_residual"] is not None else "-")
         rows.append((roles, a["failed_action"], a["message"], e, str(a["seed"] or "-")))
-    widths = [min(max(len(r[i]) for r in rows), 70) for i in range(5)]
+    widths = [min(max(len(r[i]) for r in rows), 110) for i in range(5)]
     for j, r in enumerate(rows):
-        click.echo("  ".join(c[:70].ljust(w) for c, w in zip(r, widths)).rstrip())
+        click.echo("  ".join(c[:110].ljust(w) for c, w in zip(r, widths)).rstrip())
         if j == 0:
             click.echo("  ".join("-" * w for w in widths))
     if ex["binding_constraints"]:

@@ -142,8 +142,7 @@ def explanation(result: SearchResult) -> dict:
     best = min(tried, key=lambda a: a.residual, default=None)
     binding: dict[str, int] = {}
     for a in tried:
-        kind = a.constraint.split("[")[0]
-        binding[kind] = binding.get(kind, 0) + 1
+        binding[a.constraint] = binding.get(a.constraint, 0) + 1
     summary = {
         Status.INFEASIBLE: "every role assignment was tried and none met its constraints",
         Status.INCOMPLETE: "the search stopped before trying every role assignment",

@@ -150,7 +150,8 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
         is_goal = goal <= child_state
         check = (lambda x, m=model, p=path: accept(m, x, p)) if (is_goal and accept) else None
         sol = solve_node(model, key, problem.seed, problem.solver.restarts,
-                         parent.x if warm_start else None, deadline, TOL, check)
+                         parent.x if warm_start else None, deadline, TOL, check,
+                         inherited=len(parent.model.residuals))
         stats.solves += 1
         stats.restarts += sol.restarts
         stats.restart_seeds.extend(sol.seeds)
@@ -164,7 +165,8 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             w = sol.worst
             result.attempts.append(Attempt(tuple(map(str, path)), roles_of(path), str(ga),
                                            w.message if w else "no solution",
-                                           w.residual.constraint if w else "", sol.E, sol.seed))
+                                           (f"{w.residual.constraint.split('[')[0]}: "
+                                            f"{w.residual.what}") if w else "", sol.E, sol.seed))
             log.debug("infeasible: %s (E=%.3g)", key, sol.E)
             continue
         if is_goal:

@@ -50,6 +50,8 @@ class SolveResult:
 # LM evaluations allowed per variable: converging restarts of the lever examples needed under
 # 10 per variable; the rest are stalled runs better spent on a new start.
 MAX_EVALS_PER_VAR = 30
+# Weight of the parent's constraints in a failed node's diagnosis solve.
+DIAGNOSIS_WEIGHT = 100.0
 
 
 class _Compiled:
@@ -57,9 +59,11 @@ class _Compiled:
     Evaluated through ``Function.buffer()`` into preallocated numpy arrays, which avoids the
     per-call DM conversions (half the time of a plain call in ENGINEERING.md's measurement)."""
 
-    def __init__(self, model: Model):
+    def __init__(self, model: Model, weights: np.ndarray | None = None):
         x = model.x
         r = ca.vertcat(*[res.expr() for res in model.residuals])
+        if weights is not None:
+            r = r * ca.DM(weights)
         self.n, self.m = x.numel(), r.numel()
         self.f = ca.Function("rj", [x], [r, ca.densify(ca.jacobian(r, x))])
         self.values = ca.Function("values", [x], [ca.vertcat(*[res.value for res in
@@ -109,7 +113,7 @@ def sample(model: Model, seed: int) -> np.ndarray:
 
 def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
                warm: np.ndarray | None = None, deadline: float | None = None,
-               tol: Tolerances = TOL, accept=None) -> SolveResult:
+               tol: Tolerances = TOL, accept=None, inherited: int = 0) -> SolveResult:
     """Try the warm start (parent's solution extended with samples) and then ``restarts``
     seeded random starts; stop at the first whose E <= tol.feasible_E and which ``accept``
     (the final design's independent re-check, at goal nodes) does not refuse."""
@@ -138,8 +142,18 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
             break
     best.seeds = used
     best.evaluations = comp.calls
-    if best.x is not None:
-        best.worst = worst_condition(model, comp, best.x)
+    if best.feasible or best.x is None:
+        return best
+    best.worst = worst_condition(model, comp, best.x)
+    if warm is not None and inherited:
+        # Say what the new action cannot meet while what its parent met still holds: the
+        # least-squares compromise of the restarts above bends the parent's geometry instead.
+        w = np.ones(comp.m)
+        w[:inherited] = DIAGNOSIS_WEIGHT
+        x, _ = _lm(_Compiled(model, w), starts[0][1])
+        worst = worst_condition(model, comp, x)
+        if worst is not None:
+            best.worst = worst
     return best
 
 

@@ -1,0 +1,37 @@
+"""The CLI in-process: list, validate, solve to stdout, explain."""
+import json
+
+from conftest import EXAMPLES, ROOT
+
+
+def test_list_shows_builtins(run):
+    res = run("list")
+    assert res.exit_code == 0
+    for name in ("lever", "cinder_block", "lumber_2x4", "triangular_prism", "hex_log", "krang"):
+        assert name in res.stdout
+
+
+def test_solve_to_stdout_is_valid_json(run):
+    res = run("solve", EXAMPLES / "krang_lever_100kg.yaml", "--quiet")
+    assert res.exit_code == 0
+    plan = json.loads(res.stdout)
+    assert plan["format"] == "smplan/plan@1" and plan["status"] == "solved"
+    assert plan["robot"]["reach_band"]["ok"] is True
+
+
+def test_validate_accepts_builtin_files(run):
+    for f in [ROOT / "domains" / "lever.yaml", ROOT / "objects" / "cinder_block.yaml",
+              ROOT / "planner" / "robots" / "krang.yaml", EXAMPLES / "krang_lever_50kg.yaml"]:
+        res = run("validate", f)
+        assert res.exit_code == 0, res.stderr
+
+
+def test_explain_prints_a_table(run):
+    res = run("explain", EXAMPLES / "krang_lever_400kg_no_design.yaml")
+    assert res.exit_code == 10
+    assert "failed action" in res.stdout and "lever_moment" in res.stdout
+
+
+def test_explain_on_a_solvable_problem(run):
+    res = run("explain", EXAMPLES / "krang_lever_50kg.yaml")
+    assert res.exit_code == 0 and "nothing to explain" in res.stdout

@@ -1,0 +1,56 @@
+"""Templates as CasADi residuals: zero on a configuration that meets them, not otherwise."""
+import casadi as ca
+import numpy as np
+import pytest
+
+from conftest import EXAMPLES
+from planner.api import load
+from planner.constraints import TEMPLATES, Feature
+from planner.model import Model
+
+
+def _values(model):
+    f = ca.Function("r", [model.x], [ca.vertcat(*[r.expr() for r in model.residuals])])
+    return lambda x: np.array(f(x)).ravel()
+
+
+@pytest.fixture
+def problem():
+    return load(EXAMPLES / "krang_lever_50kg.yaml")
+
+
+def test_registry_has_the_required_templates():
+    for t in ("face_on_face", "edge_on_face", "com_over_face", "point_on_face",
+              "min_distance", "lever_moment"):
+        assert t in TEMPLATES
+
+
+def test_face_on_face_stacks_one_block_on_another(problem):
+    m = Model(problem)
+    m.place_on_ground("block1", "-z")
+    m.place_free("block2")
+    TEMPLATES["face_on_face"].build(m, {"a": Feature("block2", "-z"), "b": Feature("block1", "+z")},
+                                    "f")
+    r = _values(m)
+    # block1 at the origin, yaw 0; block2 straight above it, identity orientation.
+    x_ok = np.array([0, 0, 0, 0, 0, 0.3, 1, 0, 0, 0])
+    assert np.abs(r(x_ok)).max() < 1e-12
+    assert np.abs(r(x_ok + np.r_[0, 0, 0, 0, 0, 0.01, 0, 0, 0, 0])).max() > 1e-3
+    assert np.abs(r(x_ok + np.r_[0, 0, 0, 0.5, 0, 0, 0, 0, 0, 0])).max() > 1e-3   # off the top
+
+
+def test_com_over_face_on_the_ground_always_holds_for_a_box(problem):
+    m = Model(problem)
+    m.place_on_ground("block1", "-x")
+    TEMPLATES["com_over_face"].build(m, {"face": Feature("block1", "-x"), "margin": 0.0}, "c")
+    assert np.abs(_values(m)(np.array([1.0, 2.0, 0.7]))).max() == 0.0
+
+
+def test_min_distance_keeps_corners_outside_a_plane(problem):
+    m = Model(problem)
+    m.place_on_ground("block1", "-z")
+    TEMPLATES["min_distance"].build(m, {"a": "block1", "plane": Feature("load", "-x"),
+                                        "min": 0.0}, "d")
+    r = _values(m)
+    assert np.abs(r(np.array([1.0, 0, 0]))).max() == 0.0      # well clear of x = 1.75
+    assert np.abs(r(np.array([1.7, 0, 0]))).max() > 0.0       # corners past the load's face

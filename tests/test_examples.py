@@ -1,0 +1,33 @@
+"""Every shipped example reaches the status it declares; solved plans pass `smplan check`."""
+import json
+
+import pytest
+import yaml
+
+from conftest import EXAMPLES
+
+EXIT = {"solved": 0, "infeasible": 10, "incomplete": 12, "timeout": 23}
+FILES = sorted(EXAMPLES.glob("*.yaml"))
+
+
+def test_there_are_examples():
+    assert len(FILES) >= 3
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.stem)
+def test_example_reaches_declared_status(path, run, tmp_path):
+    expect = yaml.safe_load(path.read_text())["expect"]
+    out = tmp_path / "plan.json"
+    res = run("solve", path, "-o", out, "--quiet")
+    assert res.exit_code == EXIT[expect], res.stderr
+    plan = json.loads(out.read_text())
+    assert plan["status"] == expect
+    if expect == "solved":
+        assert plan["verification"]["ok"]
+        assert plan["mechanics"]["hand_force_N"] <= plan["mechanics"]["max_hand_force_N"]
+        chk = run("check", out)
+        assert chk.exit_code == 0, chk.stdout
+        assert "all" in chk.stdout and "checks pass" in chk.stdout
+    else:
+        ex = plan["explanation"]
+        assert ex["attempts"] and ex["closest"]["constraint"]

@@ -1,0 +1,84 @@
+"""Bad input: one clear line naming file, line and key; exit 31; never a traceback."""
+import pytest
+
+from conftest import EXAMPLES
+
+GOOD = (EXAMPLES / "krang_lever_50kg.yaml").read_text()
+
+
+def _write(tmp_path, text, name="p.yaml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+CASES = [
+    ("unknown key", GOOD.replace("seed: 0", "sede: 0"), r"p\.yaml:\d+: sede: unknown key 'sede' \(did you mean 'seed'\?\)"),
+    ("wrong type", GOOD.replace("mass: 50", "mass: heavy"), r"p\.yaml:\d+: objects\[0\]\.mass: expected a number"),
+    ("zero mass", GOOD.replace("mass: 50", "mass: 0"), r"objects\[0\]\.mass: must be > 0, got 0"),
+    ("negative size", GOOD.replace("size: [0.5, 0.5, 0.8]", "size: [0.5, -0.5, 0.8]"),
+     r"objects\[0\]\.size\[1\]: must be > 0"),
+    ("unknown from", GOOD.replace("from: cinder_block, pose: {xyz: [0.5", "from: cinderblock, pose: {xyz: [0.5"),
+     r"objects\[1\]\.from: unknown catalog object 'cinderblock' \(did you mean 'cinder_block'\?\)"),
+    ("missing mesh", GOOD.replace("{name: block2, from: cinder_block,", "{name: block2, shape: mesh, file: nope.stl, mass: 3,"),
+     r"objects\[2\]\.file: mesh file not found: nope\.stl"),
+    ("fixed without pose", GOOD.replace("    pose: {xyz: [2.0, 0.0, 0.4], rpy: [0, 0, 0]}\n", ""),
+     r"objects\[0\]: fixed object 'load' needs a pose"),
+    ("duplicate names", GOOD.replace("name: block2", "name: block1"), r"objects\[2\]\.name: duplicate object name 'block1'"),
+    ("goal names missing object", GOOD.replace("overturn: load", "overturn: lode"),
+     r"goal\.overturn: no object named 'lode' \(did you mean 'load'\?\)"),
+    ("unknown domain", GOOD.replace("domain: lever", "domain: levr"), r"domain: unknown domain 'levr' \(did you mean 'lever'\?\)"),
+    ("unknown robot", GOOD.replace("robot: krang", "robot: krung"), r"robot: unknown robot 'krung' \(did you mean 'krang'\?\)"),
+    ("broken yaml", GOOD.replace("goal:\n", "goal: [\n"), r"p\.yaml:\d+: broken YAML"),
+    ("no lift point", GOOD.replace("    lift: [-0.25, 0.0, -0.35]\n", ""), r"objects\.load: object 'load' needs a 'lift' point"),
+    ("lift outside the load", GOOD.replace("lift: [-0.25, 0.0, -0.35]", "lift: [-0.5, 0.0, -0.35]"), r"objects\[0\]\.lift: lift point"),
+]
+
+
+@pytest.mark.parametrize("name,text,pattern", CASES, ids=[c[0] for c in CASES])
+@pytest.mark.parametrize("command", ["solve", "validate"])
+def test_bad_problem(tmp_path, run, name, text, pattern, command):
+    import re
+    res = run(command, _write(tmp_path, text))
+    assert res.exit_code == 31
+    assert re.search(pattern, res.stderr), res.stderr
+    assert "Traceback" not in res.stderr + res.stdout
+    assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_binary_file(tmp_path, run):
+    p = tmp_path / "p.yaml"
+    p.write_bytes(b"\x7fELF\x00\x00\x01binary")
+    res = run("solve", p)
+    assert res.exit_code == 31 and "p.yaml: binary file" in res.stderr
+
+
+def test_missing_file(tmp_path, run):
+    res = run("solve", tmp_path / "absent.yaml")
+    assert res.exit_code == 31 and "absent.yaml: file not found" in res.stderr
+
+
+def test_error_line_numbers_point_at_the_key(tmp_path, run):
+    text = GOOD.replace("mass: 50", "mass: -1")
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if "mass: -1" in l)
+    res = run("validate", _write(tmp_path, text))
+    assert f"p.yaml:{line}: objects[0].mass" in res.stderr
+
+
+def test_bad_domain_file(tmp_path, run):
+    from conftest import ROOT
+    text = (ROOT / "domains" / "lever.yaml").read_text().replace("com_over_face:", "com_over_fase:")
+    d = _write(tmp_path, text, "mydomain.yaml")
+    res = run("validate", d)
+    assert res.exit_code == 31
+    assert "unknown constraint template 'com_over_fase' (did you mean 'com_over_face'?)" in res.stderr
+    prob = _write(tmp_path, GOOD.replace("domain: lever", "domain: mydomain.yaml"))
+    assert run("solve", prob).exit_code == 31
+
+
+def test_bad_plan_file(tmp_path, run):
+    p = _write(tmp_path, '{"format": "smplan/plan@1"}', "plan.json")
+    res = run("check", p)
+    assert res.exit_code == 31 and "does not match smplan/plan@1" in res.stderr
+    q = _write(tmp_path, "{not json", "bad.json")
+    assert run("validate", q).exit_code == 31

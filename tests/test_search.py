@@ -1,0 +1,77 @@
+"""Algorithm 1 with pruning: determinism, class pruning, the cache, completeness."""
+import copy
+import json
+
+import pytest
+
+from conftest import EXAMPLES
+from planner.api import load, solve, solve_file
+from planner.ground import applicable, initial_state
+from planner.problem import Status
+
+EX50 = EXAMPLES / "krang_lever_50kg.yaml"
+
+
+def _strip_time(plan):
+    plan = copy.deepcopy(plan)
+    plan["stats"].pop("time_s")
+    return plan
+
+
+def test_same_problem_and_seed_give_the_same_json():
+    a, b = solve_file(EX50, seed=3), solve_file(EX50, seed=3)
+    assert json.dumps(_strip_time(a.plan)) == json.dumps(_strip_time(b.plan))
+
+
+def test_another_seed_gives_a_valid_design():
+    a, b = solve_file(EX50, seed=0), solve_file(EX50, seed=7)
+    assert a.status is b.status is Status.SOLVED
+    assert b.plan["verification"]["ok"]
+    assert a.plan["stats"]["restart_seeds"] != b.plan["stats"]["restart_seeds"]
+
+
+def test_identical_blocks_are_one_class():
+    p = load(EX50)
+    blocks = [o for o in p.objects if o.name.startswith("block")]
+    assert blocks[0].class_id == blocks[1].class_id
+    first = [str(g) for g in applicable(p, initial_state(p))]
+    assert any("f=block1" in g for g in first) and not any("f=block2" in g for g in first)
+    # Without pruning both blocks and all six faces of each are tried.
+    assert len(list(applicable(p, initial_state(p), prune=False))) == 2 * 6
+    assert len(first) == 3
+
+
+def test_cache_skips_supersets_of_failed_sets():
+    from planner.search import plan_search
+    p = load(EXAMPLES / "krang_lever_400kg_no_design.yaml")
+    with_cache = plan_search(p)
+    assert with_cache.status is Status.INFEASIBLE
+    # Every failed node was solved (no two nodes share constraints in this domain), so the
+    # cache changes nothing here, but it must not change the verdict either.
+    without = plan_search(p, cache=False)
+    assert without.status is Status.INFEASIBLE
+    assert len(without.attempts) == len(with_cache.attempts)
+
+
+def test_node_budget_makes_the_answer_incomplete():
+    import dataclasses
+    p = load(EXAMPLES / "krang_lever_400kg_no_design.yaml")
+    p = dataclasses.replace(p, solver=dataclasses.replace(p.solver, max_nodes=2))
+    out = solve(p)
+    assert out.status is Status.INCOMPLETE and out.exit_code == 12
+    assert "node budget" in out.plan["explanation"]["summary"]
+
+
+def test_timeout_is_a_status():
+    out = solve_file(EX50, timeout_s=1e-4)
+    assert out.status is Status.TIMEOUT and out.exit_code == 23
+
+
+def test_infeasible_explanation_names_what_binds():
+    out = solve_file(EXAMPLES / "krang_lever_400kg_no_design.yaml")
+    ex = out.plan["explanation"]
+    assert out.status is Status.INFEASIBLE
+    assert all(a["constraint"].startswith("lever_moment") for a in ex["attempts"]
+               if a["failed_action"].startswith("push"))
+    assert ex["closest"]["seed"] is not None
+    assert "lever_moment" in next(iter(ex["binding_constraints"]))
