@@ -16,6 +16,8 @@ from .ground import check_static_args
 from .plan import build_plan, partial_plan
 from .problem import Problem, Status, load_problem
 from .search import SearchResult, plan_search
+from .solve import solve_node
+from .tolerances import TOL
 from .verify import verify_plan
 
 log = logging.getLogger(__name__)
@@ -60,10 +62,41 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
         return v["ok"]
 
     result = plan_search(problem, deadline, progress, accept=accept)
+    if result.status is Status.SOLVED:
+        polish_margin(problem, result, accept, deadline)
     verification = verdicts.get(id(result.x)) if result.status is Status.SOLVED else None
     plan = build_plan(problem, result, time.monotonic() - t0, verification,
                       problem_file or str(problem.file))
     return Outcome(result.status, plan, result)
+
+
+# Force margins the polish tries for, largest first (fractions of the hand-force limit).
+MARGIN_STEPS = (0.5, 0.3, 0.15)
+POLISH_RESTARTS = 2
+
+
+def polish_margin(problem: Problem, result: SearchResult, accept, deadline) -> None:
+    """Give the robot headroom: a feasible design may sit exactly at the force limit, since
+    feasibility is all the search asks. Re-solve the goal node from its own solution with the
+    polishable limits tightened, largest margin first; keep the first design that passes the
+    independent re-check (against the original limits). Deterministic like the search."""
+    key = " ; ".join(map(str, result.path))
+    for m in MARGIN_STEPS:
+        if deadline is not None and time.monotonic() > deadline:
+            return
+        tight = result.model.child()
+        tight.residuals = [dataclasses.replace(r, limit=r.limit * (1 - m)) if r.polish else r
+                           for r in tight.residuals]
+        sol = solve_node(tight, f"{key} ; margin {m}", problem.seed, POLISH_RESTARTS, result.x,
+                         deadline, TOL, lambda x: accept(result.model, x, result.path))
+        result.stats.solves += 1
+        result.stats.restarts += sol.restarts
+        result.stats.restart_seeds.extend(sol.seeds)
+        if sol.feasible:
+            result.x = sol.x
+            result.solve = dataclasses.replace(result.solve, x=sol.x, E=sol.E)
+            result.margin_target = m
+            return
 
 
 def solve_file(path: Path | str, seed: int | None = None, timeout_s: float | None = None,

@@ -33,6 +33,7 @@ class Residual:
     unit: str              # "m", "N", "" ...
     scale: float           # divides the violation before squaring (see Tolerances)
     margin: float = 0.0    # the solver aims this far inside an inequality
+    polish: bool = False   # a limit the margin polish may tighten (the hand force's)
 
     def expr(self) -> ca.SX:
         if self.op == "==":

@@ -132,6 +132,7 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
     s = result.stats
     plan["stats"] = {"time_s": time_s, "nodes_expanded": s.nodes_expanded, "solves": s.solves,
                      "restarts": s.restarts, "cache_hits": s.cache_hits,
+                     "margin_target": result.margin_target,
                      "restart_seeds": s.restart_seeds}
     plan["explanation"] = None if result.status is Status.SOLVED else explanation(result)
     return round_floats(plan)

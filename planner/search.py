@@ -59,6 +59,7 @@ class SearchResult:
     attempts: list[Attempt] = field(default_factory=list)
     stats: SearchStats = field(default_factory=SearchStats)
     reason: str = ""
+    margin_target: float | None = None     # the force margin the polish reached, if any
 
 
 @dataclass

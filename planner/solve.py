@@ -111,6 +111,23 @@ def sample(model: Model, seed: int) -> np.ndarray:
     return np.array([rng.uniform(v.lo, v.hi) for v in model.vars])
 
 
+# Relative sizes of the perturbations of the warm start, tried in turn.
+LOCAL_SCALES = (0.02, 0.05, 0.1, 0.2, 0.4)
+
+
+def start_point(model: Model, seed: int, x_warm: np.ndarray | None, k: int) -> np.ndarray:
+    """Restart k: with a warm start, every other restart perturbs it by a growing fraction of
+    each variable's range (the parent's design is often nearly right: a local search around it
+    finds a child far more often than a start anywhere); the others sample the whole box, which
+    keeps the search from depending on the parent's particular solution."""
+    if x_warm is None or k % 2 == 0:
+        return sample(model, seed)
+    rng = np.random.default_rng(seed)
+    span = np.array([v.hi - v.lo for v in model.vars])
+    scale = LOCAL_SCALES[min(k // 2, len(LOCAL_SCALES) - 1)]
+    return x_warm + rng.normal(0.0, 1.0, len(span)) * scale * span
+
+
 def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
                warm: np.ndarray | None = None, deadline: float | None = None,
                tol: Tolerances = TOL, accept=None, inherited: int = 0) -> SolveResult:
@@ -118,20 +135,22 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     seeded random starts; stop at the first whose E <= tol.feasible_E and which ``accept``
     (the final design's independent re-check, at goal nodes) does not refuse."""
     comp = _Compiled(model)
-    starts: list[tuple[int | None, np.ndarray]] = []
+    starts: list[tuple[int | None, np.ndarray | None]] = []
+    x_warm = None
     if warm is not None:
-        x0 = sample(model, restart_seed(problem_seed, node_key, -1))
-        x0[: len(warm)] = warm
-        starts.append((None, x0))
+        x_warm = sample(model, restart_seed(problem_seed, node_key, -1))
+        x_warm[: len(warm)] = warm
+        starts.append((None, x_warm))
     seeds = [restart_seed(problem_seed, node_key, k) for k in range(restarts)]
+    starts += [(s, None) for s in seeds]
     best = SolveResult(False, None, np.inf, 0, None)
     used: list[int] = []
-    for seed, x0 in starts + [(s, None) for s in seeds]:
+    for k, (seed, x0) in enumerate(starts):
         if deadline is not None and time.monotonic() > deadline:
             best.timed_out = True
             break
         if x0 is None:
-            x0 = sample(model, seed)
+            x0 = start_point(model, seed, x_warm, k)
             used.append(seed)
         x, E = _lm(comp, x0)
         best.restarts += 1

@@ -9,6 +9,7 @@ with the forces the plan states.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -42,6 +43,14 @@ class Check:
                 "limit": float(self.limit), "tolerance": float(self.tol), "ok": bool(self.ok)}
 
 
+@lru_cache(maxsize=256)
+def _body(shape: str, size: tuple, mass_kg: float, com: tuple, file: str | None) -> Body:
+    """Bodies rebuilt from a plan's numbers, cached on those numbers (a goal node may be
+    re-checked several times while its design is polished)."""
+    mesh = trimesh.load(file, force="mesh") if shape == "mesh" else None
+    return make_body(shape, size, mass_kg, com, mesh)
+
+
 class _Scene:
     def __init__(self, plan: dict):
         self.plan = plan
@@ -50,8 +59,8 @@ class _Scene:
         self.poses: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         spec = plan["scene"]["objects"]
         for name, s in spec.items():
-            mesh = trimesh.load(s["file"], force="mesh") if s["shape"] == "mesh" else None
-            self.bodies[name] = make_body(s["shape"], s["size"], s["mass_kg"], s["com"], mesh)
+            self.bodies[name] = _body(s["shape"], tuple(s["size"]), s["mass_kg"],
+                                      tuple(s["com"]), s.get("file"))
             if s.get("fixed"):
                 self.poses[name] = (quat_to_R(s["quaternion_wxyz"]), np.array(s["position"]))
         for name, o in plan["design"]["objects"].items():

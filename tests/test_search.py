@@ -71,7 +71,17 @@ def test_infeasible_explanation_names_what_binds():
     out = solve_file(EXAMPLES / "krang_lever_400kg_no_design.yaml")
     ex = out.plan["explanation"]
     assert out.status is Status.INFEASIBLE
-    assert all(a["constraint"].startswith("lever_moment") for a in ex["attempts"]
-               if a["failed_action"].startswith("push"))
+    pushes = [a for a in ex["attempts"] if a["failed_action"].startswith("push")]
+    assert pushes and all(a["constraint"].startswith(("lever_moment", "reach_band"))
+                          for a in pushes)
+    assert sum(a["constraint"].startswith("lever_moment") for a in pushes) > len(pushes) / 2
     assert ex["closest"]["seed"] is not None
     assert "lever_moment" in next(iter(ex["binding_constraints"]))
+
+
+def test_margin_polish_leaves_headroom_and_keeps_the_limits():
+    out = solve_file(EXAMPLES / "krang_lever_100kg.yaml")
+    m = out.plan["mechanics"]
+    target = out.plan["stats"]["margin_target"]
+    assert target is not None and m["force_margin"] >= target - 1e-3
+    assert out.plan["verification"]["ok"]

@@ -95,8 +95,9 @@ class LeverMoment(Template):
                        eps=TOL.norm_eps)
         s = lever_statics(q)
         fmax = float(args["max_force"])
-        force = lambda what, v, op, lim: Residual(  # noqa: E731
-            label, what, v, op, lim, "N", TOL.force_scale * fmax, TOL.margin_force_rel * fmax)
+        force = lambda what, v, op, lim, polish=False: Residual(  # noqa: E731
+            label, what, v, op, lim, "N", TOL.force_scale * fmax, TOL.margin_force_rel * fmax,
+            polish)
         add = model.add
         add(length_residual(label, "offset of the hand from the effort end", s_h, ">=",
                             offset_min))
@@ -106,7 +107,7 @@ class LeverMoment(Template):
                             s["tau_push"], ">=", 0.01, TOL.margin_m))
         add(length_residual(label, "lever arm of the push about the fulcrum",
                             s["tau_hand"], ">=", 0.01, TOL.margin_m))
-        add(force("hand force", s["hand_force"], "<=", fmax))
+        add(force("hand force", s["hand_force"], "<=", fmax, polish=True))
         add(force("hand force", s["hand_force"], ">=", 0.0))
         add(force("fulcrum normal force on the lever", s["R_n"], ">=", 0.0))
         mu_f = q.mu_fulcrum
