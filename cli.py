@@ -6,6 +6,7 @@ Exit codes (DESIGN §1): 0 solved · 10 proven infeasible · 12 incomplete · 23
 from __future__ import annotations
 
 import logging
+import os
 import sys
 import time
 import traceback
@@ -222,6 +223,97 @@ def check_cmd(ctx, plan):
         ctx.exit(1)
     click.echo(f"{plan}: all {n} checks pass (min clearance "
                f"{v['min_clearance_m'] if v['min_clearance_m'] is not None else float('nan'):.4f} m)")
+
+
+@main.command("bench")
+@click.argument("suite", required=False, type=click.Path(exists=False))
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default="results.jsonl",
+              show_default=True, help="JSONL results; a rerun skips the jobs it holds.")
+@click.option("-j", "--jobs", "n_jobs", type=click.IntRange(min=1), default=os.cpu_count() or 1,
+              show_default="the number of cores", help="Local worker processes.")
+@click.option("--scheduler", metavar="ADDR", help="Run on this Dask distributed scheduler.")
+@click.option("--csv", "csv_path", type=click.Path(dir_okay=False),
+              help="CSV of all records (default: the output with .csv).")
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False),
+              help="Folder for the PNG plots (default: OUTPUT_plots).")
+@click.option("--no-plots", is_flag=True, help="Skip the plots.")
+@click.option("--compare", nargs=2, type=click.Path(exists=True, dir_okay=False),
+              metavar="OLD NEW", help="Compare two results files instead of running.")
+@click.pass_context
+@_guard
+def bench_cmd(ctx, suite, output, n_jobs, scheduler, csv_path, plots_dir, no_plots, compare):
+    """Batch-run a suite file (or a folder of problems); summary, CSV and plots at the end."""
+    from planner import bench, report
+    if compare:
+        click.echo(report.compare(bench.latest(bench.read_records(Path(compare[0]))),
+                                  bench.latest(bench.read_records(Path(compare[1])))))
+        return
+    if not suite:
+        raise click.UsageError("give a SUITE (a suite file or a folder of problems), or --compare")
+    spec = bench.load_suite(suite)
+    results = bench.Results(Path(output))
+    done = results.done()
+    todo = [j for j in spec.jobs if j["id"] not in done]
+    quiet = ctx.obj.get("quiet")
+    if not quiet:
+        click.echo(f"{spec.name}: {len(spec.jobs)} jobs, {len(spec.jobs) - len(todo)} already "
+                   f"in {output}, running {len(todo)} "
+                   f"{'on ' + scheduler if scheduler else f'in {min(n_jobs, max(1, len(todo)))} processes'}",
+                   err=True)
+    bar = _Bar(len(todo), sys.stderr.isatty() and not quiet)
+    t0 = time.monotonic()
+
+    def on_record(rec):
+        results.add(rec)
+        bar.step(rec)
+    try:
+        if todo:
+            if scheduler:
+                bench.run_dask(todo, scheduler, on_record)
+            else:
+                bench.run_local(todo, n_jobs, on_record)
+    finally:
+        bar.close()
+        results.close()
+    wall = time.monotonic() - t0
+    ids = {j["id"] for j in spec.jobs}
+    records = [r for r in bench.latest(bench.read_records(Path(output))) if r["job_id"] in ids]
+    click.echo(report.summary_table(records))
+    if todo and not quiet:
+        click.echo(f"ran {len(todo)} jobs in {wall:.1f} s ({len(todo) / wall:.2f} jobs/s)",
+                   err=True)
+    csv_out = Path(csv_path) if csv_path else Path(output).with_suffix(".csv")
+    report.write_csv(records, csv_out)
+    written = [csv_out]
+    if not no_plots:
+        folder = Path(plots_dir) if plots_dir else Path(output).with_name(Path(output).stem + "_plots")
+        written += report.write_plots(records, folder)
+    if not quiet:
+        click.echo("wrote " + ", ".join(str(p) for p in written), err=True)
+
+
+class _Bar:
+    """A progress bar on stderr, only on a terminal."""
+
+    def __init__(self, total: int, enabled: bool):
+        self.total, self.enabled, self.n, self.bad = total, enabled and total > 0, 0, 0
+        self.t0 = time.monotonic()
+
+    def step(self, rec: dict) -> None:
+        self.n += 1
+        self.bad += rec["status"] in ("crashed", "killed", "worker_killed", "error", "bad_input")
+        if not self.enabled:
+            return
+        frac = self.n / self.total
+        el = time.monotonic() - self.t0
+        eta = el / frac - el if frac else 0
+        bar = "#" * int(30 * frac)
+        click.echo(f"\r[{bar:<30}] {self.n}/{self.total} jobs  {self.bad} failed  "
+                   f"ETA {eta:5.0f} s", err=True, nl=False)
+
+    def close(self) -> None:
+        if self.enabled:
+            click.echo("", err=True)
 
 
 @main.command("list")

@@ -15,7 +15,7 @@ from pathlib import Path
 from .ground import check_static_args
 from .plan import build_plan, partial_plan
 from .problem import Problem, Status, load_problem
-from .search import SearchResult, plan_search
+from .search import VARIANTS, SearchResult, plan_search
 from .solve import solve_node
 from .tolerances import TOL
 from .verify import verify_plan
@@ -31,14 +31,15 @@ class Outcome:
     status: Status
     plan: dict
     search: SearchResult
+    timings: dict = dataclasses.field(default_factory=dict)   # stage -> seconds
 
     @property
     def exit_code(self) -> int:
         return EXIT_CODES[self.status]
 
 
-def load(path: Path | str, seed: int | None = None) -> Problem:
-    problem = load_problem(path)
+def load(path: Path | str, seed: int | None = None, data: dict | None = None) -> Problem:
+    problem = load_problem(path, data)
     check_static_args(problem)
     if seed is not None:
         problem = dataclasses.replace(problem, seed=seed)
@@ -46,28 +47,41 @@ def load(path: Path | str, seed: int | None = None) -> Problem:
 
 
 def solve(problem: Problem, timeout_s: float | None = None, progress=None,
-          problem_file: str | None = None, started: float | None = None) -> Outcome:
+          problem_file: str | None = None, started: float | None = None,
+          variant: str = "smplan") -> Outcome:
     """Plan one problem. ``timeout_s`` is a wall-clock budget counted from ``started`` (default:
-    now), so a caller can include its own loading time in it."""
+    now), so a caller can include its own loading time in it. ``variant`` names a search
+    configuration of ``search.VARIANTS`` (benchmarks run the naive baseline through it)."""
     t0 = time.monotonic() if started is None else started
+    t_search = time.monotonic()
     deadline = None if timeout_s is None else t0 + timeout_s
     verdicts: dict[int, dict] = {}
+    recheck = [0.0]
 
     def accept(model, x, path) -> bool:
+        t = time.monotonic()
         v = verify_plan(partial_plan(problem, model, x, path))
+        recheck[0] += time.monotonic() - t
         if not v["ok"]:
             bad = [c["name"] for c in v["checks"] if not c["ok"]]
             log.info("re-check refused a design: %s", "; ".join(bad[:3]))
         verdicts[id(x)] = v
         return v["ok"]
 
-    result = plan_search(problem, deadline, progress, accept=accept)
-    if result.status is Status.SOLVED:
+    result = plan_search(problem, deadline, progress, accept=accept,
+                         options=VARIANTS[variant])
+    t_polish = time.monotonic()
+    if result.status is Status.SOLVED and variant == "smplan":
         polish_margin(problem, result, accept, deadline)
+    t_out = time.monotonic()
     verification = verdicts.get(id(result.x)) if result.status is Status.SOLVED else None
     plan = build_plan(problem, result, time.monotonic() - t0, verification,
                       problem_file or str(problem.file))
-    return Outcome(result.status, plan, result)
+    t_end = time.monotonic()
+    timings = {"load_s": t_search - t0, "search_s": t_polish - t_search,
+               "recheck_s": recheck[0], "polish_s": t_out - t_polish, "output_s": t_end - t_out,
+               "total_s": t_end - t0}
+    return Outcome(result.status, plan, result, timings)
 
 
 # Force margins the polish tries for, largest first (fractions of the hand-force limit).

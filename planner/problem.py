@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import enum
 import hashlib
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -21,7 +22,7 @@ from .objects import SHAPE_KEYS, builtin_catalog, read_shape_fields
 from .robots import Robot, builtin_robots, load_robot
 from .resources import robots_dir
 from .validate import Reader
-from .yamlio import did_you_mean, load_yaml
+from .yamlio import Marks, did_you_mean, load_yaml
 
 
 class Status(enum.Enum):
@@ -89,9 +90,17 @@ class Problem:
         return {o.name: o for o in self.objects}
 
 
-def load_problem(path: Path | str) -> Problem:
+def load_problem(path: Path | str, data: dict | None = None) -> Problem:
+    """Read and validate a problem file. With ``data``, validate that instead of the file's
+    contents (a benchmark's generated or swept variant); relative paths still resolve against
+    ``path``'s folder and errors name ``path``."""
     path = Path(path)
-    data, marks = load_yaml(path, ProblemError)
+    if data is None:
+        data, marks = load_yaml(path, ProblemError)
+        raw = path.read_bytes()
+    else:
+        marks = Marks(str(path))
+        raw = json.dumps(data, sort_keys=True, default=str).encode()
     r = Reader(data, (), marks, ProblemError)
     r.only(TOP_KEYS, required=("smplan", "domain", "objects", "goal"))
     if r.int("smplan") != 1:
@@ -135,7 +144,6 @@ def load_problem(path: Path | str) -> Problem:
     expect = None
     if r.has("expect"):
         expect = Status(r.str("expect", choices=[s.value for s in Status]))
-    raw = path.read_bytes()
     return Problem(r.str("name", default=path.stem), path, hashlib.sha256(raw).hexdigest(),
                    domain, robot, r.int("seed", 0, minimum=0), world, tuple(objects), goal,
                    expect, solver, r.str("description", default=""))

@@ -108,28 +108,39 @@ def roles_of(path) -> dict[str, str]:
     return roles
 
 
+@dataclass(frozen=True)
+class SearchOptions:
+    prune: bool = True            # class and feature-symmetry pruning
+    cache: bool = True            # skip supersets of constraint sets that failed
+    warm_start: bool = True       # start a child's solve from its parent's solution
+    eager: bool = False           # solve every child when its parent is expanded (Alg. 1)
+    finite_differences: bool = False   # Jacobians by forward differences, not CasADi
+
+
+# The variants a benchmark can run side by side, by the names a suite file uses.
+VARIANTS = {
+    "smplan": SearchOptions(),
+    # Algorithm 1 exactly as seed 002 writes it: no pruning, no cache, no warm start, every
+    # applicable action solved at expansion, derivatives by finite differences.
+    "naive": SearchOptions(prune=False, cache=False, warm_start=False, eager=True,
+                           finite_differences=True),
+}
+
+
 def plan_search(problem: Problem, deadline: float | None = None, progress=None,
                 prune: bool = True, cache: bool = True, warm_start: bool = True,
-                accept=None) -> SearchResult:
-    """Depth-first search over ground actions; ``accept(model, x)`` re-checks a goal node's
-    design independently (a goal is reached only when it passes)."""
+                accept=None, options: SearchOptions | None = None) -> SearchResult:
+    """Depth-first search over ground actions; ``accept(model, x, path)`` re-checks a goal
+    node's design independently (a goal is reached only when it passes)."""
+    opt = options or SearchOptions(prune=prune, cache=cache, warm_start=warm_start)
     goal = goal_literals(problem)
     consts = constants(problem)
     result = SearchResult(Status.INFEASIBLE)
     stats = result.stats
     failed_sets: list[frozenset] = []
-    root = _Node(initial_state(problem), Model(problem), None, ())
-    stack: list[tuple[_Node, GroundAction]] = [(root, ga) for ga in
-                                               reversed(list(applicable(problem, root.state, prune)))]
-    while stack:
-        if deadline is not None and time.monotonic() > deadline:
-            result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
-            return result
-        if stats.nodes_expanded >= problem.solver.max_nodes:
-            result.status = Status.INCOMPLETE
-            result.reason = f"node budget of {problem.solver.max_nodes} spent"
-            return result
-        parent, ga = stack.pop()
+
+    def attempt(parent: _Node, ga: GroundAction):
+        """Solve one child. Returns (node or None, is_goal); records stats and failures."""
         path = parent.path + (ga,)
         key = " ; ".join(map(str, path))
         try:
@@ -138,29 +149,28 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             log.warning("could not build %s: %s", key, exc)
             result.status = Status.INCOMPLETE
             result.reason = f"could not build the constraints of {ga}: {exc}"
-            continue
+            return None, False
         cset = frozenset(model.constraint_keys)
-        hit = next((s for s in failed_sets if s <= cset), None) if cache else None
-        if hit is not None:
+        if opt.cache and any(f <= cset for f in failed_sets):
             stats.cache_hits += 1
             result.attempts.append(Attempt(tuple(map(str, path)), roles_of(path), str(ga),
                                            "contains a constraint set that already failed", "",
                                            np.inf, None, cached=True))
-            continue
+            return None, False
         child_state = apply(parent.state, ga, consts)
         is_goal = goal <= child_state
         check = (lambda x, m=model, p=path: accept(m, x, p)) if (is_goal and accept) else None
         sol = solve_node(model, key, problem.seed, problem.solver.restarts,
-                         parent.x if warm_start else None, deadline, TOL, check,
-                         inherited=len(parent.model.residuals))
+                         parent.x if opt.warm_start else None, deadline, TOL, check,
+                         inherited=len(parent.model.residuals),
+                         finite_differences=opt.finite_differences)
         stats.solves += 1
         stats.restarts += sol.restarts
         stats.restart_seeds.extend(sol.seeds)
         if progress:
             progress(stats, key)
         if sol.timed_out and not sol.feasible:
-            result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
-            return result
+            raise _Timeout
         if not sol.feasible:
             failed_sets.append(cset)
             w = sol.worst
@@ -169,13 +179,62 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
                                            (f"{w.residual.constraint.split('[')[0]}: "
                                             f"{w.residual.what}") if w else "", sol.E, sol.seed))
             log.debug("infeasible: %s (E=%.3g)", key, sol.E)
-            continue
+            return None, False
         if is_goal:
             result.status, result.model, result.x, result.path, result.solve = (
                 Status.SOLVED, model, sol.x, path, sol)
-            return result
-        stats.nodes_expanded += 1
-        node = _Node(child_state, model, sol.x, path)
-        children = list(applicable(problem, child_state, prune))
-        stack.extend((node, c) for c in reversed(children))
+        return _Node(child_state, model, sol.x, path), is_goal
+
+    def budget_left() -> bool:
+        if deadline is not None and time.monotonic() > deadline:
+            raise _Timeout
+        if stats.nodes_expanded >= problem.solver.max_nodes:
+            result.status = Status.INCOMPLETE
+            result.reason = f"node budget of {problem.solver.max_nodes} spent"
+            return False
+        return True
+
+    root = _Node(initial_state(problem), Model(problem), None, ())
+    try:
+        if opt.eager:
+            _eager(root, attempt, budget_left, stats, problem, opt)
+        else:
+            _lazy(root, attempt, budget_left, stats, problem, opt)
+    except _Timeout:
+        result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
     return result
+
+
+class _Timeout(Exception):
+    pass
+
+
+def _lazy(root, attempt, budget_left, stats, problem, opt) -> None:
+    """Solve a node when it is popped: the stack holds (parent, action) pairs."""
+    stack = [(root, ga) for ga in reversed(list(applicable(problem, root.state, opt.prune)))]
+    while stack and budget_left():
+        parent, ga = stack.pop()
+        node, is_goal = attempt(parent, ga)
+        if node is None:
+            continue
+        if is_goal:
+            return
+        stats.nodes_expanded += 1
+        stack.extend((node, c) for c in reversed(list(applicable(problem, node.state,
+                                                                 opt.prune))))
+
+
+def _eager(root, attempt, budget_left, stats, problem, opt) -> None:
+    """Algorithm 1 as written: expanding a state solves every applicable action, pushes the
+    feasible children, and returns at the first that reaches the goal."""
+    stack = [root]
+    while stack and budget_left():
+        state = stack.pop()
+        stats.nodes_expanded += 1
+        for ga in applicable(problem, state.state, opt.prune):
+            node, is_goal = attempt(state, ga)
+            if node is None:
+                continue
+            if is_goal:
+                return
+            stack.append(node)

@@ -130,7 +130,8 @@ def start_point(model: Model, seed: int, x_warm: np.ndarray | None, k: int) -> n
 
 def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
                warm: np.ndarray | None = None, deadline: float | None = None,
-               tol: Tolerances = TOL, accept=None, inherited: int = 0) -> SolveResult:
+               tol: Tolerances = TOL, accept=None, inherited: int = 0,
+               finite_differences: bool = False) -> SolveResult:
     """Try the warm start (parent's solution extended with samples) and then ``restarts``
     seeded random starts; stop at the first whose E <= tol.feasible_E and which ``accept``
     (the final design's independent re-check, at goal nodes) does not refuse."""
@@ -152,7 +153,7 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
         if x0 is None:
             x0 = start_point(model, seed, x_warm, k)
             used.append(seed)
-        x, E = _lm(comp, x0)
+        x, E = _lm(comp, x0, finite_differences)
         best.restarts += 1
         if E < best.E:
             best.x, best.E, best.seed = x, E, seed
@@ -176,10 +177,12 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     return best
 
 
-def _lm(comp: _Compiled, x0: np.ndarray) -> tuple[np.ndarray, float]:
+def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
+        ) -> tuple[np.ndarray, float]:
     method = "lm" if comp.m >= comp.n else "trf"
+    jac = "2-point" if finite_differences else comp.J
     try:
-        sol = least_squares(comp.r, x0, jac=comp.J, method=method, xtol=1e-12, ftol=1e-12,
+        sol = least_squares(comp.r, x0, jac=jac, method=method, xtol=1e-12, ftol=1e-12,
                             gtol=1e-12, max_nfev=MAX_EVALS_PER_VAR * (comp.n + 1))
         x = sol.x
     except (ValueError, np.linalg.LinAlgError):
