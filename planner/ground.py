@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .constraints import TEMPLATES, Feature, PointRef
-from .domain import CHOICES, TYPES, Action, Domain, Expr
+from .domain import CHOICES, TYPES, Action, Expr
 from .errors import ProblemError
 from .problem import Problem
 

@@ -199,14 +199,3 @@ def worst_condition(model: Model, comp: _Compiled, x: np.ndarray) -> Worst | Non
     r = comp.r(x)[: comp.m]
     i = int(np.argmax(np.abs(r)))
     return Worst(model.residuals[i], float(vals[i]))
-
-
-def residual_values(model: Model, x: np.ndarray) -> np.ndarray:
-    f = ca.Function("v", [model.x], [ca.vertcat(*[r.value for r in model.residuals])])
-    return np.array(f(x)).ravel()
-
-
-def evaluate(model: Model, x: np.ndarray, expr) -> np.ndarray:
-    """Evaluate any expression of the node's variables at x, as a flat numpy array."""
-    f = ca.Function("e", [model.x], [ca.DM(expr) if not isinstance(expr, ca.SX) else expr])
-    return np.array(f(x)).ravel()

@@ -2,7 +2,6 @@
 import copy
 import json
 
-import pytest
 
 from conftest import EXAMPLES
 from planner.api import load, solve, solve_file

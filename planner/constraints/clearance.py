@@ -6,8 +6,6 @@ re-checks the result in verification.
 """
 from __future__ import annotations
 
-import casadi as ca
-
 from ..model import length_residual
 from . import Template
 from .contact import plane_distance
@@ -40,5 +38,3 @@ class AboveGround(Template):
             z = model.point_W(a, v)[2]
             model.add(length_residual(label, f"corner {i} height", z, ">=", 0.0))
 
-
-__all__ = ["MinDistance", "AboveGround", "ca"]

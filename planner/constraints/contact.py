@@ -7,7 +7,6 @@ import numpy as np
 
 from ..mechanics import face_inward_distances
 from ..model import length_residual
-from ..tolerances import TOL
 from . import Template
 
 
@@ -156,5 +155,3 @@ def resolve_point(model, pt):
         return model.points[("hand", pt.obj)]
     return model.point_W(pt.obj, np.asarray(pt.p_O, float))
 
-
-__all__ = ["FaceOnFace", "EdgeOnFace", "PointOnFace", "TOL"]
