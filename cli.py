@@ -116,13 +116,17 @@ def _run(ctx, problem_path: str, seed, timeout):
 @click.option("--seed", type=click.IntRange(min=0), help="Override the problem's seed.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True),
               help="Wall-clock budget for the whole run (s).")
+@click.option("--png", type=click.Path(dir_okay=False), help="Also draw the design here.")
 @_verbosity
 @click.pass_context
 @_guard
-def solve_cmd(ctx, problem, output, seed, timeout):
+def solve_cmd(ctx, problem, output, seed, timeout, png):
     """Plan one design; the plan JSON goes to stdout or -o."""
     outcome = _run(ctx, problem, seed, timeout)
     text = dumps(outcome.plan)
+    if png and outcome.status is Status.SOLVED:
+        from planner.render import render
+        render(outcome.plan, Path(png))
     if output:
         Path(output).write_text(text)
     else:
@@ -223,6 +227,20 @@ def check_cmd(ctx, plan):
         ctx.exit(1)
     click.echo(f"{plan}: all {n} checks pass (min clearance "
                f"{v['min_clearance_m'] if v['min_clearance_m'] is not None else float('nan'):.4f} m)")
+
+
+@main.command("show")
+@click.argument("plan", type=click.Path(dir_okay=False))
+@click.option("--png", type=click.Path(dir_okay=False), required=True,
+              help="Write the picture here.")
+@_guard
+def show_cmd(plan, png):
+    """Draw a plan: side and top views, robot, contacts and the push."""
+    from planner.render import render
+    data = read_plan(Path(plan))
+    if data["status"] != "solved":
+        raise BadInput(f"{plan}: status {data['status']}: no design to draw")
+    click.echo(f"wrote {render(data, Path(png))}")
 
 
 @main.command("bench")

@@ -69,4 +69,4 @@ actions:
           lift: lift_point(load)
           max_force: goal.max_hand_force
           friction: world.friction
-      - reach_band: {point: hand($l), band: robot.reach_band}
+      - reachable: {lever: $l}

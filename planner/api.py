@@ -71,7 +71,7 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
     result = plan_search(problem, deadline, progress, accept=accept,
                          options=VARIANTS[variant])
     t_polish = time.monotonic()
-    if result.status is Status.SOLVED and variant == "smplan":
+    if result.status is Status.SOLVED and variant != "naive":
         polish_margin(problem, result, accept, deadline)
     t_out = time.monotonic()
     verification = verdicts.get(id(result.x)) if result.status is Status.SOLVED else None

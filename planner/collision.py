@@ -30,3 +30,26 @@ def signed_distance(a: fcl.CollisionObject, b: fcl.CollisionObject) -> float:
     req = fcl.DistanceRequest(enable_signed_distance=True)
     res = fcl.DistanceResult()
     return float(fcl.distance(a, b, req, res))
+
+
+def penetrations(model, x, tol_m: float) -> list[tuple[str, str, float]]:
+    """Pairs of a node's placed (and fixed) objects that interpenetrate by more than tol_m at
+    x: the search's cheap reject (microseconds a pair) before a node is accepted."""
+    import casadi as ca
+    names = sorted(model.poses)
+    f = ca.Function("poses", [model.x], [ca.vertcat(*[ca.vertcat(ca.vec(model.poses[n][0]),
+                                                                 model.poses[n][1])
+                                                      for n in names])])
+    flat = np.array(f(x)).ravel()
+    objs = {}
+    for i, n in enumerate(names):
+        R = flat[12 * i: 12 * i + 9].reshape(3, 3, order="F")
+        p = flat[12 * i + 9: 12 * i + 12]
+        objs[n] = collision_object(model.problem.object(n).body, R, p)
+    out = []
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            d = signed_distance(objs[a], objs[b])
+            if d < -tol_m:
+                out.append((a, b, d))
+    return out

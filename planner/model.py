@@ -69,16 +69,27 @@ class Model:
     placements: dict[str, Placement] = field(default_factory=dict)
     residuals: list[Residual] = field(default_factory=list)
     points: dict[tuple[str, str], ca.SX] = field(default_factory=dict)   # ("hand", lever) -> p_W
+    quantities: dict[tuple[str, str], ca.SX] = field(default_factory=dict)  # ("hand_force", l)
     contacts: list[dict] = field(default_factory=list)             # with a symbolic "point"
     reports: dict[str, dict[str, ca.SX]] = field(default_factory=dict)
     constraint_keys: list[str] = field(default_factory=list)
     constraint_uses: list[dict] = field(default_factory=list)      # template + resolved args
+    # (residuals, variables) before the first robot-pose constraint, when there is one: the
+    # search can solve the design alone first (see search.SearchOptions.staged).
+    stage_split: tuple[int, int] | None = None
 
     def child(self) -> "Model":
         return Model(self.problem, list(self.vars), list(self.syms), dict(self.poses),
                      dict(self.placements), list(self.residuals), dict(self.points),
-                     list(self.contacts), dict(self.reports), list(self.constraint_keys),
-                     list(self.constraint_uses))
+                     dict(self.quantities), list(self.contacts), dict(self.reports),
+                     list(self.constraint_keys), list(self.constraint_uses), self.stage_split)
+
+    def design_only(self) -> "Model":
+        """This model cut before its robot-pose constraints (those only add variables)."""
+        nr, nv = self.stage_split
+        m = self.child()
+        m.residuals, m.vars, m.syms = m.residuals[:nr], m.vars[:nv], m.syms[:nv]
+        return m
 
     # --- variables and poses -----------------------------------------------------------
 

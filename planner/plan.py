@@ -95,17 +95,48 @@ def mechanics_block(model, x) -> dict | None:
                       "ideal_mechanical_advantage": float(v["effort_arm_m"][0] / v["load_arm_m"][0])}}
 
 
-def robot_block(problem: Problem, mech: dict | None) -> dict | None:
+def robot_block(problem: Problem, model, x, mech: dict | None) -> dict | None:
     r = problem.robot
     if r is None:
         return None
-    out = {"name": r.name, "max_hand_force_N": r.max_hand_force_N,
-           "reach_band": {"min_height_m": r.reach_band_m[0], "max_height_m": r.reach_band_m[1]}}
-    if mech is not None:
+    out = {"name": r.name, "file": str(r.file), "max_hand_force_N": r.max_hand_force_N}
+    rep = model.reports.get("robot") if model is not None else None
+    if rep is not None and r.chain is not None:
+        chain = r.chain
+        base = _num(model, x, rep["base"])
+        joints = _num(model, x, rep["joints"])
+        torques = _num(model, x, rep["torques"])
+        lean = float(_num(model, x, rep["lean"])[0])
+        out.update({
+            "base": {"x": float(base[0]), "y": float(base[1]), "yaw": float(base[2])},
+            "base_type": chain.base.kind, "lean_rad": lean,
+            "arm_mode": "braked" if any(j.braked for j in chain.joints) else "free",
+            "posture": chain.posture or None,
+            "joints": {j.name: float(v) for j, v in zip(chain.joints, joints)},
+            "joint_limits_rad": {j.name: [j.lower, j.upper] for j in chain.joints},
+            "joint_torques_Nm": {j.name: float(v) for j, v in zip(chain.joints, torques)},
+            "torque_limits_Nm": {j.name: j.torque_Nm for j in chain.joints},
+            "hand_point": _num(model, x, rep["hand"]).tolist()})
+        if chain.base.kind == "balancing":
+            out["balance"] = {"lean_rad": lean, "max_lean_rad": chain.base.max_lean_rad,
+                              "margin_rad": chain.base.max_lean_rad - abs(lean)}
+    elif r.reach_band_m is not None and mech is not None:
         z = mech["hand_point"][2]
-        out["reach_band"]["hand_height_m"] = z
-        out["reach_band"]["ok"] = bool(r.reach_band_m[0] <= z <= r.reach_band_m[1])
+        out["reach_band"] = {"min_height_m": r.reach_band_m[0],
+                             "max_height_m": r.reach_band_m[1], "hand_height_m": z,
+                             "ok": bool(r.reach_band_m[0] <= z <= r.reach_band_m[1])}
     return out
+
+
+def robot_flags(plan: dict) -> None:
+    """reach_ok / torque_ok / balance_ok from the independent re-check's robot checks."""
+    rb, v = plan.get("robot"), plan.get("verification")
+    if not rb or not v or "joints" not in rb:
+        return
+    for flag, word in (("reach_ok", ": reach:"), ("torque_ok", ": torque:"),
+                       ("balance_ok", ": balance:"), ("clear_ok", ": collision:")):
+        mine = [c["ok"] for c in v["checks"] if word in c["name"]]
+        rb[flag] = bool(mine) and all(mine) if flag != "balance_ok" or mine else True
 
 
 def partial_plan(problem: Problem, model, x, path) -> dict:
@@ -113,7 +144,7 @@ def partial_plan(problem: Problem, model, x, path) -> dict:
     mech = mechanics_block(model, x)
     return {"format": FORMAT, "scene": scene_block(problem),
             "design": design_block(problem, model, x, path), "mechanics": mech,
-            "robot": robot_block(problem, mech), "tolerances": TOL.as_dict()}
+            "robot": robot_block(problem, model, x, mech), "tolerances": TOL.as_dict()}
 
 
 def build_plan(problem: Problem, result: SearchResult, time_s: float,
@@ -125,6 +156,7 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
         part = partial_plan(problem, result.model, result.x, result.path)
         plan.update({k: part[k] for k in ("design", "mechanics", "robot")})
         plan["verification"] = {"residual": result.solve.E, **(verification or {})}
+        robot_flags(plan)
     else:
         plan.update({"design": None, "mechanics": None, "robot": None, "verification": None})
     plan["scene"] = scene_block(problem)
@@ -140,7 +172,8 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
 
 def explanation(result: SearchResult) -> dict:
     tried = [a for a in result.attempts if not a.cached]
-    best = min(tried, key=lambda a: a.residual, default=None)
+    # Closest: an attempt whose design worked and only the robot failed got furthest.
+    best = min(tried, key=lambda a: (not a.design_ok, a.residual), default=None)
     binding: dict[str, int] = {}
     for a in tried:
         binding[a.constraint] = binding.get(a.constraint, 0) + 1
@@ -161,7 +194,7 @@ def _attempt(a) -> dict:
     return {"roles": a.roles, "path": list(a.path), "failed_action": a.action,
             "constraint": a.constraint, "message": a.message,
             "best_residual": a.residual if np.isfinite(a.residual) else None, "seed": a.seed,
-            "skipped_by_cache": a.cached}
+            "skipped_by_cache": a.cached, "design_ok": a.design_ok}
 
 
 def round_floats(v, digits: int = 10):

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .collision import penetrations
 from .constraints import TEMPLATES
 from .ground import GroundAction, applicable, apply, constants, goal_literals, initial_state, \
     resolve_args
@@ -38,6 +39,7 @@ class Attempt:
     residual: float                     # its best E
     seed: int | None
     cached: bool = False                # skipped: contains a constraint set that failed
+    design_ok: bool = False             # the design worked alone; the robot's pose did not
 
 
 @dataclass
@@ -83,6 +85,8 @@ def extend(problem: Problem, model: Model, ga: GroundAction) -> Model:
     for use in ga.action.constraints:
         tmpl = TEMPLATES[use.template]
         args = resolve_args(problem, use.template, use.args, b)
+        if tmpl.ROBOT_POSE and m.stage_split is None:
+            m.stage_split = (len(m.residuals), len(m.vars))
         label = tmpl.label(args)
         tmpl.build(m, args, label)
         m.constraint_keys.append(label)
@@ -115,6 +119,9 @@ class SearchOptions:
     warm_start: bool = True       # start a child's solve from its parent's solution
     eager: bool = False           # solve every child when its parent is expanded (Alg. 1)
     finite_differences: bool = False   # Jacobians by forward differences, not CasADi
+    # Solve a node with a robot pose in two steps: the design alone, then design and pose
+    # together from that design. A design that fails mechanically never pays for the robot.
+    staged: bool = True
 
 
 # The variants a benchmark can run side by side, by the names a suite file uses.
@@ -123,7 +130,9 @@ VARIANTS = {
     # Algorithm 1 exactly as seed 002 writes it: no pruning, no cache, no warm start, every
     # applicable action solved at expansion, derivatives by finite differences.
     "naive": SearchOptions(prune=False, cache=False, warm_start=False, eager=True,
-                           finite_differences=True),
+                           finite_differences=True, staged=False),
+    # The robot pose solved only jointly with the design (for the measurement in the README).
+    "joint": SearchOptions(staged=False),
 }
 
 
@@ -159,14 +168,32 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             return None, False
         child_state = apply(parent.state, ga, consts)
         is_goal = goal <= child_state
-        check = (lambda x, m=model, p=path: accept(m, x, p)) if (is_goal and accept) else None
-        sol = solve_node(model, key, problem.seed, problem.solver.restarts,
-                         parent.x if opt.warm_start else None, deadline, TOL, check,
-                         inherited=len(parent.model.residuals),
-                         finite_differences=opt.finite_differences)
-        stats.solves += 1
-        stats.restarts += sol.restarts
-        stats.restart_seeds.extend(sol.seeds)
+        if is_goal and accept:
+            check = (lambda x, m=model, p=path: accept(m, x, p))
+        else:
+            check = (lambda x, m=model: not penetrations(m, x, TOL.penetration_m))
+        warm = parent.x if opt.warm_start else None
+        solve = lambda m, w, chk, inh: solve_node(  # noqa: E731
+            m, key, problem.seed, problem.solver.restarts, w, deadline, TOL, chk,
+            inherited=inh, finite_differences=opt.finite_differences)
+        sol = None
+        held = len(parent.model.residuals)
+        if opt.staged and model.stage_split and model.stage_split[0] > held:
+            first = solve(model.design_only(), warm, None, held)
+            stats.solves += 1
+            stats.restarts += first.restarts
+            stats.restart_seeds.extend(first.seeds)
+            if first.feasible:
+                # The design works on its own: if the pose fails, say what of the robot's
+                # binds while the design holds.
+                warm, held = first.x, model.stage_split[0]
+            else:
+                sol = first
+        if sol is None:
+            sol = solve(model, warm, check, held)
+            stats.solves += 1
+            stats.restarts += sol.restarts
+            stats.restart_seeds.extend(sol.seeds)
         if progress:
             progress(stats, key)
         if sol.timed_out and not sol.feasible:
@@ -177,7 +204,8 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             result.attempts.append(Attempt(tuple(map(str, path)), roles_of(path), str(ga),
                                            w.message if w else "no solution",
                                            (f"{w.residual.constraint.split('[')[0]}: "
-                                            f"{w.residual.what}") if w else "", sol.E, sol.seed))
+                                            f"{w.residual.what}") if w else "", sol.E, sol.seed,
+                                           design_ok=held > len(parent.model.residuals)))
             log.debug("infeasible: %s (E=%.3g)", key, sol.E)
             return None, False
         if is_goal:

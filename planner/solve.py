@@ -40,7 +40,7 @@ class SolveResult:
     x: np.ndarray | None           # the best point found (feasible or not)
     E: float                       # its total squared scaled violation
     restarts: int                  # restarts run
-    seed: int | None               # the restart seed that produced x (None: the warm start)
+    seed: int | None               # the seed of the start that produced x
     seeds: list[int] = field(default_factory=list)
     worst: Worst | None = None
     timed_out: bool = False
@@ -139,9 +139,11 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     starts: list[tuple[int | None, np.ndarray | None]] = []
     x_warm = None
     if warm is not None:
-        x_warm = sample(model, restart_seed(problem_seed, node_key, -1))
+        # The warm start's new variables are sampled too: its seed says from what.
+        warm_seed = restart_seed(problem_seed, node_key, -1)
+        x_warm = sample(model, warm_seed)
         x_warm[: len(warm)] = warm
-        starts.append((None, x_warm))
+        starts.append((warm_seed, x_warm))
     seeds = [restart_seed(problem_seed, node_key, k) for k in range(restarts)]
     starts += [(s, None) for s in seeds]
     best = SolveResult(False, None, np.inf, 0, None)
@@ -170,9 +172,9 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
         # least-squares compromise of the restarts above bends the parent's geometry instead.
         w = np.ones(comp.m)
         w[:inherited] = DIAGNOSIS_WEIGHT
-        x, _ = _lm(_Compiled(model, w), starts[0][1])
-        worst = worst_condition(model, comp, x)
-        if worst is not None:
+        x, E = _lm(_Compiled(model, w), starts[0][1])
+        worst = worst_condition(model, comp, x) if np.isfinite(E) else None
+        if worst is not None and np.isfinite(worst.value):
             best.worst = worst
     return best
 
@@ -181,6 +183,8 @@ def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
         ) -> tuple[np.ndarray, float]:
     method = "lm" if comp.m >= comp.n else "trf"
     jac = "2-point" if finite_differences else comp.J
+    if not np.all(np.isfinite(comp.r(x0))):
+        return x0, np.inf
     try:
         sol = least_squares(comp.r, x0, jac=jac, method=method, xtol=1e-12, ftol=1e-12,
                             gtol=1e-12, max_nfev=MAX_EVALS_PER_VAR * (comp.n + 1))
@@ -189,7 +193,7 @@ def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
         x = x0
     r = comp.r(x)
     E = float(r @ r)
-    return x, (E if np.isfinite(E) else np.inf)
+    return x, (E if np.isfinite(E) else np.inf)     # a NaN anywhere is no solution
 
 
 def worst_condition(model: Model, comp: _Compiled, x: np.ndarray) -> Worst | None:

@@ -20,6 +20,7 @@ from .collision import collision_object, signed_distance
 from .geometry import quat_to_R
 from .mechanics import LeverInput, face_inward_distances, lever_statics, support_reaction
 from .tolerances import Tolerances
+from .verify_robot import verify_reachable
 
 
 @dataclass
@@ -293,7 +294,8 @@ VERIFIERS = {"com_over_face": _com_over_face, "edge_on_face": _edge_on_face,
              "point_on_face": _point_on_face, "face_on_face": _face_on_face,
              "min_distance": _min_distance, "above_ground": _above_ground,
              "reach_band": _reach_band, "lever_moment": _lever_moment,
-             "square_to_face": _square_to_face}
+             "square_to_face": _square_to_face,
+             "reachable": lambda sc, a, label: verify_reachable(sc, a, label, Check)}
 
 
 def _global_checks(sc: _Scene) -> tuple[list[Check], list[dict], float]:

@@ -16,7 +16,9 @@ def test_solve_to_stdout_is_valid_json(run):
     assert res.exit_code == 0
     plan = json.loads(res.stdout)
     assert plan["format"] == "smplan/plan@1" and plan["status"] == "solved"
-    assert plan["robot"]["reach_band"]["ok"] is True
+    rb = plan["robot"]
+    assert rb["reach_ok"] and rb["torque_ok"] and rb["balance_ok"] and rb["clear_ok"]
+    assert set(rb["joints"]) == set(rb["joint_torques_Nm"]) == set(rb["torque_limits_Nm"])
 
 
 def test_validate_accepts_builtin_files(run):

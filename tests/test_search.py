@@ -71,7 +71,7 @@ def test_infeasible_explanation_names_what_binds():
     ex = out.plan["explanation"]
     assert out.status is Status.INFEASIBLE
     pushes = [a for a in ex["attempts"] if a["failed_action"].startswith("push")]
-    assert pushes and all(a["constraint"].startswith(("lever_moment", "reach_band"))
+    assert pushes and all(a["constraint"].startswith(("lever_moment", "reachable"))
                           for a in pushes)
     assert sum(a["constraint"].startswith("lever_moment") for a in pushes) > len(pushes) / 2
     assert ex["closest"]["seed"] is not None

@@ -43,6 +43,7 @@ class Template:
     NAME = ""
     ARGS: dict[str, str] = {}
     OPTIONAL: dict[str, object] = {}
+    ROBOT_POSE = False        # adds the robot's push pose (solved after the design when staged)
 
     @classmethod
     def optional(cls, arg: str) -> bool:
@@ -74,7 +75,8 @@ from .clearance import AboveGround, MinDistance                    # noqa: E402
 from .stability import ComOverFace                                  # noqa: E402
 from .lever import LeverMoment                                      # noqa: E402
 from .reach import ReachBand                                        # noqa: E402
+from .robot import Reachable                                        # noqa: E402
 
 TEMPLATES: dict[str, type[Template]] = {t.NAME: t for t in (
     FaceOnFace, EdgeOnFace, PointOnFace, ComOverFace, MinDistance, AboveGround, LeverMoment,
-    ReachBand, SquareToFace)}
+    ReachBand, SquareToFace, Reachable)}

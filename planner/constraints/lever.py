@@ -94,6 +94,9 @@ class LeverMoment(Template):
                        mu_fulcrum=contact_friction(prob, lever.name, fulc.name, mu), g=g,
                        eps=TOL.norm_eps)
         s = lever_statics(q)
+        model.quantities[("hand_force", lever.name)] = s["hand_force"]
+        model.quantities[("push", lever.name)] = u
+        model.quantities[("axis", lever.name)] = d
         fmax = float(args["max_force"])
         force = lambda what, v, op, lim, polish=False: Residual(  # noqa: E731
             label, what, v, op, lim, "N", TOL.force_scale * fmax, TOL.margin_force_rel * fmax,

@@ -1,5 +1,6 @@
-"""Robot model files. Until the kinematics backend lands, a robot is a hand-force limit and the
-band of hand heights at which it can push down (checked as ``reach_band``, not ``reach``)."""
+"""Robot model files: a hand-force limit, and either a kinematic chain (``kinematics``: the
+push pose is solved with the design, see ``constraints/robot.py``) or only a band of hand
+heights at which the robot can push (checked as ``reach_band``)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -9,6 +10,7 @@ from ..errors import RobotError
 from ..resources import builtin_names, robots_dir
 from ..validate import Reader
 from ..yamlio import load_yaml
+from .model import Chain, read_chain
 
 
 @dataclass(frozen=True)
@@ -18,7 +20,8 @@ class Robot:
     file: Path
     mass_kg: float
     max_hand_force_N: float
-    reach_band_m: tuple[float, float]      # lowest and highest hand height for a push (m)
+    reach_band_m: tuple[float, float] | None   # lowest and highest hand height for a push (m)
+    chain: Chain | None = None
 
 
 def builtin_robots() -> list[str]:
@@ -28,15 +31,21 @@ def builtin_robots() -> list[str]:
 def load_robot(path: Path) -> Robot:
     data, marks = load_yaml(path, RobotError)
     r = Reader(data, (), marks, RobotError)
-    r.only(("smplan_robot", "name", "description", "mass", "max_hand_force", "reach_band"),
-           required=("smplan_robot", "max_hand_force", "reach_band"))
+    r.only(("smplan_robot", "name", "description", "mass", "max_hand_force", "reach_band",
+            "kinematics"), required=("smplan_robot", "max_hand_force"))
     if r.int("smplan_robot") != 1:
         raise r.error("unsupported robot format; this smplan reads format 1", "smplan_robot")
-    band = r.sub("reach_band")
-    band.only(("min_height", "max_height"), required=("min_height", "max_height"))
-    lo, hi = band.number("min_height", nonnegative=True), band.number("max_height", positive=True)
-    if hi <= lo:
-        raise band.error(f"max_height ({hi:g}) must be above min_height ({lo:g})", "max_height")
+    if not r.has("reach_band") and not r.has("kinematics"):
+        raise r.error("give 'kinematics' (a chain) or at least a 'reach_band'")
+    band = None
+    if r.has("reach_band"):
+        b = r.sub("reach_band")
+        b.only(("min_height", "max_height"), required=("min_height", "max_height"))
+        lo, hi = b.number("min_height", nonnegative=True), b.number("max_height", positive=True)
+        if hi <= lo:
+            raise b.error(f"max_height ({hi:g}) must be above min_height ({lo:g})", "max_height")
+        band = (lo, hi)
+    chain = read_chain(r.sub("kinematics")) if r.has("kinematics") else None
+    mass = chain.mass_kg if chain else r.number("mass", default=0.0, nonnegative=True)
     return Robot(r.str("name", default=path.stem), r.str("description", default=""), path,
-                 r.number("mass", default=0.0, nonnegative=True),
-                 r.number("max_hand_force", positive=True), (lo, hi))
+                 mass, r.number("max_hand_force", positive=True), band, chain)

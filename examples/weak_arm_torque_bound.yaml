@@ -1,0 +1,22 @@
+# No design because of joint torque: the pedestal-arm example's scene with a 60 kg load,
+# worked by an arm with hobby-servo joints (examples/robots/weak_arm.yaml: 2 N·m). Every
+# design that works mechanically needs a hand force well inside the 150 N limit, but the arm
+# must hold the hand at least ~0.2 m out from its pedestal, and τ = Jᵀ f then exceeds what its
+# joints can give; the other role assignments fail on the lever's own mechanics.
+smplan: 1
+name: weak-arm-torque-bound
+domain: lever
+robot: robots/weak_arm.yaml
+expect: infeasible
+objects:
+  - name: load
+    shape: box
+    size: [0.4, 0.4, 0.6]
+    mass: 60
+    fixed: true
+    pose: {xyz: [2.0, 0.0, 0.3]}
+    lift: [-0.2, 0.0, -0.25]
+  - {name: block1, from: cinder_block}
+  - {name: plank, from: lumber_2x4, size: [2.5, 0.089, 0.038], mass: 10}
+goal:
+  overturn: load

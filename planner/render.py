@@ -1,0 +1,100 @@
+"""Pictures of a plan: a side view (x–z) and a top view (x–y) of the design, with the robot in
+its push pose, the contacts marked and the push drawn as an arrow with its force."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import ConvexHull
+
+ROLE_COLORS = {"load": "#c0504d", "fulcrum": "#9bbb59", "lever": "#d9a441"}
+
+
+def _hull2d(pts: np.ndarray) -> np.ndarray:
+    try:
+        return pts[ConvexHull(pts).vertices]
+    except Exception:   # degenerate (flat) projections: draw the points' bounding segment
+        return pts[[np.argmin(pts[:, 0]), np.argmax(pts[:, 0])]]
+
+
+def render(plan: dict, out: Path) -> Path:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from .verify import _Scene
+    sc = _Scene(plan)
+    roles = {v: k for k, v in plan["design"]["roles"].items()}
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), gridspec_kw={"width_ratios": [1.4, 1]})
+    views = (("side (x–z)", (0, 2)), ("top (x–y)", (0, 1)))
+    robot_lines = _robot_segments(plan)
+    for ax, (title, (i, j)) in zip(axes, views):
+        for name in sorted(sc.poses):
+            V = sc.W(name, sc.bodies[name].mesh.convex_hull.vertices)[:, [i, j]]
+            poly = _hull2d(V)
+            color = ROLE_COLORS.get(roles.get(name, ""), "#aaaaaa")
+            ax.fill(poly[:, 0], poly[:, 1], color=color, alpha=0.55, ec="k", lw=0.8)
+            c = V.mean(axis=0)
+            ax.annotate(f"{name}" + (f"\n({roles[name]})" if name in roles else ""), c,
+                        ha="center", va="center", fontsize=7)
+        for a, b, r in robot_lines:
+            ax.plot([a[i], b[i]], [a[j], b[j]], color="#4f81bd", lw=max(1.5, 60 * r),
+                    alpha=0.55, solid_capstyle="round")
+        for c in plan["design"]["contacts"]:
+            p = c["point"]
+            ax.plot(p[i], p[j], "o", ms=6, mfc="white", mec="k")
+        m = plan.get("mechanics")
+        if m:
+            H, u = np.array(m["hand_point"]), np.array(m["push_direction"])
+            tail = H - 0.35 * u
+            ax.annotate("", xy=(H[i], H[j]), xytext=(tail[i], tail[j]),
+                        arrowprops=dict(arrowstyle="-|>", color="crimson", lw=2.5))
+            ax.annotate(f"{m['hand_force_N']:.0f} N", (tail[i], tail[j]), color="crimson",
+                        fontsize=9, ha="left", va="bottom")
+            P = np.array(m["pivot_point"])
+            ax.plot(P[i], P[j], "^", color="k", ms=7)
+        if j == 2:
+            ax.axhline(0, color="k", lw=1)
+        ax.set_title(title)
+        ax.set_aspect("equal")
+        ax.grid(True, alpha=0.3)
+        ax.set_xlabel(["x", "y", "z"][i] + " (m)")
+        ax.set_ylabel(["x", "y", "z"][j] + " (m)")
+    fig.suptitle(_caption(plan), fontsize=10)
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def _caption(plan: dict) -> str:
+    roles = ", ".join(f"{k}: {v}" for k, v in plan["design"]["roles"].items())
+    m = plan.get("mechanics") or {}
+    rb = plan.get("robot") or {}
+    line = f"{plan['problem']['name']} — {plan['status']} — {roles}"
+    if m:
+        line += (f"\nhand force {m['hand_force_N']:.0f} N of {m['max_hand_force_N']:.0f} N "
+                 f"(margin {100 * m['force_margin']:.0f} %), lever IMA "
+                 f"{m['lever']['ideal_mechanical_advantage']:.2f}")
+    if "joints" in rb:
+        flags = " ".join(f"{k[:-3]} {'ok' if rb.get(k) else 'FAIL'}"
+                         for k in ("reach_ok", "torque_ok", "balance_ok", "clear_ok") if k in rb)
+        line += f"; {rb['name']}: {flags}"
+        if "balance" in rb:
+            line += f", lean {rb['balance']['lean_rad']:.2f} rad"
+    return line
+
+
+def _robot_segments(plan: dict):
+    rb = plan.get("robot") or {}
+    if "joints" not in rb:
+        return []
+    from .robots.kinematics import frames
+    from .verify_robot import robot_config
+    _, chain, base, lean, q = robot_config(plan)
+    links, fixed = frames(chain, base, lean, np.asarray(q, float))
+    out = []
+    for link, R, p in links + fixed:
+        if link.capsule is not None:
+            out.append((p + R @ link.capsule.p0, p + R @ link.capsule.p1, link.capsule.radius))
+    return out
