@@ -23,7 +23,8 @@ from planner.api import load, solve                   # noqa: E402
 from planner.search import plan_search                # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = ["krang_lever_50kg.yaml", "krang_lever_100kg.yaml", "krang_lever_400kg_no_design.yaml"]
+EXAMPLES = ["krang_lever_50kg.yaml", "krang_lever_100kg.yaml", "krang_lever_400kg_no_design.yaml",
+            "pedestal_arm_lever.yaml"]
 
 
 def main() -> None:

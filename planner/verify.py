@@ -193,6 +193,13 @@ def _min_distance(sc, a, label):
                   sc.tol.penetration_m)]
 
 
+def _clear_of(sc, a, label):
+    d = signed_distance(collision_object(sc.bodies[a["a"]], *sc.poses[a["a"]]),
+                        collision_object(sc.bodies[a["b"]], *sc.poses[a["b"]]))
+    return [Check(f"{label}: signed distance (m)", d, ">=", float(a["min"]),
+                  sc.tol.penetration_m)]
+
+
 def _above_ground(sc, a, label):
     z = float(sc.W(a["object"], sc.bodies[a["object"]].vertices_O)[:, 2].min())
     return [Check(f"{label}: lowest point (m)", z, ">=", 0.0, sc.tol.penetration_m)]
@@ -294,7 +301,7 @@ VERIFIERS = {"com_over_face": _com_over_face, "edge_on_face": _edge_on_face,
              "point_on_face": _point_on_face, "face_on_face": _face_on_face,
              "min_distance": _min_distance, "above_ground": _above_ground,
              "reach_band": _reach_band, "lever_moment": _lever_moment,
-             "square_to_face": _square_to_face,
+             "square_to_face": _square_to_face, "clear_of": _clear_of,
              "reachable": lambda sc, a, label: verify_reachable(sc, a, label, Check)}
 
 

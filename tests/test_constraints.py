@@ -54,3 +54,12 @@ def test_min_distance_keeps_corners_outside_a_plane(problem):
     r = _values(m)
     assert np.abs(r(np.array([1.0, 0, 0]))).max() == 0.0      # well clear of x = 1.75
     assert np.abs(r(np.array([1.7, 0, 0]))).max() > 0.0       # corners past the load's face
+
+
+def test_clear_of_keeps_corners_outside_another_hull(problem):
+    m = Model(problem)
+    m.place_on_ground("block1", "-z")
+    TEMPLATES["clear_of"].build(m, {"a": "block1", "b": "load", "min": 0.0}, "c")
+    r = _values(m)
+    assert np.abs(r(np.array([1.0, 0, 0]))).max() == 0.0
+    assert np.abs(r(np.array([1.8, 0, 0]))).max() > 0.0       # corners inside the load

@@ -2,7 +2,6 @@
 and infeasibility from reach or torque is named."""
 import copy
 import json
-from pathlib import Path
 
 import casadi as ca
 import numpy as np

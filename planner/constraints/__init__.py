@@ -71,7 +71,7 @@ def json_arg(v):
 
 
 from .contact import EdgeOnFace, FaceOnFace, PointOnFace, SquareToFace          # noqa: E402
-from .clearance import AboveGround, MinDistance                    # noqa: E402
+from .clearance import AboveGround, ClearOf, MinDistance           # noqa: E402
 from .stability import ComOverFace                                  # noqa: E402
 from .lever import LeverMoment                                      # noqa: E402
 from .reach import ReachBand                                        # noqa: E402
@@ -79,4 +79,4 @@ from .robot import Reachable                                        # noqa: E402
 
 TEMPLATES: dict[str, type[Template]] = {t.NAME: t for t in (
     FaceOnFace, EdgeOnFace, PointOnFace, ComOverFace, MinDistance, AboveGround, LeverMoment,
-    ReachBand, SquareToFace, Reachable)}
+    ReachBand, SquareToFace, Reachable, ClearOf)}

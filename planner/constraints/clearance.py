@@ -38,3 +38,22 @@ class AboveGround(Template):
             z = model.point_W(a, v)[2]
             model.add(length_residual(label, f"corner {i} height", z, ">=", 0.0))
 
+
+
+class ClearOf(Template):
+    """Every hull corner of a at least ``min`` outside b's hull, by the signed-distance lower
+    bound of ``robot.polytope_distance``. Weaker than a separating plane (two edges can still
+    cross; FCL's reject catches that) but needs no choice of plane. Kept for the measurement
+    in the README; the built-in domains use ``min_distance``."""
+    NAME = "clear_of"
+    ARGS = {"a": "object", "b": "object", "min": "number"}
+    OPTIONAL = {"min": 0.0}
+
+    @classmethod
+    def build(cls, model, args, label):
+        from .robot import polytope_distance
+        a, b = args["a"], args["b"]
+        dmin = float(args.get("min", 0.0))
+        for i, v in enumerate(model.problem.object(a).body.mesh.convex_hull.vertices):
+            d = polytope_distance(model, b, model.point_W(a, v))
+            model.add(length_residual(label, f"corner {i} outside {b}", d, ">=", dmin))
