@@ -65,7 +65,7 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
         if not v["ok"]:
             bad = [c["name"] for c in v["checks"] if not c["ok"]]
             log.info("re-check refused a design: %s", "; ".join(bad[:3]))
-        verdicts[id(x)] = v
+        verdicts[id(x)] = (x, v)       # holding x keeps its id from being reused
         return v["ok"]
 
     result = plan_search(problem, deadline, progress, accept=accept,
@@ -74,7 +74,9 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
     if result.status is Status.SOLVED and variant != "naive":
         polish_margin(problem, result, accept, deadline)
     t_out = time.monotonic()
-    verification = verdicts.get(id(result.x)) if result.status is Status.SOLVED else None
+    verification = None
+    if result.status is Status.SOLVED:
+        _, verification = verdicts[id(result.x)]
     plan = build_plan(problem, result, time.monotonic() - t0, verification,
                       problem_file or str(problem.file))
     t_end = time.monotonic()

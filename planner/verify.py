@@ -94,11 +94,6 @@ class _Scene:
         """Smallest inward distance of p_W (projected into the face's plane) from its edges."""
         return float(min(face_inward_distances(self.face(feat), self.to_O(feat[0], p_W))))
 
-    def mu(self, a: str, b: str) -> float:
-        own = [self.plan["scene"]["objects"][n].get("friction") for n in (a, b)]
-        own = [m for m in own if m is not None]
-        return min(own) if own else self.friction
-
 
 def _point(sc: _Scene, ref: dict) -> np.ndarray:
     if ref["kind"] == "hand":
