@@ -231,16 +231,22 @@ def check_cmd(ctx, plan):
 
 @main.command("show")
 @click.argument("plan", type=click.Path(dir_okay=False))
-@click.option("--png", type=click.Path(dir_okay=False), required=True,
-              help="Write the picture here.")
+@click.option("--png", type=click.Path(dir_okay=False), help="Write the picture here.")
+@click.option("--forces", type=click.Path(dir_okay=False),
+              help="Write the executor steps' forces against the robot's limits here.")
 @_guard
-def show_cmd(plan, png):
-    """Draw a plan: side and top views, robot, contacts and the push."""
-    from planner.render import render
+def show_cmd(plan, png, forces):
+    """Draw a plan: side and top views, robot, contacts and the push; or its forces."""
+    from planner.render import render, render_forces
+    if not png and not forces:
+        raise click.UsageError("give --png and/or --forces")
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         raise BadInput(f"{plan}: status {data['status']}: no design to draw")
-    click.echo(f"wrote {render(data, Path(png))}")
+    if png:
+        click.echo(f"wrote {render(data, Path(png))}")
+    if forces:
+        click.echo(f"wrote {render_forces(data, Path(forces))}")
 
 
 @main.command("bench")

@@ -22,7 +22,8 @@ objects:
     fixed: true
     pose: {xyz: [2.0, 0.0, 0.4], rpy: [0, 0, 0]}
     lift: [-0.25, 0.0, -0.35]
-  - {name: block1, from: cinder_block, pose: {xyz: [0.5, 1.5, 0.1]}}
+  # block1 lies on its side (0.22 m high): the executor must overturn it onto its base face.
+  - {name: block1, from: cinder_block, pose: {xyz: [0.5, 1.5, 0.11], rpy: [1.5708, 0, 0]}}
   - {name: block2, from: cinder_block, pose: {xyz: [1.0, 1.5, 0.1]}}
   - {name: plank_short, from: lumber_2x4, size: [1.7, 0.089, 0.038], mass: 10,
      pose: {xyz: [0.0, -1.5, 0.019]}}

@@ -38,6 +38,9 @@ def scene_block(problem: Problem) -> dict:
         if o.fixed:
             d["position"] = o.p_WO.tolist()
             d["quaternion_wxyz"] = R_to_quat(o.R_WO).tolist()
+        elif o.p_WO is not None:
+            d["initial"] = {"position": o.p_WO.tolist(),
+                            "quaternion_wxyz": R_to_quat(o.R_WO).tolist()}
         objs[o.name] = d
     return {"gravity": problem.world.gravity_mps2, "friction": problem.world.friction,
             "objects": objs}
@@ -157,8 +160,13 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
         plan.update({k: part[k] for k in ("design", "mechanics", "robot")})
         plan["verification"] = {"residual": result.solve.E, **(verification or {})}
         robot_flags(plan)
+        plan["scene"] = scene_block(problem)
+        plan["tolerances"] = TOL.as_dict()
+        from .executor import build_executor
+        plan["executor"] = build_executor(round_floats(plan))
     else:
-        plan.update({"design": None, "mechanics": None, "robot": None, "verification": None})
+        plan.update({"design": None, "mechanics": None, "robot": None, "verification": None,
+                     "executor": []})
     plan["scene"] = scene_block(problem)
     plan["tolerances"] = TOL.as_dict()
     s = result.stats

@@ -98,3 +98,47 @@ def _robot_segments(plan: dict):
         if link.capsule is not None:
             out.append((p + R @ link.capsule.p0, p + R @ link.capsule.p1, link.capsule.radius))
     return out
+
+
+def render_forces(plan: dict, out: Path) -> Path:
+    """The predicted force of each executor step against the robot's limit: the overturn
+    force over the tilt (as seed 001 fig. 8b), grip and arm loads, and the push."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    steps = plan.get("executor") or []
+    curves = [s for s in steps if s["primitive"] == "reorient"]
+    bars = [s for s in steps if s["primitive"] in ("lift", "carry", "push")]
+    ncols = len(curves) + 1
+    fig, axes = plt.subplots(1, ncols, figsize=(5 * ncols, 4), squeeze=False)
+    for ax, s in zip(axes[0], curves):
+        th = np.degrees(s["force_curve"]["tilt_rad"])
+        ax.plot(th, s["force_curve"]["force_N"], color="tab:blue", lw=2,
+                label="push needed (seed 001 eq. 3)")
+        ax.axhline(s["limit_N"], color="crimson", ls="--", label="robot limit")
+        ax.set(xlabel="tilt (deg)", ylabel="horizontal push (N)",
+               title=f"step {s['step']}: overturn {s['object']} {s['from_base_face']} → "
+                     f"{s['to_base_face']}", ylim=(0, max(s["limit_N"], max(
+                         s["force_curve"]["force_N"])) * 1.15))
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    ax = axes[0][-1]
+    labels, vals, lims = [], [], []
+    for s in bars:
+        v = s.get("grip_force_N", s.get("arm_load_N", s.get("force_N")))
+        labels.append(f"{s['step']} {s['primitive']}\n{s['object']}")
+        vals.append(v)
+        lims.append(s["limit_N"])
+    x = np.arange(len(vals))
+    ax.bar(x, vals, color=["tab:green" if v <= L else "tab:red" for v, L in zip(vals, lims)])
+    ax.scatter(x, lims, marker="_", s=900, color="crimson", label="robot limit", zorder=3)
+    ax.set_xticks(x, labels, fontsize=7)
+    ax.set(ylabel="force (N)", title="grip, arm load and push per step")
+    ax.legend(fontsize=8)
+    ax.grid(True, axis="y", alpha=0.3)
+    fig.suptitle(f"{plan['problem']['name']}: forces of the executor steps", fontsize=10)
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out

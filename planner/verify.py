@@ -336,6 +336,10 @@ def verify_plan(plan: dict) -> dict:
     checks, collisions, clearance = _global_checks(sc)
     for use in plan["design"]["constraints"]:
         checks.extend(VERIFIERS[use["template"]](sc, use["args"], use["label"]))
+    if plan.get("executor"):
+        from .executor import check_executor
+        checks += [Check(name, 1.0 if ok else 0.0, "==", 1.0, 0.0) for name, ok, _ in
+                   check_executor(plan)]
     stable = all(c.ok for c in checks if c.name.startswith(("com_over_face", "lever_moment")))
     return {"ok": bool(all(c.ok for c in checks)), "stable": bool(stable),
             "min_clearance_m": None if not np.isfinite(clearance) else clearance,

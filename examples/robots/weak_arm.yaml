@@ -34,3 +34,10 @@ kinematics:
   arm: {mode: free}
   # Upper arm forward, forearm down: the hand about 0.55 m out from the pedestal, 0.75 m up.
   home: {J1: 0.0, J2: 1.2, J3: 0.0, J4: 1.6, J5: 0.0, J6: 0.3, J7: 0.0}
+manipulation:
+  arms: 1
+  arm_spacing: 0.0
+  max_grip_force: 20
+  grip_friction: 0.6
+  max_arm_load: 20
+  max_push_force: 20

@@ -22,6 +22,18 @@ class Robot:
     max_hand_force_N: float
     reach_band_m: tuple[float, float] | None   # lowest and highest hand height for a push (m)
     chain: Chain | None = None
+    manipulation: "Manipulation | None" = None
+
+
+@dataclass(frozen=True)
+class Manipulation:
+    """The limits the executor's steps are checked against."""
+    arms: int
+    arm_spacing_m: float
+    max_grip_force_N: float
+    grip_friction: float
+    max_arm_load_N: float
+    max_push_force_N: float
 
 
 def builtin_robots() -> list[str]:
@@ -32,7 +44,7 @@ def load_robot(path: Path) -> Robot:
     data, marks = load_yaml(path, RobotError)
     r = Reader(data, (), marks, RobotError)
     r.only(("smplan_robot", "name", "description", "mass", "max_hand_force", "reach_band",
-            "kinematics"), required=("smplan_robot", "max_hand_force"))
+            "kinematics", "manipulation"), required=("smplan_robot", "max_hand_force"))
     if r.int("smplan_robot") != 1:
         raise r.error("unsupported robot format; this smplan reads format 1", "smplan_robot")
     if not r.has("reach_band") and not r.has("kinematics"):
@@ -47,5 +59,17 @@ def load_robot(path: Path) -> Robot:
         band = (lo, hi)
     chain = read_chain(r.sub("kinematics")) if r.has("kinematics") else None
     mass = chain.mass_kg if chain else r.number("mass", default=0.0, nonnegative=True)
+    manip = None
+    if r.has("manipulation"):
+        m = r.sub("manipulation")
+        m.only(("arms", "arm_spacing", "max_grip_force", "grip_friction", "max_arm_load",
+                "max_push_force"), required=("arms", "max_grip_force", "grip_friction",
+                                             "max_arm_load", "max_push_force"))
+        manip = Manipulation(m.int("arms", minimum=1), m.number("arm_spacing", 0.0,
+                                                                   nonnegative=True),
+                             m.number("max_grip_force", positive=True),
+                             m.number("grip_friction", positive=True),
+                             m.number("max_arm_load", positive=True),
+                             m.number("max_push_force", positive=True))
     return Robot(r.str("name", default=path.stem), r.str("description", default=""), path,
-                 mass, r.number("max_hand_force", positive=True), band, chain)
+                 mass, r.number("max_hand_force", positive=True), band, chain, manip)

@@ -71,3 +71,11 @@ kinematics:
     # 0.29 m upper arm: about 86 N·m at 300 N. The hand sits about 0.44 m ahead of the wheel
     # axis and 0.53 m above the ground; waist and lean move it from there.
     push: {RJ1: 0.0, RJ2: -1.7708, RJ3: 0.0, RJ4: 1.5708, RJ5: 0.0, RJ6: 0.0, RJ7: 0.0}
+# What the executor checks its steps against (seed 001's primitives, seed 000's carry).
+manipulation:
+  arms: 2
+  arm_spacing: 0.5646          # between the arm bases (m): 2 x 0.2823
+  max_grip_force: 200          # per gripper (N), Schunk parallel gripper class
+  grip_friction: 0.6           # gripper pad on wood or concrete
+  max_arm_load: 150            # vertical load one braked arm may carry (N)
+  max_push_force: 300          # pushing on an object to overturn or slide it (N)

@@ -1,0 +1,79 @@
+"""Executor steps: complete for the lever examples, within Krang's limits, re-checked."""
+import copy
+import json
+
+import numpy as np
+import pytest
+
+from conftest import EXAMPLES
+from planner.api import solve_file
+from planner.executor import build_executor, overturn_force_curve
+from planner.verify import verify_plan
+
+
+@pytest.fixture(scope="module")
+def plan100():
+    return solve_file(EXAMPLES / "krang_lever_100kg.yaml").plan
+
+
+def test_lever_plan_carries_every_primitive(plan100):
+    prims = [s["primitive"] for s in plan100["executor"]]
+    assert prims == ["reorient", "lift", "carry", "place", "lift", "carry", "place", "push"]
+    assert all(s["ok"] for s in plan100["executor"])
+    assert [s["step"] for s in plan100["executor"]] == list(range(1, 9))
+
+
+def test_overturn_matches_the_box_formula():
+    # A 0.2 m deep, 0.22 m high 15 kg block pushed at 3/4 height: F(0) = m g (a/2) / (0.75 h).
+    th, F, th_star = overturn_force_curve(15, 9.81, 0.1, 0.11, 0.2, 0.165)
+    assert F[0] == pytest.approx(15 * 9.81 * 0.1 / 0.165)
+    assert th_star == pytest.approx(np.arctan(0.2 / 0.22))
+    assert F[-1] == pytest.approx(0, abs=1e-9) and np.all(np.diff(F) < 0)
+
+
+def test_reorient_names_the_edge_that_stays_put(plan100):
+    r = plan100["executor"][0]
+    assert (r["from_base_face"], r["to_base_face"], r["pivot_edge"]) == ("-y", "+z", "-y+z")
+    # rel 1e-4: the example lies at rpy 1.5708, not exactly pi/2.
+    assert r["peak_force_N"] == pytest.approx(15 * 9.81 * 0.1 / (0.75 * 0.22), rel=1e-4)
+
+
+def test_lift_grip_is_seed_equation_5(plan100):
+    lift = plan100["executor"][1]
+    assert lift["grip_force_N"] == pytest.approx(15 * 9.81 / (2 * 0.6))
+
+
+def test_carry_puts_the_centre_of_mass_midway(plan100):
+    carry = next(s for s in plan100["executor"] if s["primitive"] == "carry"
+                 and s["object"] == "plank_long")
+    a, b = (np.array(p) for p in carry["hold_points"])
+    com = np.array(plan100["scene"]["objects"]["plank_long"]["initial"]["position"])
+    assert np.allclose((a + b) / 2, com) and np.linalg.norm(b - a) == pytest.approx(0.5646)
+    assert carry["equalize"]["trigger"] == 1.0 and carry["equalize"]["settle_time_s"] == 0.1
+
+
+def test_no_reorient_when_an_equivalent_face_is_down():
+    plan = solve_file(EXAMPLES / "krang_lever_50kg.yaml").plan
+    assert "reorient" not in [s["primitive"] for s in plan["executor"]]
+
+
+def test_check_rebuilds_the_executor(plan100, run, tmp_path):
+    bad = copy.deepcopy(plan100)
+    bad["executor"][1]["grip_force_N"] *= 0.5
+    assert any("executor step 2 lift" in c["name"] and not c["ok"]
+               for c in verify_plan(bad)["checks"])
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps(bad))
+    assert run("check", p).exit_code == 1
+
+
+def test_forces_plot(plan100, run, tmp_path):
+    p = tmp_path / "plan.json"
+    p.write_text(json.dumps(plan100))
+    res = run("show", p, "--forces", tmp_path / "f.png")
+    assert res.exit_code == 0 and (tmp_path / "f.png").stat().st_size > 10_000
+
+
+def test_rebuilding_is_deterministic(plan100):
+    bare = {k: v for k, v in plan100.items() if k != "executor"}
+    assert json.dumps(build_executor(bare)) == json.dumps(build_executor(copy.deepcopy(bare)))
