@@ -78,7 +78,7 @@ def build_executor(plan: dict) -> list[dict]:
         steps.append(_place(name, body, R_d, p_d, role, plan))
     m = plan.get("mechanics")
     if m:
-        steps.append(_push(plan, m, manip))
+        steps.append(_push(sc, plan, m))
     for i, s in enumerate(steps, 1):
         s["step"] = i
     return [{"step": s.pop("step"), **s} for s in steps]
@@ -216,12 +216,10 @@ def _place(name, body, R, p, role, plan) -> dict:
             "approach_direction": approach, "approach": how, "ok": True}
 
 
-def _push(plan, m, manip) -> dict:
+def _push(sc, plan, m) -> dict:
     """The push, with a first stroke estimate: the load must tilt by its tip-over angle; the
     lift point's rise, times the lever's effort/load arm ratio, is the hand's travel (rigid
     lever, small angles; the whole-stroke model is a later issue)."""
-    from .verify import _Scene
-    sc = _Scene(plan)
     load = plan["design"]["roles"]["load"]
     body = sc.bodies[load]
     P, e_P = np.array(m["pivot_point"]), np.array(m["pivot_axis"])

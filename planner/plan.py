@@ -154,21 +154,16 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
                verification: dict | None, problem_file: str) -> dict:
     plan = {"format": FORMAT, "smplan_version": __version__,
             "problem": {"name": problem.name, "file": problem_file, "sha256": problem.sha256},
-            "status": result.status.value, "seed": problem.seed}
+            "status": result.status.value, "seed": problem.seed,
+            "design": None, "mechanics": None, "robot": None, "verification": None,
+            "executor": [], "scene": scene_block(problem), "tolerances": TOL.as_dict()}
     if result.status is Status.SOLVED:
         part = partial_plan(problem, result.model, result.x, result.path)
         plan.update({k: part[k] for k in ("design", "mechanics", "robot")})
         plan["verification"] = {"residual": result.solve.E, **(verification or {})}
         robot_flags(plan)
-        plan["scene"] = scene_block(problem)
-        plan["tolerances"] = TOL.as_dict()
         from .executor import build_executor
         plan["executor"] = build_executor(round_floats(plan))
-    else:
-        plan.update({"design": None, "mechanics": None, "robot": None, "verification": None,
-                     "executor": []})
-    plan["scene"] = scene_block(problem)
-    plan["tolerances"] = TOL.as_dict()
     s = result.stats
     plan["stats"] = {"time_s": time_s, "nodes_expanded": s.nodes_expanded, "solves": s.solves,
                      "restarts": s.restarts, "cache_hits": s.cache_hits,
