@@ -225,13 +225,20 @@ _GIT: list[str] = []
 
 
 def git_revision() -> str:
+    """The checkout smplan runs from (an editable install), else the one the bench is run in
+    (a non-editable install lives in site-packages, outside any repository)."""
     if not _GIT:
-        try:
-            out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                                 cwd=Path(__file__).resolve().parent, timeout=5)
-            _GIT.append(out.stdout.strip() if out.returncode == 0 else "unknown")
-        except (OSError, subprocess.SubprocessError):
-            _GIT.append("unknown")
+        rev = "unknown"
+        for where in (Path(__file__).resolve().parent, Path.cwd()):
+            try:
+                out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True,
+                                     text=True, cwd=where, timeout=5)
+            except (OSError, subprocess.SubprocessError):
+                continue
+            if out.returncode == 0:
+                rev = out.stdout.strip()
+                break
+        _GIT.append(rev)
     return _GIT[0]
 
 
