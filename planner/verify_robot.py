@@ -73,16 +73,21 @@ def verify_reachable(sc, args, label, Check):
                          float(stated[j.name]), 1e-3 * j.torque_Nm))
     if chain.base.kind == "balancing":
         yaw = base[2]
-        fwd = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+        left = np.array([-np.sin(yaw), np.cos(yaw), 0.0])
         axis_pt = np.array([base[0], base[1], chain.base.axis_height_m])
         com = centre_of_mass(chain, base, lean, np.asarray(q, float))
         M, g = chain.mass_kg, sc.g
-        moment = (M * g * (com - axis_pt) @ fwd + f[2] * (p_hand - axis_pt) @ fwd
-                  - np.array([f[0], f[1], 0]) @ fwd * (p_hand[2] - axis_pt[2]))
+        moment = (np.cross(com - axis_pt, [0.0, 0.0, -M * g]) @ left
+                  + np.cross(p_hand - axis_pt, f) @ left)
         out.append(Check(f"{label}: balance: moment about the wheel axis (N·m)", float(moment),
                          "==", 0.0, 1e-3 * M * g))
         out.append(Check(f"{label}: balance: lean within its limit (rad)", abs(lean), "<=",
                          chain.base.max_lean_rad, t.check_slack))
+        fwd = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+        ahead = float((p_hand - axis_pt) @ fwd)
+        out.append(Check(f"{label}: balance: centre of mass on the hand's side of the axis "
+                         "(m, signed)", float((com - axis_pt) @ fwd) * np.sign(ahead), ">=",
+                         0.0, 1e-6))
     lever = args["lever"]
     objs = {n: collision_object(sc.bodies[n], *sc.poses[n]) for n in sorted(sc.poses)}
     worst_obj, worst_ground = np.inf, np.inf

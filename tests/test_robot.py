@@ -125,3 +125,19 @@ def test_bad_robot_files(tmp_path, run):
     bad.write_text(text.replace("home: {waist: 0.2", "home: {wasit: 0.2"))
     res = run("validate", bad)
     assert res.exit_code == 31 and "no joint named wasit" in res.stderr
+
+
+def test_balance_puts_the_mass_ahead_when_pushing_down_ahead(plan100):
+    """A push down ahead of the wheel axis lifts the hand back: the body balances by bringing
+    its centre of mass forward, M g a = F h (hand-calculated here from the plan's numbers)."""
+    from planner.robots.kinematics import centre_of_mass
+    from planner.verify_robot import robot_config
+    _, chain, base, lean, q = robot_config(plan100)
+    yaw = base[2]
+    fwd = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+    axis = np.array([base[0], base[1], chain.base.axis_height_m])
+    a = (centre_of_mass(chain, base, lean, np.asarray(q)) - axis) @ fwd
+    h = (np.array(plan100["mechanics"]["hand_point"]) - axis) @ fwd
+    F = plan100["mechanics"]["hand_force_N"]
+    assert a * h > 0
+    assert chain.mass_kg * 9.81 * a == pytest.approx(F * h, rel=1e-3, abs=0.5)

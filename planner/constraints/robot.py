@@ -114,15 +114,16 @@ class Reachable(Template):
                                 "==", 0.0))
         f = -F * u                                   # the lever pushes back on the hand
         if chain.base.kind == "balancing":
-            fwd = ca.vertcat(ca.cos(yaw), ca.sin(yaw), 0)
             axis_pt = ca.vertcat(base[0], base[1], chain.base.axis_height_m)
+            left = ca.vertcat(-ca.sin(yaw), ca.cos(yaw), 0)     # the wheel axis
             com = centre_of_mass(chain, base, lean, q)
             g = prob.world.gravity_mps2
             M = chain.mass_kg
-            # Moment about the wheel axis (positive pitches forward): gravity on the whole
-            # body against the reaction at the hand. Zero when balanced.
-            moment = M * g * ca.dot(com - axis_pt, fwd) + f[2] * ca.dot(p_hand - axis_pt, fwd) \
-                - ca.dot(ca.vertcat(f[0], f[1], 0), fwd) * (p_hand[2] - axis_pt[2])
+            # Moment about the wheel axis of gravity on the whole body and of the push
+            # reaction at the hand; zero when balanced (a push down ahead of the axis needs
+            # the centre of mass ahead of it too).
+            moment = ca.dot(ca.cross(com - axis_pt, ca.vertcat(0, 0, -M * g)), left) + \
+                ca.dot(ca.cross(p_hand - axis_pt, f), left)
             add(Residual(label, "balance: moment about the wheel axis", moment, "==", 0.0,
                          "N·m", 0.01 * M * g))
         torques = {}
