@@ -1,7 +1,9 @@
 """Plan JSON ``smplan/plan@1``: built from a search result, written, read and schema-checked.
 
-Floats are rounded to 10 significant digits so that the same problem and seed give the same
-bytes (apart from ``stats.time_s``) whatever noise the last bits carry.
+Floats are rounded to 10 significant digits, and magnitudes below 1e-9 (nanometres,
+nanonewtons: round-off, such as the gap of a contact that holds exactly) are written as 0, so
+that the same problem and seed give the same bytes (apart from ``stats.time_s``) whatever noise
+the last bits carry.
 """
 from __future__ import annotations
 
@@ -200,10 +202,15 @@ def _attempt(a) -> dict:
             "skipped_by_cache": a.cached, "design_ok": a.design_ok}
 
 
+ROUND_OFF = 1e-9
+
+
 def round_floats(v, digits: int = 10):
     if isinstance(v, float):
         if not np.isfinite(v):
             return None
+        if abs(v) < ROUND_OFF:
+            return 0.0
         r = float(f"{v:.{digits}g}")
         return 0.0 if r == 0 else r
     if isinstance(v, (np.floating, np.integer)):

@@ -17,9 +17,26 @@ def _strip_time(plan):
     return plan
 
 
+def _first_difference(a, b, path="plan"):
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            d = _first_difference(a.get(k), b.get(k), f"{path}.{k}")
+            if d:
+                return d
+        return None
+    if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        for i, (x, y) in enumerate(zip(a, b)):
+            d = _first_difference(x, y, f"{path}[{i}]")
+            if d:
+                return d
+        return None
+    return None if a == b else f"{path}: {a!r} != {b!r}"
+
+
 def test_same_problem_and_seed_give_the_same_json():
     a, b = solve_file(EX50, seed=3), solve_file(EX50, seed=3)
-    assert json.dumps(_strip_time(a.plan)) == json.dumps(_strip_time(b.plan))
+    pa, pb = _strip_time(a.plan), _strip_time(b.plan)
+    assert json.dumps(pa) == json.dumps(pb), _first_difference(pa, pb)
 
 
 def test_another_seed_gives_a_valid_design():
