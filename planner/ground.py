@@ -214,6 +214,13 @@ def check_static_args(problem: Problem) -> None:
     at load time, so a missing lift point or robot is a bad-input error, not a search failure."""
     for action in problem.domain.actions:
         for use in action.constraints:
+            if TEMPLATES[use.template].ROBOT_POSE and (problem.robot is None
+                                                       or problem.robot.chain is None):
+                what = "names no robot" if problem.robot is None else \
+                    f"robot '{problem.robot.name}' has no kinematics"
+                raise ProblemError(f"the {problem.domain.name} domain solves the robot's push "
+                                   f"pose ({use.template}), but the problem {what}",
+                                   file=str(problem.file), key="robot")
             for k, e in use.args.items():
                 if _is_static(e):
                     resolve(problem, e, {}, TEMPLATES[use.template].ARGS[k])

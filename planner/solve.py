@@ -44,7 +44,6 @@ class SolveResult:
     seeds: list[int] = field(default_factory=list)
     worst: Worst | None = None
     timed_out: bool = False
-    evaluations: int = 0
 
 
 # LM evaluations allowed per variable: converging restarts of the lever examples needed under
@@ -163,7 +162,6 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
             best.feasible, best.x, best.E, best.seed = True, x, E, seed
             break
     best.seeds = used
-    best.evaluations = comp.calls
     if best.feasible or best.x is None:
         return best
     best.worst = worst_condition(model, comp, best.x)

@@ -82,3 +82,13 @@ def test_bad_plan_file(tmp_path, run):
     assert res.exit_code == 31 and "does not match smplan/plan@1" in res.stderr
     q = _write(tmp_path, "{not json", "bad.json")
     assert run("validate", q).exit_code == 31
+
+
+def test_robot_without_kinematics_is_bad_input(tmp_path, run):
+    robot = tmp_path / "band.yaml"
+    robot.write_text("smplan_robot: 1\nmax_hand_force: 300\n"
+                     "reach_band: {min_height: 0.4, max_height: 1.2}\n")
+    res = run("solve", _write(tmp_path, GOOD.replace("robot: krang", "robot: band.yaml")))
+    assert res.exit_code == 31 and "robot 'band' has no kinematics" in res.stderr
+    res = run("solve", _write(tmp_path, GOOD.replace("robot: krang\n", "")))
+    assert res.exit_code == 31 and "names no robot" in res.stderr
