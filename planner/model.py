@@ -34,6 +34,8 @@ class Residual:
     scale: float           # divides the violation before squaring (see Tolerances)
     margin: float = 0.0    # the solver aims this far inside an inequality
     polish: bool = False   # a limit the margin polish may tighten (the hand force's)
+    hard: bool = False     # a geometric limit (a joint's range): a failed node's diagnosis
+                           # holds it like the parent's constraints instead of bending it
 
     def expr(self) -> ca.SX:
         if self.op == "==":

@@ -8,6 +8,7 @@ the last bits carry.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import casadi as ca
@@ -113,7 +114,10 @@ def robot_block(problem: Problem, model, x, mech: dict | None) -> dict | None:
         torques = _num(model, x, rep["torques"])
         lean = float(_num(model, x, rep["lean"])[0])
         out.update({
-            "base": {"x": float(base[0]), "y": float(base[1]), "yaw": float(base[2])},
+            # The yaw is periodic and LM may leave it many turns away (1e8 rad was seen);
+            # written unwrapped, 10 digits of it would move the hand by millimetres.
+            "base": {"x": float(base[0]), "y": float(base[1]),
+                     "yaw": math.remainder(float(base[2]), 2 * math.pi)},
             "base_type": chain.base.kind, "lean_rad": lean,
             "arm_mode": "braked" if any(j.braked for j in chain.joints) else "free",
             "posture": chain.posture or None,

@@ -7,6 +7,7 @@ and J come from one CasADi Function evaluated once per x, which is what ``_Compi
 """
 from __future__ import annotations
 
+import math
 import time
 import zlib
 from dataclasses import dataclass, field
@@ -49,6 +50,14 @@ class SolveResult:
 # LM evaluations allowed per variable: converging restarts of the lever examples needed under
 # 10 per variable; the rest are stalled runs better spent on a new start.
 MAX_EVALS_PER_VAR = 30
+# LM results are snapped to a grid of this fraction of each variable's range. scipy's MINPACK
+# (C, self-contained) returns results that differ in the last bit with the process's heap
+# layout: 300 identical calls under allocation churn gave 2 distinct answers 5.6e-16 apart
+# (measured on the 50 kg example's second restart). Left alone, that noise decided between
+# restarts of equal E and, about once in eight solves, led the search to another design. On a
+# 1e-9 grid two such answers coincide unless they straddle a grid line (odds ~1e-6 per
+# coordinate), and every later step (E, the re-check, FCL) is deterministic in x.
+SNAP_FRACTION = 1e-9
 # Weight of the parent's constraints in a failed node's diagnosis solve.
 DIAGNOSIS_WEIGHT = 100.0
 
@@ -64,6 +73,9 @@ class _Compiled:
         if weights is not None:
             r = r * ca.DM(weights)
         self.n, self.m = x.numel(), r.numel()
+        span = np.array([v.hi - v.lo for v in model.vars], dtype=float)
+        # A power-of-two grid ~1e-9 of each variable's range (see ``_lm``).
+        self.grid = np.exp2(np.floor(np.log2(np.maximum(span, 1e-6) * SNAP_FRACTION)))
         self.f = ca.Function("rj", [x], [r, ca.densify(ca.jacobian(r, x))])
         self.values = ca.Function("values", [x], [ca.vertcat(*[res.value for res in
                                                                model.residuals])])
@@ -168,8 +180,10 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     if warm is not None and inherited:
         # Say what the new action cannot meet while what its parent met still holds: the
         # least-squares compromise of the restarts above bends the parent's geometry instead.
+        # A joint's range is held too: a robot can fall short of torque, never of a range.
         w = np.ones(comp.m)
         w[:inherited] = DIAGNOSIS_WEIGHT
+        w[[i for i, r in enumerate(model.residuals) if r.hard]] = DIAGNOSIS_WEIGHT
         x, E = _lm(_Compiled(model, w), starts[0][1])
         worst = worst_condition(model, comp, x) if np.isfinite(E) else None
         if worst is not None and np.isfinite(worst.value):
@@ -189,8 +203,9 @@ def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
         x = sol.x
     except (ValueError, np.linalg.LinAlgError):
         x = x0
+    x = np.round(x / comp.grid) * comp.grid
     r = comp.r(x)
-    E = float(r @ r)
+    E = math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf   # exact, order-independent
     return x, (E if np.isfinite(E) else np.inf)     # a NaN anywhere is no solution
 
 

@@ -39,6 +39,36 @@ def test_same_problem_and_seed_give_the_same_json():
     assert json.dumps(pa) == json.dumps(pb), _first_difference(pa, pb)
 
 
+def test_lm_answer_does_not_depend_on_the_heap_layout():
+    """scipy's MINPACK returns last-bit-different answers as the heap changes (the cause of an
+    intermittent determinism failure); the snapped answer must not."""
+    import numpy as np
+
+    import planner.solve as S
+    from planner.search import plan_search
+    caught = []
+    real = S._lm
+
+    def spy(comp, x0, fd=False):
+        caught.append((comp, x0.copy()))
+        return real(comp, x0, fd)
+    S._lm = spy
+    try:
+        plan_search(load(EX50, seed=3))
+    finally:
+        S._lm = real
+    rng, keep = np.random.default_rng(1), []
+    for comp, x0 in caught:
+        answers = set()
+        for _ in range(60):
+            keep.append(np.empty(int(rng.integers(1, 4000)), dtype=np.uint8))   # churn
+            if len(keep) > 50:
+                keep.pop(int(rng.integers(0, 50)))
+            x, E = real(comp, x0.copy())
+            answers.add((x.tobytes(), E))
+        assert len(answers) == 1
+
+
 def test_another_seed_gives_a_valid_design():
     a, b = solve_file(EX50, seed=0), solve_file(EX50, seed=7)
     assert a.status is b.status is Status.SOLVED

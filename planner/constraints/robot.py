@@ -106,8 +106,8 @@ class Reachable(Template):
             c = chain.home.get(j.name, (j.lower + j.upper) / 2)
             v = model.new_var(f"{name}.{j.name}", max(j.lower, c - 0.3), min(j.upper, c + 0.3))
             q.append(v)
-            add(Residual(label, f"joint {j.name}", v, ">=", j.lower, "rad", 0.1))
-            add(Residual(label, f"joint {j.name}", v, "<=", j.upper, "rad", 0.1))
+            add(Residual(label, f"joint {j.name}", v, ">=", j.lower, "rad", 0.1, hard=True))
+            add(Residual(label, f"joint {j.name}", v, "<=", j.upper, "rad", 0.1, hard=True))
         p_hand, J = _hand_and_jacobian(chain)(ca.vertcat(*base), lean, ca.vertcat(*q))
         for i, axis in enumerate("xyz"):
             add(length_residual(label, f"hand off the push point ({axis})", p_hand[i] - H[i],
