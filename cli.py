@@ -249,6 +249,48 @@ def show_cmd(plan, png, forces):
         click.echo(f"wrote {render_forces(data, Path(forces))}")
 
 
+@main.command("simulate")
+@click.argument("plan", type=click.Path(dir_okay=False))
+@click.option("--frames", type=click.Path(dir_okay=False),
+              help="Write side views of the planned push (a PNG strip) here.")
+@click.option("--no-bisect", is_flag=True, help="Skip the search for the threshold force.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
+              help="Also write the report as JSON here.")
+@_verbosity
+@click.pass_context
+@_guard
+def simulate_cmd(ctx, plan, frames, no_bisect, output):
+    """Run a lever plan in MuJoCo: does the load tip with the planned push force? Exit 0 if
+    it does, 1 if not."""
+    import json
+    from planner.simulate import simulate
+    data = read_plan(Path(plan))
+    if data["status"] != "solved":
+        raise BadInput(f"{plan}: status {data['status']}: no design to simulate")
+    if not data.get("mechanics"):
+        raise BadInput(f"{plan}: not a lever plan: nothing to push")
+    rep = simulate(data, bisect=not no_bisect, frames=Path(frames) if frames else None)
+    if output:
+        Path(output).write_text(json.dumps(rep, indent=2) + "\n")
+    if not ctx.obj.get("quiet"):
+        ok = "tipped over" if rep["tipped_with_planned_force"] else "did NOT tip"
+        click.echo(f"{plan}: the load {ok} with the planned {rep['planned_force_N']:.1f} N "
+                   f"(max tilt {rep['max_tilt_with_planned_force_rad']:.3f} of "
+                   f"{rep['tilt_needed_rad']:.3f} rad needed)")
+        if "simulated_threshold_N" in rep:
+            thr = rep["simulated_threshold_N"]
+            shown = f"{thr:.1f} N" if thr is not None else "none up to 3x the planned force"
+            err = rep.get("prediction_error")
+            click.echo(f"  threshold: predicted {rep['planned_force_N']:.1f} N (peak over the "
+                       f"stroke), simulated {shown}"
+                       + (f", prediction {100 * err:+.1f} %" if err is not None else ""))
+        click.echo(f"  with 85 % of the planned force: "
+                   f"{'tipped' if rep['tipped_with_85_percent'] else 'did not tip'}")
+        if frames:
+            click.echo(f"wrote {frames}")
+    ctx.exit(0 if rep["tipped_with_planned_force"] else 1)
+
+
 @main.command("bench")
 @click.argument("suite", required=False, type=click.Path(exists=False))
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default="results.jsonl",

@@ -49,13 +49,25 @@ actions:
       - point_on_face:
           point: lift_point(load)
           face: opposite($l, $bottom)
-          near: [$l, $tip]
-          within: 0.02
       - square_to_face: {object: $l, face: lift_face(load)}
-      # The lever does not enter the load, nor the fulcrum, nor the ground.
-      - min_distance: {a: $l, plane: lift_face(load), min: 0.0}
+      # The tip under the lift point, inside the load's slot if it has one (else outside the
+      # load); the lever does not enter the fulcrum, nor the ground.
+      - in_slot:
+          lever: $l
+          tip: [$l, $tip]
+          top: opposite($l, $bottom)
+          lift: lift_point(load)
+          plane: lift_face(load)
       - min_distance: {a: $f, plane: [$l, $bottom], min: 0.0}
       - above_ground: {object: $l}
+      # The lever can finish the stroke: at the load's tip-over it still bears on the load,
+      # and nothing of it is in the ground.
+      - lever_stroke:
+          lever_face: [$l, $bottom]
+          tip: [$l, $tip]
+          edge: [$f, $edge]
+          load: load
+          lift: lift_point(load)
 
   - name: push
     pre: [[lever, $l, $bottom, $tip, $f, $edge]]

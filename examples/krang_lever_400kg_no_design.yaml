@@ -17,7 +17,8 @@ objects:
     mass: 400
     fixed: true
     pose: {xyz: [2.0, 0.0, 0.4], rpy: [0, 0, 0]}
-    lift: [-0.25, 0.0, -0.35]
+    lift: [-0.25, 0.0, -0.3]
+    lift_depth: 0.15
   - {name: block1, from: cinder_block, pose: {xyz: [0.5, 1.5, 0.1]}}
   - {name: block2, from: cinder_block, pose: {xyz: [1.0, 1.5, 0.1]}}
   - {name: plank_short, from: lumber_2x4, size: [1.7, 0.089, 0.038], mass: 10,

@@ -3,9 +3,10 @@
 # 300 N.
 #
 # The load: a 0.5 x 0.5 x 0.8 m box (a crate of that size at 50 kg is about the density of a
-# filled storage box). Its lift point is a slot at the foot of its -x face, 5 cm up, centred:
-# low enough that the lever's tip gets under the load's centre of mass with a short load arm,
-# high enough above the ground to get a 2x4's tip beneath it. The load then pivots about its
+# filled storage box). It stands on a foot that leaves a slot under its -x side: 10 cm high,
+# 15 cm deep, across the whole face (a crate on runners). The lift point is the slot's front
+# top edge: the lever's tip goes in under it and lifts there, and later, as the load tilts
+# more than the lever, on the slot's ceiling (planner/stroke.py). The load pivots about its
 # far bottom edge (+x) and tips away from the robot.
 smplan: 1
 name: krang-lever-50kg
@@ -21,7 +22,8 @@ objects:
     mass: 50
     fixed: true
     pose: {xyz: [2.0, 0.0, 0.4], rpy: [0, 0, 0]}
-    lift: [-0.25, 0.0, -0.35]
+    lift: [-0.25, 0.0, -0.3]
+    lift_depth: 0.15
   - {name: block1, from: cinder_block, pose: {xyz: [0.5, 1.5, 0.1]}}
   - {name: block2, from: cinder_block, pose: {xyz: [1.0, 1.5, 0.1]}}
   - {name: plank_short, from: lumber_2x4, size: [1.7, 0.089, 0.038], mass: 10,

@@ -8,11 +8,12 @@ expect: solved
 objects:
   - name: crate
     shape: box
-    size: [0.6, 0.4, 0.5]
+    size: [0.5, 0.4, 0.7]
     mass: 40
     fixed: true
-    pose: {xyz: [1.5, 0.0, 0.25]}
-    lift: [-0.3, 0.0, -0.2]
+    pose: {xyz: [1.5, 0.0, 0.35]}
+    lift: [-0.25, 0.0, -0.25]
+    lift_depth: 0.15
   - {name: wedge, from: triangular_prism}
   - {name: log, from: hex_log}
   - {name: plank, from: lumber_2x4}

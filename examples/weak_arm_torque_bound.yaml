@@ -15,7 +15,8 @@ objects:
     mass: 60
     fixed: true
     pose: {xyz: [2.0, 0.0, 0.3]}
-    lift: [-0.2, 0.0, -0.25]
+    lift: [-0.2, 0.0, -0.2]
+    lift_depth: 0.12
   - {name: block1, from: cinder_block}
   - {name: plank, from: lumber_2x4, size: [2.5, 0.089, 0.038], mass: 10}
 goal:

@@ -16,7 +16,7 @@ from .ground import check_static_args
 from .plan import build_plan, partial_plan
 from .problem import Problem, Status, load_problem
 from .search import VARIANTS, SearchResult, plan_search
-from .solve import solve_node
+from .solve import Refusal, solve_node
 from .tolerances import TOL
 from .verify import verify_plan
 
@@ -60,13 +60,15 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
 
     def accept(model, x, path) -> bool:
         t = time.monotonic()
-        v = verify_plan(partial_plan(problem, model, x, path))
+        v = verify_plan(partial_plan(problem, model, x, path, with_stroke=False))
         recheck[0] += time.monotonic() - t
-        if not v["ok"]:
-            bad = [c["name"] for c in v["checks"] if not c["ok"]]
-            log.info("re-check refused a design: %s", "; ".join(bad[:3]))
         verdicts[id(x)] = (x, v)       # holding x keeps its id from being reused
-        return v["ok"]
+        if not v["ok"]:
+            bad = [c for c in v["checks"] if not c["ok"]]
+            log.info("re-check refused a design: %s", "; ".join(c["name"] for c in bad[:3]))
+            c = bad[0]
+            return Refusal(f"{c['name']}: {c['value']:.4g} {c['op']} {c['limit']:.4g}")
+        return True
 
     result = plan_search(problem, deadline, progress, accept=accept,
                          options=VARIANTS[variant])

@@ -10,6 +10,7 @@ import fcl
 import numpy as np
 
 from .catalog import Body
+from .slot import Slot
 
 
 def geometry(body: Body):
@@ -20,13 +21,22 @@ def geometry(body: Body):
     return fcl.Convex(np.asarray(hull.vertices, float), len(hull.faces), faces)
 
 
-def collision_object(body: Body, R_WO: np.ndarray, p_WO: np.ndarray) -> fcl.CollisionObject:
-    return fcl.CollisionObject(geometry(body), fcl.Transform(np.asarray(R_WO, float),
-                                                             np.asarray(p_WO, float)))
+def collision_object(body: Body, R_WO: np.ndarray, p_WO: np.ndarray, slot: Slot | None = None
+                     ) -> fcl.CollisionObject | list[fcl.CollisionObject]:
+    """One convex FCL object, or for a slotted load the boxes its solid is made of."""
+    R_WO, p_WO = np.asarray(R_WO, float), np.asarray(p_WO, float)
+    if slot is not None:
+        return [fcl.CollisionObject(fcl.Box(*size), fcl.Transform(R_WO, R_WO @ c + p_WO))
+                for c, size in slot.parts]
+    return fcl.CollisionObject(geometry(body), fcl.Transform(R_WO, p_WO))
 
 
-def signed_distance(a: fcl.CollisionObject, b: fcl.CollisionObject) -> float:
-    """Distance between two convex objects, negative when they interpenetrate (m)."""
+def signed_distance(a, b) -> float:
+    """Distance between two objects, negative when they interpenetrate (m). An object made of
+    convex parts (a list) is their union: its distance is the smallest of its parts'."""
+    if isinstance(a, list) or isinstance(b, list):
+        return min(signed_distance(x, y) for x in (a if isinstance(a, list) else [a])
+                   for y in (b if isinstance(b, list) else [b]))
     req = fcl.DistanceRequest(enable_signed_distance=True)
     res = fcl.DistanceResult()
     return float(fcl.distance(a, b, req, res))
@@ -45,7 +55,8 @@ def penetrations(model, x, tol_m: float) -> list[tuple[str, str, float]]:
     for i, n in enumerate(names):
         R = flat[12 * i: 12 * i + 9].reshape(3, 3, order="F")
         p = flat[12 * i + 9: 12 * i + 12]
-        objs[n] = collision_object(model.problem.object(n).body, R, p)
+        o = model.problem.object(n)
+        objs[n] = collision_object(o.body, R, p, o.slot)
     out = []
     for i, a in enumerate(names):
         for b in names[i + 1:]:

@@ -217,30 +217,23 @@ def _place(name, body, R, p, role, plan) -> dict:
 
 
 def _push(sc, plan, m) -> dict:
-    """The push, with a first stroke estimate: the load must tilt by its tip-over angle; the
-    lift point's rise, times the lever's effort/load arm ratio, is the hand's travel (rigid
-    lever, small angles; the whole-stroke model is a later issue)."""
-    load = plan["design"]["roles"]["load"]
-    body = sc.bodies[load]
-    P, e_P = np.array(m["pivot_point"]), np.array(m["pivot_axis"])
-    com = sc.W1(load, body.com_O)
-    lift = sc.W1(load, plan["scene"]["objects"][load]["lift"])
-    out_dir = np.cross(e_P, [0, 0, 1.0])
-    if (com - P) @ out_dir > 0:
-        out_dir = -out_dir
-    h_com = float(com[2] - P[2])
-    tilt = float(np.arctan2(abs((com - P) @ out_dir), h_com))
-    r = lift - P
-    r_h, r_v = float(abs(r @ out_dir)), float(r[2])
-    gamma = np.arctan2(r_v, r_h)
-    rise = float(np.hypot(r_h, r_v) * (np.sin(gamma + tilt) - np.sin(gamma)))
-    ratio = m["lever"]["effort_arm_m"] / m["lever"]["load_arm_m"]
-    F = m["hand_force_N"]
+    """The push: where, which way, and from the whole-stroke model (``stroke.run``) how hard
+    (the peak over the stroke, which the robot must be ready to give), how far the hand goes
+    and the force over the load's tilt (for ``smplan show --forces``)."""
+    st = m.get("stroke")
+    if st is None:                       # a plan being re-checked before its stroke is stated
+        from .verify import stroke_of
+        use = next(u for u in plan["design"]["constraints"] if u["template"] == "lever_moment")
+        st = stroke_of(sc, use["args"])
+    F = st["peak_hand_force_N"] if st["peak_hand_force_N"] is not None else m["hand_force_N"]
     return {"primitive": "push", "object": plan["design"]["roles"]["lever"],
             "point": m["hand_point"], "direction": m["push_direction"], "force_N": F,
-            "tilt_needed_rad": tilt, "tip_rise_m": rise, "stroke_m": rise * ratio,
-            "stroke_model": "rigid lever, small angles", "limit_N": m["max_hand_force_N"],
-            "ok": bool(F <= m["max_hand_force_N"] * (1 + 1e-9))}
+            "initial_force_N": m["hand_force_N"], "tilt_needed_rad": st["tilt_needed_rad"],
+            "stroke_m": st["stroke_m"], "stroke_model": "quasi-static, whole stroke",
+            "force_curve": {"tilt_rad": [x[0] for x in st["samples"]],
+                            "force_N": [x[1] for x in st["samples"]]},
+            "limit_N": m["max_hand_force_N"], "ok": bool(F <= m["max_hand_force_N"] * (1 + 1e-9)),
+            "stroke_ok": bool(st["complete"])}
 
 
 def check_executor(plan: dict) -> list[tuple[str, bool, str]]:

@@ -36,6 +36,8 @@ class Residual:
     polish: bool = False   # a limit the margin polish may tighten (the hand force's)
     hard: bool = False     # a geometric limit (a joint's range): a failed node's diagnosis
                            # holds it like the parent's constraints instead of bending it
+    capacity: bool = False  # what the robot can give (a joint torque): blamed only when the
+                            # node is feasible without every capacity limit
 
     def expr(self) -> ca.SX:
         if self.op == "==":
@@ -87,7 +89,8 @@ class Model:
                      list(self.constraint_keys), list(self.constraint_uses), self.stage_split)
 
     def design_only(self) -> "Model":
-        """This model cut before its robot-pose constraints (those only add variables)."""
+        """This model cut before its node's late constraints (the robot's pose, the stroke's
+        end state), which only append residuals and variables."""
         nr, nv = self.stage_split
         m = self.child()
         m.residuals, m.vars, m.syms = m.residuals[:nr], m.vars[:nv], m.syms[:nv]

@@ -38,6 +38,8 @@ def scene_block(problem: Problem) -> dict:
             d["friction"] = o.friction
         if o.lift_O is not None:
             d["lift"] = o.lift_O.tolist()
+        if o.slot is not None:
+            d["lift_depth"] = o.slot.depth_m
         if o.fixed:
             d["position"] = o.p_WO.tolist()
             d["quaternion_wxyz"] = R_to_quat(o.R_WO).tolist()
@@ -148,12 +150,19 @@ def robot_flags(plan: dict) -> None:
         rb[flag] = bool(mine) and all(mine) if flag != "balance_ok" or mine else True
 
 
-def partial_plan(problem: Problem, model, x, path) -> dict:
-    """The parts of a plan the verifier reads: scene, design, mechanics, goal, robot."""
+def partial_plan(problem: Problem, model, x, path, with_stroke: bool = True) -> dict:
+    """The parts of a plan the verifier reads: scene, design, mechanics, goal, robot. Without
+    ``with_stroke`` the mechanics lack their stroke block (the re-check of a candidate design
+    computes the stroke itself; the written plan states it and ``smplan check`` compares)."""
     mech = mechanics_block(model, x)
-    return {"format": FORMAT, "scene": scene_block(problem),
+    plan = {"format": FORMAT, "scene": scene_block(problem),
             "design": design_block(problem, model, x, path), "mechanics": mech,
             "robot": robot_block(problem, model, x, mech), "tolerances": TOL.as_dict()}
+    if mech is not None and with_stroke:
+        from .verify import _Scene, stroke_of
+        use = next(u for u in plan["design"]["constraints"] if u["template"] == "lever_moment")
+        mech["stroke"] = stroke_of(_Scene(plan), use["args"])
+    return plan
 
 
 def build_plan(problem: Problem, result: SearchResult, time_s: float,
@@ -181,8 +190,9 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
 
 def explanation(result: SearchResult) -> dict:
     tried = [a for a in result.attempts if not a.cached]
-    # Closest: an attempt whose design worked and only the robot failed got furthest.
-    best = min(tried, key=lambda a: (not a.design_ok, a.residual), default=None)
+    # Closest: the attempt that got furthest — its node's other constraints held and only the
+    # late ones (the robot's pose, the stroke's end) failed, as deep in the plan as any.
+    best = min(tried, key=lambda a: (not a.design_ok, -len(a.path), a.residual), default=None)
     binding: dict[str, int] = {}
     for a in tried:
         binding[a.constraint] = binding.get(a.constraint, 0) + 1

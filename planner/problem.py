@@ -19,8 +19,9 @@ from .domain import Domain, load_domain, resolve_domain, builtin_domains
 from .errors import InputError, ProblemError
 from .geometry import rpy_to_R
 from .objects import SHAPE_KEYS, builtin_catalog, read_shape_fields
-from .robots import Robot, builtin_robots, load_robot
 from .resources import robots_dir
+from .robots import Robot, builtin_robots, load_robot
+from .slot import Slot, make_slot
 from .validate import Reader
 from .yamlio import Marks, did_you_mean, load_yaml
 
@@ -34,7 +35,7 @@ class Status(enum.Enum):
 
 TOP_KEYS = ("smplan", "name", "description", "domain", "robot", "seed", "world", "objects",
             "goal", "expect", "solver")
-OBJECT_KEYS = ("name", "from", "fixed", "pose", "lift") + SHAPE_KEYS
+OBJECT_KEYS = ("name", "from", "fixed", "pose", "lift", "lift_depth") + SHAPE_KEYS
 
 
 @dataclass(frozen=True)
@@ -63,6 +64,7 @@ class SceneObject:
     R_WO: np.ndarray | None               # pose when fixed (or where it lies now)
     p_WO: np.ndarray | None
     lift_O: np.ndarray | None             # lever domain: where a lever tip may push up on it
+    slot: Slot | None = None              # the notch under the lift point (``lift_depth``)
     class_id: int = 0                     # objects with equal shape, size and mass share one
     line: int | None = None
 
@@ -215,9 +217,20 @@ def _objects(r: Reader, folder: Path) -> list[SceneObject]:
             if np.any(np.abs(lift) > half):
                 raise o.error(f"lift point {list(lift)} lies outside the object's extents "
                               f"±{[round(float(h), 4) for h in half]}", "lift")
+        slot = None
+        if o.has("lift_depth"):
+            if lift is None:
+                raise o.error("'lift_depth' needs a 'lift' point", "lift_depth")
+            if shape != "box":
+                raise o.error(f"a slot ('lift_depth') needs a box load, not a {shape}",
+                              "lift_depth")
+            try:
+                slot = make_slot(size, lift, o.number("lift_depth", nonnegative=True))
+            except ValueError as exc:
+                raise o.error(str(exc), "lift_depth") from None
         out.append(SceneObject(name, shape, tuple(size), float(mass), fixed, body, source,
                                fields.get("file"), fields.get("friction"), R, p, lift,
-                               line=o.marks.line(o.path)))
+                               slot, line=o.marks.line(o.path)))
     return _with_classes(out)
 
 

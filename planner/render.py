@@ -102,24 +102,34 @@ def _robot_segments(plan: dict):
 
 def render_forces(plan: dict, out: Path) -> Path:
     """The predicted force of each executor step against the robot's limit: the overturn
-    force over the tilt (as seed 001 fig. 8b), grip and arm loads, and the push."""
+    force over the tilt (as seed 001 fig. 8b), the push force over the load's tilt (the
+    whole-stroke model), and grip and arm loads."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     steps = plan.get("executor") or []
-    curves = [s for s in steps if s["primitive"] == "reorient"]
+    curves = [s for s in steps if s["primitive"] in ("reorient", "push") and "force_curve" in s]
     bars = [s for s in steps if s["primitive"] in ("lift", "carry", "push")]
     ncols = len(curves) + 1
     fig, axes = plt.subplots(1, ncols, figsize=(5 * ncols, 4), squeeze=False)
     for ax, s in zip(axes[0], curves):
         th = np.degrees(s["force_curve"]["tilt_rad"])
-        ax.plot(th, s["force_curve"]["force_N"], color="tab:blue", lw=2,
-                label="push needed (seed 001 eq. 3)")
+        F = s["force_curve"]["force_N"]
+        top = max(s["limit_N"], max(F)) * 1.15
+        if s["primitive"] == "reorient":
+            ax.plot(th, F, color="tab:blue", lw=2, label="push needed (seed 001 eq. 3)")
+            ax.set(xlabel="tilt (deg)", ylabel="horizontal push (N)", ylim=(0, top),
+                   title=f"step {s['step']}: overturn {s['object']} {s['from_base_face']} → "
+                         f"{s['to_base_face']}")
+        else:
+            ax.plot(th, F, color="tab:blue", lw=2, label="hand force needed (quasi-static)")
+            ax.axhline(s["force_N"], color="tab:blue", ls=":", label="planned (the peak)")
+            ax.axhline(0, color="k", lw=0.8)
+            ax.set(xlabel="load tilt (deg)", ylabel="push on the lever (N)",
+                   ylim=(min(0.0, min(F)) * 1.15, top),
+                   title=f"step {s['step']}: push {s['object']} over the stroke "
+                         f"({s['stroke_m']:.2f} m)")
         ax.axhline(s["limit_N"], color="crimson", ls="--", label="robot limit")
-        ax.set(xlabel="tilt (deg)", ylabel="horizontal push (N)",
-               title=f"step {s['step']}: overturn {s['object']} {s['from_base_face']} → "
-                     f"{s['to_base_face']}", ylim=(0, max(s["limit_N"], max(
-                         s["force_curve"]["force_N"])) * 1.15))
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     ax = axes[0][-1]
@@ -140,5 +150,43 @@ def render_forces(plan: dict, out: Path) -> Path:
     fig.tight_layout()
     out = Path(out)
     fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def render_sim_frames(plan: dict, frames: list, out: Path) -> Path:
+    """Side views (x–z) of a MuJoCo run, one panel per recorded frame: ``frames`` holds
+    (time, {body: (R, p)}) as ``simulate.LeverSim.run`` records them."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from .verify import _Scene
+    sc = _Scene(plan)
+    roles = {v: k for k, v in plan["design"]["roles"].items()}
+    cols = min(4, max(1, len(frames)))
+    rows = int(np.ceil(len(frames) / cols)) or 1
+    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 2.8 * rows), squeeze=False)
+    everything = np.vstack([sc.W(n, sc.bodies[n].mesh.convex_hull.vertices) for n in sc.poses])
+    lo, hi = everything.min(axis=0) - 0.3, everything.max(axis=0) + 0.3
+    for ax in axes.ravel()[len(frames):]:
+        ax.axis("off")
+    for ax, (t, poses) in zip(axes.ravel(), frames):
+        for name, (R, p) in poses.items():
+            V = sc.bodies[name].mesh.convex_hull.vertices @ R.T + p
+            poly = _hull2d(V[:, [0, 2]])
+            ax.fill(poly[:, 0], poly[:, 1], color=ROLE_COLORS.get(roles.get(name, ""), "#aaa"),
+                    alpha=0.6, ec="k", lw=0.6)
+        ax.axhline(0, color="k", lw=1)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(-0.05, hi[2] + 0.3)
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {t:.2f} s", fontsize=9)
+        ax.tick_params(labelsize=7)
+    from .simulate import planned_force
+    fig.suptitle(f"{plan['problem']['name']}: MuJoCo, push capped at the planned "
+                 f"{planned_force(plan):.0f} N", fontsize=10)
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out, dpi=100)
     plt.close(fig)
     return out

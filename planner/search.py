@@ -75,6 +75,7 @@ class _Node:
 def extend(problem: Problem, model: Model, ga: GroundAction) -> Model:
     """The child's model: the parent's constraints plus the action's (placements first)."""
     m = model.child()
+    m.stage_split = None                 # each node stages its own late constraints
     b = {**constants(problem), **ga.args}
     for var, (kind, face) in ga.action.place.items():
         if kind == "on_ground":
@@ -85,7 +86,7 @@ def extend(problem: Problem, model: Model, ga: GroundAction) -> Model:
     for use in ga.action.constraints:
         tmpl = TEMPLATES[use.template]
         args = resolve_args(problem, use.template, use.args, b)
-        if tmpl.ROBOT_POSE and m.stage_split is None:
+        if (tmpl.ROBOT_POSE or tmpl.LATE) and m.stage_split is None:
             m.stage_split = (len(m.residuals), len(m.vars))
         label = tmpl.label(args)
         tmpl.build(m, args, label)
@@ -178,11 +179,17 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             inherited=inh, finite_differences=opt.finite_differences)
         sol = None
         held = len(parent.model.residuals)
-        if opt.staged and model.stage_split and model.stage_split[0] > held:
-            first = solve(model.design_only(), warm, None, held)
+
+        def run(m, w, chk, inh):
+            out = solve(m, w, chk, inh)
             stats.solves += 1
-            stats.restarts += first.restarts
-            stats.restart_seeds.extend(first.seeds)
+            stats.restarts += out.restarts
+            stats.restart_seeds.extend(out.seeds)
+            return out
+        staged = opt.staged and model.stage_split and model.stage_split[0] > held
+        robot_late = any(TEMPLATES[u.template].ROBOT_POSE for u in ga.action.constraints)
+        if staged and robot_late:
+            first = run(model.design_only(), warm, None, held)
             if first.feasible:
                 # The design works on its own: if the pose fails, say what of the robot's
                 # binds while the design holds.
@@ -190,10 +197,15 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             else:
                 sol = first
         if sol is None:
-            sol = solve(model, warm, check, held)
-            stats.solves += 1
-            stats.restarts += sol.restarts
-            stats.restart_seeds.extend(sol.seeds)
+            sol = run(model, warm, check, held)
+        if staged and not robot_late and not sol.feasible and not sol.timed_out:
+            # Late constraints without a robot (the stroke's end state) are solved jointly
+            # (measured faster); on failure, see whether the rest holds without them and,
+            # if so, try again from there and blame what fails while the rest is held.
+            first = run(model.design_only(), warm, None, held)
+            if first.feasible:
+                sol = run(model, first.x, check, model.stage_split[0])
+                held = model.stage_split[0]
         if progress:
             progress(stats, key)
         if sol.timed_out and not sol.feasible:
@@ -201,11 +213,20 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
         if not sol.feasible:
             failed_sets.append(cset)
             w = sol.worst
-            result.attempts.append(Attempt(tuple(map(str, path)), roles_of(path), str(ga),
-                                           w.message if w else "no solution",
-                                           (f"{w.residual.constraint.split('[')[0]}: "
-                                            f"{w.residual.what}") if w else "", sol.E, sol.seed,
-                                           design_ok=held > len(parent.model.residuals)))
+            if sol.refusal:
+                # Every design that met the node's constraints failed the re-check: say why.
+                name = sol.refusal.split(": ")
+                result.attempts.append(Attempt(
+                    tuple(map(str, path)), roles_of(path), str(ga),
+                    f"met its constraints, refused by the re-check: {sol.refusal}",
+                    f"{name[0].split('[')[0]}: {name[1] if len(name) > 2 else ''}".rstrip(": "),
+                    sol.E, sol.seed, design_ok=True))
+            else:
+                result.attempts.append(Attempt(
+                    tuple(map(str, path)), roles_of(path), str(ga),
+                    w.message if w else "no solution",
+                    (f"{w.residual.constraint.split('[')[0]}: {w.residual.what}") if w else "",
+                    sol.E, sol.seed, design_ok=held > len(parent.model.residuals)))
             log.debug("infeasible: %s (E=%.3g)", key, sol.E)
             return None, False
         if is_goal:

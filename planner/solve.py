@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import least_squares
 
+from .lm import levenberg_marquardt
 from .model import Model, Residual
 from .tolerances import TOL, Tolerances
 
@@ -35,6 +36,16 @@ class Worst:
         return self.residual.violation(self.value)
 
 
+class Refusal:
+    """What ``accept`` returns to refuse a design: false, with the reason."""
+
+    def __init__(self, reason: str):
+        self.reason = reason
+
+    def __bool__(self) -> bool:
+        return False
+
+
 @dataclass
 class SolveResult:
     feasible: bool
@@ -45,19 +56,25 @@ class SolveResult:
     seeds: list[int] = field(default_factory=list)
     worst: Worst | None = None
     timed_out: bool = False
+    refusal: str | None = None      # why the re-check refused the last design that met r(x)=0
 
 
 # LM evaluations allowed per variable: converging restarts of the lever examples needed under
 # 10 per variable; the rest are stalled runs better spent on a new start.
 MAX_EVALS_PER_VAR = 30
 # LM results are snapped to a grid of this fraction of each variable's range. scipy's MINPACK
-# (C, self-contained) returns results that differ in the last bit with the process's heap
-# layout: 300 identical calls under allocation churn gave 2 distinct answers 5.6e-16 apart
-# (measured on the 50 kg example's second restart). Left alone, that noise decided between
-# restarts of equal E and, about once in eight solves, led the search to another design. On a
-# 1e-9 grid two such answers coincide unless they straddle a grid line (odds ~1e-6 per
-# coordinate), and every later step (E, the re-check, FCL) is deterministic in x.
-SNAP_FRACTION = 1e-9
+# (C, self-contained) returns results that differ in the last bits with the process's heap
+# layout: 300 identical calls under allocation churn gave 2 distinct answers 5.6e-16 apart;
+# an ill-conditioned node's answer varied by 2e-9 of its range. Left alone, that noise
+# decided between restarts of equal E and, about once in eight solves, led the search to
+# another design. On a 1e-7 grid (0.5 µm on a 5 m range) such answers coincide unless they
+# straddle a grid line, and every later step (E, the re-check, FCL) is deterministic in x.
+SNAP_FRACTION = 1e-7
+# A design that meets its constraints but fails the independent re-check earns its node
+# REFUSED_EXTRA more restarts, up to REFUSED_RESTARTS_FACTOR times its own restarts on top of
+# them: the whole stroke and the robot following it are checked only there (see README).
+REFUSED_EXTRA = 3
+REFUSED_RESTARTS_FACTOR = 3
 # Weight of the parent's constraints in a failed node's diagnosis solve.
 DIAGNOSIS_WEIGHT = 100.0
 
@@ -74,7 +91,7 @@ class _Compiled:
             r = r * ca.DM(weights)
         self.n, self.m = x.numel(), r.numel()
         span = np.array([v.hi - v.lo for v in model.vars], dtype=float)
-        # A power-of-two grid ~1e-9 of each variable's range (see ``_lm``).
+        # A power-of-two grid ~SNAP_FRACTION of each variable's range (see ``_lm``).
         self.grid = np.exp2(np.floor(np.log2(np.maximum(span, 1e-6) * SNAP_FRACTION)))
         self.f = ca.Function("rj", [x], [r, ca.densify(ca.jacobian(r, x))])
         self.values = ca.Function("values", [x], [ca.vertcat(*[res.value for res in
@@ -113,7 +130,8 @@ class _Compiled:
 def restart_seed(problem_seed: int, node_key: str, k: int) -> int:
     """A restart's seed depends only on the problem seed, the node and the restart index, so a
     node gets the same starts whatever order the search reaches it in."""
-    ss = np.random.SeedSequence(entropy=problem_seed, spawn_key=(zlib.crc32(node_key.encode()), k + 1))
+    ss = np.random.SeedSequence(entropy=problem_seed,
+                                spawn_key=(zlib.crc32(node_key.encode()), k + 1))
     return int(ss.generate_state(1)[0])
 
 
@@ -159,7 +177,9 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     starts += [(s, None) for s in seeds]
     best = SolveResult(False, None, np.inf, 0, None)
     used: list[int] = []
-    for k, (seed, x0) in enumerate(starts):
+    k = 0
+    while k < len(starts):
+        seed, x0 = starts[k]
         if deadline is not None and time.monotonic() > deadline:
             best.timed_out = True
             break
@@ -170,9 +190,19 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
         best.restarts += 1
         if E < best.E:
             best.x, best.E, best.seed = x, E, seed
-        if E <= tol.feasible_E and (accept is None or accept(x)):
-            best.feasible, best.x, best.E, best.seed = True, x, E, seed
-            break
+        if E <= tol.feasible_E:
+            verdict = True if accept is None else accept(x)
+            if verdict:
+                best.feasible, best.x, best.E, best.seed = True, x, E, seed
+                break
+            # The constraints hold but the re-check (the stroke, FCL) refused: that check
+            # gets restarts of its own.
+            best.refusal = getattr(verdict, "reason", None) or best.refusal
+            if len(starts) < (1 + REFUSED_RESTARTS_FACTOR) * (restarts + 1):
+                extra = len(starts) - (1 if warm is not None else 0)
+                starts += [(restart_seed(problem_seed, node_key, extra + i), None)
+                           for i in range(REFUSED_EXTRA)]
+        k += 1
     best.seeds = used
     if best.feasible or best.x is None:
         return best
@@ -184,7 +214,19 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
         w = np.ones(comp.m)
         w[:inherited] = DIAGNOSIS_WEIGHT
         w[[i for i, r in enumerate(model.residuals) if r.hard]] = DIAGNOSIS_WEIGHT
-        x, E = _lm(_Compiled(model, w), starts[0][1])
+        caps = [i for i, r in enumerate(model.residuals) if r.capacity]
+        x0 = starts[0][1]
+        if caps:
+            # Is it what the robot can give, or where it can be? Without its capacity limits
+            # (torques): if the rest can be met, hold all of it and bend only the torques.
+            w0 = w.copy()
+            w0[caps] = 0.0
+            x1, E1 = _lm(_Compiled(model, w0), x0)
+            if E1 <= tol.feasible_E:
+                w = np.full(comp.m, DIAGNOSIS_WEIGHT)
+                w[caps] = 1.0
+                x0 = x1
+        x, E = _lm(_Compiled(model, w), x0)
         worst = worst_condition(model, comp, x) if np.isfinite(E) else None
         if worst is not None and np.isfinite(worst.value):
             best.worst = worst
@@ -194,15 +236,18 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
 def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
         ) -> tuple[np.ndarray, float]:
     method = "lm" if comp.m >= comp.n else "trf"
-    jac = "2-point" if finite_differences else comp.J
     if not np.all(np.isfinite(comp.r(x0))):
         return x0, np.inf
-    try:
-        sol = least_squares(comp.r, x0, jac=jac, method=method, xtol=1e-12, ftol=1e-12,
-                            gtol=1e-12, max_nfev=MAX_EVALS_PER_VAR * (comp.n + 1))
-        x = sol.x
-    except (ValueError, np.linalg.LinAlgError):
-        x = x0
+    if finite_differences:          # the naive baseline: MINPACK with 2-point derivatives
+        try:
+            x = least_squares(comp.r, x0, jac="2-point", method=method, xtol=1e-12,
+                              ftol=1e-12, gtol=1e-12,
+                              max_nfev=MAX_EVALS_PER_VAR * (comp.n + 1)).x
+        except (ValueError, np.linalg.LinAlgError):
+            x = x0
+    else:
+        x = levenberg_marquardt(lambda z: (comp.r(z), comp.J(z)), x0,
+                                max_evals=MAX_EVALS_PER_VAR * (comp.n + 1))
     x = np.round(x / comp.grid) * comp.grid
     r = comp.r(x)
     E = math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf   # exact, order-independent

@@ -19,6 +19,7 @@ from .catalog import Body, make_body
 from .collision import collision_object, signed_distance
 from .geometry import quat_to_R
 from .mechanics import LeverInput, face_inward_distances, lever_statics, support_reaction
+from .slot import make_slot
 from .tolerances import Tolerances
 from .verify_robot import verify_reachable
 
@@ -66,6 +67,8 @@ class _Scene:
                 self.poses[name] = (quat_to_R(s["quaternion_wxyz"]), np.array(s["position"]))
         for name, o in plan["design"]["objects"].items():
             self.poses[name] = (quat_to_R(o["quaternion_wxyz"]), np.array(o["position"]))
+        self.slots = {name: make_slot(s["size"], s["lift"], s["lift_depth"])
+                      for name, s in spec.items() if s.get("lift_depth")}
         self.g = plan["scene"]["gravity"]
         self.friction = plan["scene"]["friction"]
 
@@ -188,6 +191,29 @@ def _min_distance(sc, a, label):
                   sc.tol.penetration_m)]
 
 
+def _in_slot(sc, a, label):
+    lever, plane = a["lever"], a["plane"]
+    slot = sc.slots.get(plane[0])
+    depth = slot.depth_m if slot is not None else 0.0
+    t = sc.tol
+    V = sc.W(lever, sc.bodies[lever].mesh.convex_hull.vertices)
+    A = _point(sc, a["lift"])
+    bite = -sc.plane_dist(a["tip"], A)
+    out = [Check(f"{label}: deepest lever corner inside the lift face (m)",
+                 -min(sc.plane_dist(plane, v) for v in V), "<=", depth, t.penetration_m),
+           Check(f"{label}: bite of the lift point on the lever (m)", bite, ">=", 0.0,
+                 t.contact_m),
+           Check(f"{label}: bite within the slot (m)", bite, "<=",
+                 depth if depth > 0 else float(a["bare_bite"]), t.contact_m)]
+    if depth > 0:
+        from .constraints.clearance import tip_top_corners
+        z = sc.W(lever, np.array(tip_top_corners(sc.bodies[lever], a["tip"][1],
+                                                 a["top"][1])))[:, 2]
+        out.append(Check(f"{label}: tip under the slot's ceiling (m)", float(z.max() - A[2]),
+                         "<=", 0.0, t.contact_m))
+    return out
+
+
 def _clear_of(sc, a, label):
     d = signed_distance(collision_object(sc.bodies[a["a"]], *sc.poses[a["a"]]),
                         collision_object(sc.bodies[a["b"]], *sc.poses[a["b"]]))
@@ -207,7 +233,10 @@ def _reach_band(sc, a, label):
             Check(f"{label}: hand height below band top (m)", z, "<=", hi, sc.tol.check_slack)]
 
 
-def _lever_moment(sc, a, label):
+def lever_setup(sc, a):
+    """The lever design of a ``lever_moment`` use, at lift-off: the statics inputs and what
+    the stroke needs (``stroke.Setup``)."""
+    from .stroke import Setup
     t = sc.tol
     mech = sc.plan["mechanics"]
     lever, bottom = a["lever_face"]
@@ -217,7 +246,6 @@ def _lever_moment(sc, a, label):
     Lb, Fb, Mb = sc.bodies[lever], sc.bodies[fulc], sc.bodies[load]
     top = Lb.faces[Lb.opposite_face(bottom)]
     n = sc.dirW(lever, top.normal_O)
-    d = -sc.dirW(lever, Lb.faces[tip].normal_O)
     A = _point(sc, a["lift"])
     P, e_P = np.array(mech["pivot_point"]), np.array(mech["pivot_axis"])
     edge = Fb.edges[edge_name]
@@ -233,6 +261,76 @@ def _lever_moment(sc, a, label):
                    C=C, e_C=e_C, G_L=sc.W1(lever, Lb.com_O), m_L=spec[lever]["mass_kg"], H=H,
                    u=u, mu_tip=_mu(sc, lever, load, mu), mu_fulcrum=_mu(sc, lever, fulc, mu),
                    g=sc.g, eps=t.norm_eps)
+    from .constraints.clearance import tip_top_corners
+    base = sc.plan["design"]["objects"][fulc]["base_face"]
+    tipf = Lb.faces[tip]
+    setup = Setup(q=q, corners_W=sc.W(lever, Lb.mesh.convex_hull.vertices),
+                  tip_top_W=sc.W(lever, np.array(tip_top_corners(Lb, tip, top.name))),
+                  tip_n=sc.dirW(lever, tipf.normal_O), tip_c=sc.W1(lever, tipf.center_O),
+                  top_n=n, top_c=sc.W1(lever, top.center_O), load_R=sc.poses[load][0],
+                  load_p=sc.poses[load][1], load_half=np.asarray(Mb.extents_m) / 2,
+                  slot=sc.slots.get(load), fulcrum_base=Fb.faces[base],
+                  fulcrum_R=sc.poses[fulc][0], fulcrum_p=sc.poses[fulc][1],
+                  m_f=spec[fulc]["mass_kg"], G_f=sc.W1(fulc, Fb.com_O),
+                  mu_ground=spec[fulc].get("friction", mu), max_force=float(a["max_force"]))
+    return setup, top, tip
+
+
+def stroke_of(sc, a) -> dict:
+    from . import stroke
+    setup, _, _ = lever_setup(sc, a)
+    return stroke.run(setup, stroke.robot_reach(sc.plan))
+
+
+def _stroke_checks(sc, a, label, st: dict, setup) -> list:
+    t = sc.tol
+    fmax = float(a["max_force"])
+    slack = t.check_slack * fmax
+    why = f" ({st['failure']})" if st["failure"] else ""
+    out = [Check(f"{label}: stroke: tilt reached (rad){why}", st["tilt_reached_rad"], ">=",
+                 st["tilt_needed_rad"], 1e-6)]
+    if st["peak_hand_force_N"] is None:
+        return out
+    stated = (sc.plan["mechanics"] or {}).get("stroke")
+    if stated is not None:
+        out.append(Check(f"{label}: stroke: peak hand force as the plan states (N)",
+                         st["peak_hand_force_N"], "==", float(stated["peak_hand_force_N"]),
+                         max(t.force_agreement_rel * fmax, 1e-6)))
+    out += [
+        Check(f"{label}: stroke: peak hand force (N)", st["peak_hand_force_N"], "<=", fmax,
+              slack),
+        Check(f"{label}: stroke: push needed until the load goes on by itself (N, least)",
+              st["min_hand_force_N"], ">=", 0.0, slack),
+        Check(f"{label}: stroke: lever above the ground (m)", st["min_lever_height_m"], ">=",
+              0.0, t.penetration_m),
+        Check(f"{label}: stroke: fulcrum friction needed / available (worst)",
+              st["max_fulcrum_friction_ratio"], "<=", setup.q.mu_fulcrum, t.check_slack),
+        Check(f"{label}: stroke: fulcrum centre of pressure inside its base (m, worst)",
+              st["min_fulcrum_cop_inside_m"], ">=", 0.0, t.check_slack),
+        Check(f"{label}: stroke: fulcrum ground friction needed / available (worst)",
+              st["max_fulcrum_ground_friction_ratio"], "<=", setup.mu_ground,
+              t.check_slack)]
+    if st["max_reach_error_m"] is not None:
+        out += [Check(f"{label}: stroke: robot follows the hand point (m)",
+                      st["max_reach_error_m"], "<=", 0.0, t.contact_m),
+                Check(f"{label}: stroke: joint torque / nominal (worst)",
+                      st["max_torque_ratio"], "<=", 1.0, 1e-3)]
+    return out
+
+
+def _lever_moment(sc, a, label):
+    t = sc.tol
+    mech = sc.plan["mechanics"]
+    lever, bottom = a["lever_face"]
+    fulc = a["edge"][0]
+    load = a["load"]
+    setup, top, tip = lever_setup(sc, a)
+    q = setup.q
+    A, P, e_P, C, H = q.A, q.P, q.e_P, q.C, q.H
+    Lb, Fb = sc.bodies[lever], sc.bodies[fulc]
+    d = -sc.dirW(lever, Lb.faces[tip].normal_O)
+    spec = sc.plan["scene"]["objects"]
+    mu = float(a["friction"])
     s = lever_statics(q)
     fmax = float(a["max_force"])
     slack = t.check_slack * fmax
@@ -268,7 +366,22 @@ def _lever_moment(sc, a, label):
     mu_g = spec[fulc].get("friction", mu)
     out.append(Check(f"{label}: fulcrum ground friction needed / available",
                      horiz / max(-F[2], 1e-12), "<=", mu_g, t.check_slack))
-    return out
+    from . import stroke
+    st = stroke.run(setup, stroke.robot_reach(sc.plan))
+    return out + _stroke_checks(sc, a, label, st, setup)
+
+
+def _lever_stroke(sc, a, label):
+    from .stroke import end_state
+    setup, _, _ = lever_setup(sc, {**a, "friction": sc.friction, "max_force": np.inf})
+    e = end_state(setup)
+    t = sc.tol
+    return [Check(f"{label}: lever reaches the lift point at tip-over", float(e["reaches"]),
+                  "==", 1.0, 0.0),
+            Check(f"{label}: lowest lever corner at tip-over (m)", e["lowest_m"], ">=",
+                  float(a["clearance"]), t.penetration_m),
+            Check(f"{label}: lever still bearing on the load at tip-over (m inside)",
+                  e["inside_m"], ">=", 0.0, t.contact_m)]
 
 
 def _mu(sc, a, b, default):
@@ -296,7 +409,8 @@ VERIFIERS = {"com_over_face": _com_over_face, "edge_on_face": _edge_on_face,
              "point_on_face": _point_on_face, "face_on_face": _face_on_face,
              "min_distance": _min_distance, "above_ground": _above_ground,
              "reach_band": _reach_band, "lever_moment": _lever_moment,
-             "square_to_face": _square_to_face, "clear_of": _clear_of,
+             "square_to_face": _square_to_face, "clear_of": _clear_of, "in_slot": _in_slot,
+             "lever_stroke": _lever_stroke,
              "reachable": lambda sc, a, label: verify_reachable(sc, a, label, Check)}
 
 
@@ -314,7 +428,7 @@ def _global_checks(sc: _Scene) -> tuple[list[Check], list[dict], float]:
                             t.penetration_m))
     touching = {frozenset((c["a"], c["b"])) for c in design["contacts"]}
     names = sorted(sc.poses)
-    objs = {n: collision_object(sc.bodies[n], *sc.poses[n]) for n in names}
+    objs = {n: collision_object(sc.bodies[n], *sc.poses[n], sc.slots.get(n)) for n in names}
     collisions, clearance = [], np.inf
     for i, a in enumerate(names):
         for b in names[i + 1:]:

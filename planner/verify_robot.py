@@ -89,7 +89,8 @@ def verify_reachable(sc, args, label, Check):
                          "(m, signed)", float((com - axis_pt) @ fwd) * np.sign(ahead), ">=",
                          0.0, 1e-6))
     lever = args["lever"]
-    objs = {n: collision_object(sc.bodies[n], *sc.poses[n]) for n in sorted(sc.poses)}
+    objs = {n: collision_object(sc.bodies[n], *sc.poses[n], sc.slots.get(n))
+            for n in sorted(sc.poses)}
     worst_obj, worst_ground = np.inf, np.inf
     for link, cap, zmin in capsules_W(chain, base, lean, q):
         if not link.touches_ground:

@@ -71,7 +71,7 @@ def test_folder_suite_runs_and_resumes(tmp_path, run):
     assert "2 already in" in again.stderr and len(bench.read_records(out)) == 2
 
 
-def _long_job(timeout=8.0):
+def _long_job(timeout=40.0):
     # The naive baseline on the no-design problem runs for about a minute: cut at `timeout`.
     return bench._job("long", str(NO_DESIGN), None, {}, None, 0, "naive", timeout)
 
@@ -162,7 +162,7 @@ def test_dask_path_through_the_cli(tmp_path, run):
 smplan_suite: 1
 seeds: [0, 1]
 jobs:
-  - problem: {EXAMPLES / 'krang_lever_100kg.yaml'}
+  - problem: {EXAMPLES / 'krang_lever_50kg.yaml'}
 """)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster:

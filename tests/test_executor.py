@@ -33,9 +33,10 @@ def test_overturn_matches_the_box_formula():
 
 def test_reorient_names_the_edge_that_stays_put(plan100):
     r = plan100["executor"][0]
-    assert (r["from_base_face"], r["to_base_face"], r["pivot_edge"]) == ("-y", "+z", "-y+z")
-    # rel 1e-4: the example lies at rpy 1.5708, not exactly pi/2.
-    assert r["peak_force_N"] == pytest.approx(15 * 9.81 * 0.1 / (0.75 * 0.22), rel=1e-4)
+    assert (r["from_base_face"], r["to_base_face"], r["pivot_edge"]) == ("+x", "+y", "+x+y")
+    # On end, 0.44 m high, tipped over its 0.22 m side; rel 1e-4: it stands at rpy 1.5708,
+    # not exactly pi/2.
+    assert r["peak_force_N"] == pytest.approx(15 * 9.81 * 0.11 / (0.75 * 0.44), rel=1e-4)
 
 
 def test_lift_grip_is_seed_equation_5(plan100):
@@ -44,17 +45,26 @@ def test_lift_grip_is_seed_equation_5(plan100):
 
 
 def test_carry_puts_the_centre_of_mass_midway(plan100):
+    lever = next(n for n, o in plan100["design"]["objects"].items() if o["role"] == "lever")
     carry = next(s for s in plan100["executor"] if s["primitive"] == "carry"
-                 and s["object"] == "plank_long")
+                 and s["object"] == lever)
     a, b = (np.array(p) for p in carry["hold_points"])
-    com = np.array(plan100["scene"]["objects"]["plank_long"]["initial"]["position"])
+    com = np.array(plan100["scene"]["objects"][lever]["initial"]["position"])
     assert np.allclose((a + b) / 2, com) and np.linalg.norm(b - a) == pytest.approx(0.5646)
     assert carry["equalize"]["trigger"] == 1.0 and carry["equalize"]["settle_time_s"] == 0.1
 
 
-def test_no_reorient_when_an_equivalent_face_is_down():
-    plan = solve_file(EXAMPLES / "krang_lever_50kg.yaml").plan
-    assert "reorient" not in [s["primitive"] for s in plan["executor"]]
+def test_no_reorient_when_an_equivalent_face_is_down(plan100):
+    from planner.geometry import R_to_quat, quat_to_R
+    plan = copy.deepcopy(plan100)
+    o = plan["design"]["objects"]["block1"]
+    n = {"x": 0, "y": 1, "z": 2}[o["base_face"][1]]
+    flip = np.diag([1.0, 1.0, 1.0])
+    flip[(n + 1) % 3, (n + 1) % 3] = flip[n, n] = -1.0        # 180° about a third axis
+    R = quat_to_R(o["quaternion_wxyz"]) @ flip                # the opposite face down
+    plan["scene"]["objects"]["block1"]["initial"]["quaternion_wxyz"] = R_to_quat(R).tolist()
+    assert "reorient" in [s["primitive"] for s in plan100["executor"]]
+    assert "reorient" not in [s["primitive"] for s in build_executor(plan)]
 
 
 def test_check_rebuilds_the_executor(plan100, run, tmp_path):

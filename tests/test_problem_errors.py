@@ -30,8 +30,12 @@ CASES = [
     ("unknown domain", GOOD.replace("domain: lever", "domain: levr"), r"domain: unknown domain 'levr' \(did you mean 'lever'\?\)"),
     ("unknown robot", GOOD.replace("robot: krang", "robot: krung"), r"robot: unknown robot 'krung' \(did you mean 'krang'\?\)"),
     ("broken yaml", GOOD.replace("goal:\n", "goal: [\n"), r"p\.yaml:\d+: broken YAML"),
-    ("no lift point", GOOD.replace("    lift: [-0.25, 0.0, -0.35]\n", ""), r"objects\.load: object 'load' needs a 'lift' point"),
-    ("lift outside the load", GOOD.replace("lift: [-0.25, 0.0, -0.35]", "lift: [-0.5, 0.0, -0.35]"), r"objects\[0\]\.lift: lift point"),
+    ("no lift point", GOOD.replace("    lift: [-0.25, 0.0, -0.3]\n    lift_depth: 0.15\n", ""), r"objects\.load: object 'load' needs a 'lift' point"),
+    ("lift outside the load", GOOD.replace("lift: [-0.25, 0.0, -0.3]", "lift: [-0.5, 0.0, -0.3]"), r"objects\[0\]\.lift: lift point"),
+    ("slot without lift", GOOD.replace("    lift: [-0.25, 0.0, -0.3]\n", ""), r"objects\[0\]\.lift_depth: 'lift_depth' needs a 'lift' point"),
+    ("negative slot", GOOD.replace("lift_depth: 0.15", "lift_depth: -0.1"), r"objects\[0\]\.lift_depth: must be >= 0"),
+    ("slot through the load", GOOD.replace("lift_depth: 0.15", "lift_depth: 0.6"), r"objects\[0\]\.lift_depth: lift_depth 0\.6 m cuts through the load"),
+    ("slot at the floor", GOOD.replace("lift: [-0.25, 0.0, -0.3]", "lift: [-0.25, 0.0, -0.4]"), r"objects\[0\]\.lift_depth: a slot's ceiling"),
 ]
 
 

@@ -82,9 +82,14 @@ def test_robot_driven_into_the_load_fails(plan100):
 
 def test_short_plank_is_infeasible_by_reach():
     out = solve_file(EXAMPLES / "krang_lever_short_plank_no_reach.yaml")
-    closest = out.plan["explanation"]["closest"]
     assert out.exit_code == 10
-    assert closest["design_ok"] and closest["constraint"].startswith("reachable: hand off")
+    ex = out.plan["explanation"]
+    # Designs that work mechanically at lift-off: Krang cannot reach them, or (where it can)
+    # the whole stroke fails.
+    pushes = [a for a in ex["attempts"] if a["design_ok"] and a["failed_action"].startswith("push")]
+    assert any(a["constraint"].startswith("reachable: hand off") for a in pushes)
+    assert all(a["constraint"].startswith(("reachable: hand off", "lever_moment: stroke"))
+               for a in pushes)
 
 
 def test_weak_arm_is_infeasible_by_torque():
@@ -92,8 +97,8 @@ def test_weak_arm_is_infeasible_by_torque():
     ex = out.plan["explanation"]
     assert out.exit_code == 10
     assert ex["closest"]["constraint"].startswith("reachable: torque")
-    assert all(a["constraint"].startswith("reachable: torque") for a in ex["attempts"]
-               if a["design_ok"])
+    pushes = [a for a in ex["attempts"] if a["design_ok"] and a["failed_action"].startswith("push")]
+    assert pushes and all(a["constraint"].startswith("reachable: torque") for a in pushes)
 
 
 def test_show_writes_a_picture(plan100, run, tmp_path):

@@ -122,7 +122,11 @@ def test_infeasible_explanation_names_what_binds():
                           for a in pushes)
     assert sum(a["constraint"].startswith("lever_moment") for a in pushes) > len(pushes) / 2
     assert ex["closest"]["seed"] is not None
-    assert "lever_moment" in next(iter(ex["binding_constraints"]))
+    # Summed per template, the lever's mechanics (at lift-off and at the stroke's end) bind.
+    per = {}
+    for k, n in ex["binding_constraints"].items():
+        per[k.split(":")[0]] = per.get(k.split(":")[0], 0) + n
+    assert max(per, key=per.get) in ("lever_moment", "lever_stroke")
 
 
 def test_margin_polish_leaves_headroom_and_keeps_the_limits():

@@ -44,6 +44,8 @@ class Template:
     ARGS: dict[str, str] = {}
     OPTIONAL: dict[str, object] = {}
     ROBOT_POSE = False        # adds the robot's push pose (solved after the design when staged)
+    LATE = False              # solved after the node's other constraints when staged, so that
+                              # a failure says it was this one (the stroke's end state)
 
     @classmethod
     def optional(cls, arg: str) -> bool:
@@ -71,12 +73,12 @@ def json_arg(v):
 
 
 from .contact import EdgeOnFace, FaceOnFace, PointOnFace, SquareToFace          # noqa: E402
-from .clearance import AboveGround, ClearOf, MinDistance           # noqa: E402
+from .clearance import AboveGround, ClearOf, InSlot, MinDistance   # noqa: E402
 from .stability import ComOverFace                                  # noqa: E402
-from .lever import LeverMoment                                      # noqa: E402
+from .lever import LeverMoment, LeverStroke                        # noqa: E402
 from .reach import ReachBand                                        # noqa: E402
 from .robot import Reachable                                        # noqa: E402
 
 TEMPLATES: dict[str, type[Template]] = {t.NAME: t for t in (
     FaceOnFace, EdgeOnFace, PointOnFace, ComOverFace, MinDistance, AboveGround, LeverMoment,
-    ReachBand, SquareToFace, Reachable, ClearOf)}
+    ReachBand, SquareToFace, Reachable, ClearOf, InSlot, LeverStroke)}

@@ -57,3 +57,57 @@ class ClearOf(Template):
         for i, v in enumerate(model.problem.object(a).body.mesh.convex_hull.vertices):
             d = polytope_distance(model, b, model.point_W(a, v))
             model.add(length_residual(label, f"corner {i} outside {b}", d, ">=", dmin))
+
+
+# The fraction of the slot's depth the solver aims the lever's bite at (see ``InSlot``).
+BITE_AIM = 0.2
+
+
+class InSlot(Template):
+    """A lever's tip under a load's lift point: the lift point bears on the lever's top face
+    ``insertion`` from the tip end, the lever reaches no deeper into the load than its slot
+    (``lift_depth``; 0 for a bare face, where the lever stays outside it and the lift point is
+    within ``bare_bite`` of the tip), and the tip's top corners stay under the slot's ceiling."""
+    NAME = "in_slot"
+    ARGS = {"lever": "object", "tip": "face", "top": "face", "lift": "point", "plane": "face",
+            "bare_bite": "number"}
+    OPTIONAL = {"bare_bite": 0.02}
+
+    @classmethod
+    def label(cls, args):
+        return f"in_slot[{args['lever']}, {args['plane'].obj}]"
+
+    @classmethod
+    def build(cls, model, args, label):
+        from .contact import plane_distance, resolve_point
+        lever, tip, top, plane = args["lever"], args["tip"], args["top"], args["plane"]
+        load = model.problem.object(plane.obj)
+        depth = load.slot.depth_m if load.slot is not None else 0.0
+        body = model.problem.object(lever).body
+        A = resolve_point(model, args["lift"])
+        for i, v in enumerate(body.mesh.convex_hull.vertices):
+            d = plane_distance(model, plane, model.point_W(lever, v))
+            model.add(length_residual(label, f"corner {i} deeper than the slot", d, ">=",
+                                      -depth))
+        bite = -plane_distance(model, tip, A)
+        # The solver aims for half the slot: the lift point slides towards the tip as the load
+        # tips, and a bite at its bound leaves the slot at the first step of the stroke.
+        model.add(length_residual(label, "lift point's distance from the tip end (bite)", bite,
+                                  ">=", 0.0, BITE_AIM * depth))
+        model.add(length_residual(label, "lift point's distance from the tip end (bite)", bite,
+                                  "<=", depth if depth > 0 else float(args["bare_bite"])))
+        if depth > 0:
+            for i, v in enumerate(tip_top_corners(body, tip.name, top.name)):
+                z = model.point_W(lever, v)[2]
+                model.add(length_residual(label, f"tip corner {i} under the slot's ceiling",
+                                          z - A[2], "<=", 0.0))
+
+
+def tip_top_corners(body, tip: str, top: str) -> list:
+    """The corners shared by a lever's tip end face and its top face (object frame)."""
+    f_top = body.faces[top]
+    out = []
+    for v in body.faces[tip].vertices_O:
+        if abs(float((v - f_top.center_O) @ f_top.normal_O)) < 1e-9:
+            out.append(v)
+    return out

@@ -15,6 +15,7 @@ from ..geometry import norm
 from ..mechanics import LeverInput, face_inward_distances, lever_statics, support_reaction
 from ..model import Residual, length_residual
 from ..tolerances import TOL
+from .clearance import tip_top_corners
 from . import Template
 
 
@@ -141,3 +142,103 @@ class LeverMoment(Template):
         model.reports["lever_const"] = {"load_weight_N": load.mass_kg * g,
                                         "max_hand_force_N": fmax, "pivot_point": P,
                                         "pivot_axis": e_P}
+
+
+def _turn_to(e, v, m, target):
+    """CasADi: the angle φ nearest 0 with m · Rot(e, φ) v = target (``stroke.solve_turn``),
+    and how far the equation is from having a solution (<= 0 when it has one)."""
+    a = ca.dot(m, v) - ca.dot(e, v) * ca.dot(e, m)
+    b = ca.dot(m, ca.cross(e, v))
+    c = target - ca.dot(e, v) * ca.dot(e, m)
+    r = ca.sqrt(a ** 2 + b ** 2 + TOL.norm_eps ** 2)
+    base = ca.atan2(b, a)
+    half = ca.acos(ca.fmin(ca.fmax(c / r, -1.0), 1.0))
+    wrap = lambda x: ca.atan2(ca.sin(x), ca.cos(x))              # noqa: E731
+    r1, r2 = wrap(base + half), wrap(base - half)
+    return ca.if_else(ca.fabs(r1) < ca.fabs(r2), r1, r2), ca.fabs(c) - r
+
+
+def _rot_sx(e, phi):
+    K = ca.vertcat(ca.horzcat(0, -e[2], e[1]), ca.horzcat(e[2], 0, -e[0]),
+                   ca.horzcat(-e[1], e[0], 0))
+    return ca.DM.eye(3) + ca.sin(phi) * K + (1 - ca.cos(phi)) * (K @ K)
+
+
+class LeverStroke(Template):
+    """The end of the stroke as design constraints: with the load turned to its tip-over angle
+    (its centre of mass over the pivot), the lever — turned about the fulcrum edge until it
+    touches the load again — still bears on it (on a bare face: the lift point still on its
+    top face; in a slot: its tip corner still inside the slot, under the tilted ceiling) and
+    has no corner below the ground. Necessary conditions for the whole stroke,
+    smooth in the design, so the search finds designs that can finish it; ``stroke.run``
+    re-checks every step of it (and the robot following it) in verification."""
+    NAME = "lever_stroke"
+    LATE = True
+    ARGS = {"lever_face": "face", "tip": "face", "edge": "edge", "load": "object",
+            "lift": "point", "clearance": "number"}
+    # The lever's clearance above the ground at tip-over: a stroke that ends with the lever
+    # grazing the ground stalls in simulation (measured: a design at 0.2 mm tipped at one
+    # push force and stopped short at a force 0.005 N off it).
+    OPTIONAL = {"clearance": 0.02}
+
+    @classmethod
+    def label(cls, args):
+        return f"lever_stroke[{args['lever_face'].obj}]"
+
+    @classmethod
+    def build(cls, model, args, label):
+        from ..stroke import rot, tip_over_angle
+        prob = model.problem
+        bottom, tip, edge_f = args["lever_face"], args["tip"], args["edge"]
+        lever, fulc, load = (prob.object(bottom.obj), prob.object(edge_f.obj),
+                             prob.object(args["load"]))
+        Lb = lever.body
+        top = Lb.faces[Lb.opposite_face(bottom.name)]
+        R_L, p_L = model.pose(lever.name)
+        n = R_L @ ca.DM(top.normal_O)
+        A0 = load.R_WO @ np.asarray(args["lift"].p_O, float) + load.p_WO
+        P, e_P = load_pivot(load, A0)
+        c_M = load.R_WO @ load.body.com_O + load.p_WO
+        theta = tip_over_angle(P, e_P, c_M)
+        A1 = ca.DM(P + rot(e_P, theta) @ (A0 - P))                 # the lift point at tip-over
+        edge = fulc.body.edges[edge_f.name]
+        E0 = model.point_W(fulc.name, edge.p0_O)
+        e_C = (model.point_W(fulc.name, edge.p1_O) - E0) / edge.length_m
+        c0 = model.point_W(lever.name, Lb.faces[bottom.name].center_O)
+        C = E0 + ca.dot(c0 - E0, e_C) * e_C
+        add = model.add
+        tipf = Lb.faces[tip.name]
+        if load.slot is None:
+            # A bare lift face: the lever's top face must still be under the lift point.
+            phi, no_root = _turn_to(e_C, n, A1 - C, ca.dot(n, ca.DM(A0) - C))
+            R = _rot_sx(e_C, phi)
+            tip_n = R @ (R_L @ ca.DM(tipf.normal_O))
+            tip_c = C + R @ (model.point_W(lever.name, tipf.center_O) - C)
+            add(length_residual(label, "lift point's bite on the lever at tip-over",
+                                -ca.dot(tip_n, A1 - tip_c), ">=", 0.0, TOL.margin_m))
+        else:
+            # A slot: by tip-over the load has tilted past the lever, so its ceiling bears on
+            # the lever's tip corner, which must still be inside the slot.
+            slot = load.slot
+            R1 = rot(e_P, theta) @ load.R_WO
+            up = ca.DM(R1[:, 2])
+            X = model.point_W(lever.name, tip_top_corners(Lb, tip.name, top.name)[0])
+            phi, no_root = _turn_to(e_C, X - C, up, ca.dot(up, A1 - C))
+            R = _rot_sx(e_C, phi)
+            Y = C + R @ (X - C)
+            p1 = P + rot(e_P, theta) @ (load.p_WO - P)
+            Y_O = ca.DM(R1.T) @ (Y - ca.DM(p1))
+            half = load.body.extents_m / 2
+            depth = half[slot.axis] - slot.sign * Y_O[slot.axis]
+            add(length_residual(label, "tip corner inside the slot at tip-over", depth, ">=",
+                                0.0, TOL.margin_m))
+            add(length_residual(label, "tip corner inside the slot at tip-over", depth, "<=",
+                                slot.depth_m, TOL.margin_m))
+        add(length_residual(label, "lever cannot reach the load at tip-over", no_root, "<=",
+                            0.0))
+        moved = lambda X: C + R @ (X - C)                           # noqa: E731
+        for i, v in enumerate(Lb.mesh.convex_hull.vertices):
+            add(length_residual(label, f"lever corner {i} height at tip-over", moved(
+                model.point_W(lever.name, v))[2], ">=", float(args.get("clearance", 0.02)),
+                TOL.margin_m))
+        model.reports["stroke_design"] = {"lever_turn_rad": phi}

@@ -131,9 +131,11 @@ class Reachable(Template):
             tau = ca.dot(J[:, i], f)
             torques[j.name] = tau
             add(Residual(label, f"torque {j.name}", tau, "<=", j.torque_Nm, "N·m",
-                         0.1 * j.torque_Nm, TOL.margin_force_rel * j.torque_Nm))
+                         0.1 * j.torque_Nm, TOL.margin_force_rel * j.torque_Nm,
+                         capacity=True))
             add(Residual(label, f"torque {j.name}", tau, ">=", -j.torque_Nm, "N·m",
-                         0.1 * j.torque_Nm, TOL.margin_force_rel * j.torque_Nm))
+                         0.1 * j.torque_Nm, TOL.margin_force_rel * j.torque_Nm,
+                         capacity=True))
         clear = float(args.get("clearance", 0.02))
         objects = sorted(set(model.poses) | {o.name for o in prob.objects if o.fixed})
         for k, (link, c, r) in enumerate(spheres(chain, base, lean, q)):

@@ -3,6 +3,8 @@ push pose is solved with the design, see ``constraints/robot.py``) or only a ban
 heights at which the robot can push (checked as ``reach_band``)."""
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -41,6 +43,14 @@ def builtin_robots() -> list[str]:
 
 
 def load_robot(path: Path) -> Robot:
+    """A robot file, read once per (path, modification time): the re-check reloads the plan's
+    robot for every design it checks, and parsing the chain was a sixth of a solve."""
+    p = Path(path).resolve()
+    return _load_robot(p, p.stat().st_mtime_ns if p.exists() else 0)
+
+
+@functools.lru_cache(maxsize=32)
+def _load_robot(path: Path, mtime_ns: int) -> Robot:
     data, marks = load_yaml(path, RobotError)
     r = Reader(data, (), marks, RobotError)
     r.only(("smplan_robot", "name", "description", "mass", "max_hand_force", "reach_band",

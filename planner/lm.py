@@ -1,0 +1,58 @@
+"""A plain Levenberg–Marquardt, a pure function of its inputs.
+
+Why not scipy's (MINPACK, C): its answers vary with the process's heap layout — 300
+identical calls under allocation churn gave 2 distinct answers — and on the non-convex
+problems here that noise is not a last-bit matter: in a long test process it made one
+re-check find a robot pose 2.5 mm off where another run found one on the point, and the
+search took another path (the same problem and seed must give the same plan). This one is
+numpy only, with a fixed evaluation budget, and returns the same answer on every run.
+
+Marquardt's scaling (the damping acts on diag(JᵀJ)), Nielsen-style damping updates, and
+MINPACK's stopping rules in spirit: a step small relative to x, a relative cost decrease
+below ``ftol``, or a gradient below ``gtol``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 1e-12,
+                        ftol: float = 1e-12, gtol: float = 1e-12) -> np.ndarray:
+    """Minimize |r(x)|² from x0; ``rj(x) -> (r, J)`` with J of shape (len(r), len(x))."""
+    x = np.array(x0, float)
+    r, J = rj(x)
+    cost = float(r @ r)
+    if not np.isfinite(cost):
+        return x
+    lam, nu = 1e-3, 2.0
+    evals = 1
+    while evals < max_evals:
+        g = J.T @ r
+        if np.max(np.abs(g), initial=0.0) <= gtol:
+            break
+        A = J.T @ J
+        d = np.diag(A).copy()
+        d[d <= 0] = 1e-12
+        try:
+            step = np.linalg.solve(A + lam * np.diag(d), -g)
+        except np.linalg.LinAlgError:
+            lam *= nu
+            nu *= 2
+            continue
+        x_new = x + step
+        r_new, J_new = rj(x_new)
+        evals += 1
+        c_new = float(r_new @ r_new)
+        if np.isfinite(c_new) and c_new < cost:
+            done = (np.linalg.norm(step) <= xtol * (np.linalg.norm(x) + xtol)
+                    or cost - c_new <= ftol * cost)
+            x, r, J, cost = x_new, r_new, J_new, c_new
+            lam, nu = max(lam / 3, 1e-15), 2.0
+            if done or cost == 0.0:
+                break
+        else:
+            lam *= nu
+            nu *= 2
+            if lam > 1e16:
+                break
+    return x

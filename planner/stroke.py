@@ -1,0 +1,338 @@
+"""The whole lever stroke, quasi-statically (DESIGN §5 "beyond the seed").
+
+The design constraints hold at lift-off. Here the load is turned about its pivot in small
+steps up to its tip-over angle (its centre of mass over the pivot); at each step the lever,
+pivoting on the fulcrum edge without sliding, is turned until it touches the load again, and
+the statics of ``mechanics.lever_statics`` are solved on the new geometry. The lever touches
+the load either with its top face on the slot's front edge (the lift point) or, once the load
+has tilted more than the lever, with its tip's top corner on the slot's ceiling: whichever the
+lever reaches first as it rises is the contact. The stroke stops early when the tip leaves the
+slot, hits its back wall, the lever reaches the ground, or the lever cannot reach the load.
+
+Reach along the stroke: at every few steps the robot's push pose is re-solved by numeric
+inverse kinematics (the wheels may roll; yaw and braked joints stay) for the hand at the
+lever's new hand point, balanced under that step's force, with the joint torques it needs.
+
+Numpy only, from a plan's numbers (``verify._Scene``): the planner writes the block it returns
+into ``mechanics.stroke`` and the re-check recomputes and compares it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .lm import levenberg_marquardt
+from .mechanics import LeverInput, face_inward_distances, lever_statics
+
+# Steps of the load's tilt from lift-off to tip-over; reach is re-solved every REACH_EVERY.
+STEPS = 48
+REACH_EVERY = 6
+# The grid (m, rad) the stroke's robot poses are snapped to: 2^-24, about 6e-8.
+IK_GRID = 2.0 ** -24
+# The stroke pose search aims this far under each nominal torque (the check allows 1.0).
+TORQUE_AIM = 0.97
+
+
+def rot(e: np.ndarray, a: float) -> np.ndarray:
+    K = np.array([[0, -e[2], e[1]], [e[2], 0, -e[0]], [-e[1], e[0], 0]])
+    return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * (K @ K)
+
+
+def solve_turn(e, v, m, target, near: float) -> float | None:
+    """The angle φ nearest ``near`` with m · Rot(e, φ) v = target, or None if there is none."""
+    a = m @ v - (e @ v) * (e @ m)
+    b = m @ np.cross(e, v)
+    c = target - (e @ v) * (e @ m)
+    r = float(np.hypot(a, b))
+    if r < 1e-12 or abs(c) > r:
+        return None
+    base, half = float(np.arctan2(b, a)), float(np.arccos(np.clip(c / r, -1.0, 1.0)))
+    roots = [base + half, base - half]
+    roots = [near + np.remainder(x - near + np.pi, 2 * np.pi) - np.pi for x in roots]
+    return float(min(roots, key=lambda x: abs(x - near)))
+
+
+@dataclass
+class Setup:
+    """Everything of one lever design the stroke needs, at lift-off, in the world frame."""
+    q: LeverInput               # the statics inputs at lift-off
+    corners_W: np.ndarray       # (k, 3) the lever's hull corners
+    tip_top_W: np.ndarray       # (j, 3) its tip end's top corners
+    tip_n: np.ndarray           # outward normal of the tip end face
+    tip_c: np.ndarray           # a point on it
+    top_n: np.ndarray           # the lever's top face: outward normal, centre
+    top_c: np.ndarray
+    load_R: np.ndarray          # the load's pose at rest
+    load_p: np.ndarray
+    load_half: np.ndarray
+    slot: object                # planner.slot.Slot or None
+    fulcrum_base: object        # the fulcrum's base Face, pose, mass, COM (for the CoP)
+    fulcrum_R: np.ndarray
+    fulcrum_p: np.ndarray
+    m_f: float
+    G_f: np.ndarray
+    mu_ground: float
+    max_force: float
+
+
+def tip_over_angle(P, e_P, c_M) -> float:
+    r = c_M - P
+    r_perp = r - (r @ e_P) * e_P
+    return float(np.arctan2(np.hypot(r_perp[0], r_perp[1]), r_perp[2]))
+
+
+def _contact(s: Setup, theta: float, phi_prev: float):
+    """The lever angle and contact at load tilt θ: (φ, contact point, normal on the load,
+    kind) or None when the lever cannot touch the load."""
+    q = s.q
+    RP = rot(q.e_P, theta)
+    A = q.P + RP @ (q.A - q.P)
+    cands = []
+    h = q.n @ (q.A - q.C)                       # the top plane's offset from the fulcrum line
+    phi = solve_turn(q.e_C, q.n, A - q.C, h, phi_prev)
+    if phi is not None:
+        R = rot(q.e_C, phi)
+        bite = float(R @ s.tip_n @ (A - (q.C + R @ (s.tip_c - q.C))))
+        if bite <= 1e-9:                        # A on the lever's side of its tip end
+            cands.append((phi, A, R @ q.n, "edge"))
+    if s.slot is not None:
+        up = RP @ s.load_R[:, 2]                # the ceiling's normal, into the load
+        for X in s.tip_top_W:
+            phi_c = solve_turn(q.e_C, X - q.C, up, up @ (A - q.C), phi_prev)
+            if phi_c is None:
+                continue
+            Y = q.C + rot(q.e_C, phi_c) @ (X - q.C)
+            d = _depth(s, theta, Y)
+            if 0.0 <= d <= s.slot.depth_m:
+                cands.append((phi_c, Y, up, "ceiling"))
+    if not cands:
+        return None
+    return min(cands, key=lambda c: c[0])
+
+
+def _load_pose(s: Setup, theta: float):
+    RP = rot(s.q.e_P, theta)
+    return RP @ s.load_R, s.q.P + RP @ (s.load_p - s.q.P)
+
+
+def _depth(s: Setup, theta: float, Y: np.ndarray) -> float:
+    R, p = _load_pose(s, theta)
+    return float(s.slot.depth_of(R.T @ (Y - p), s.load_half))
+
+
+def run(s: Setup, reach=None) -> dict:
+    """Follow the stroke. ``reach(H, u, F) -> (error_m, torque_ratio, config)`` re-solves the
+    robot's pose (None: no robot). Returns the ``mechanics.stroke`` block.
+
+    Once the hand force needed is <= 0 for the rest of the stroke, the load goes over by
+    itself (the quasi-static balance no longer holds: it accelerates): the robot's part, and
+    the friction and reach conditions on it, end there. A force <= 0 before that point means
+    the load runs away from the hand mid-stroke (the lever's own weight lifts it) and then
+    stops where it is needed again: ``min_hand_force_N`` says so, and the re-check refuses it
+    (in MuJoCo such a design tipped with no push at all)."""
+    q = s.q
+    theta_star = tip_over_angle(q.P, q.e_P, q.c_M)
+    e_C = q.e_C * np.sign(np.cross(q.e_C, q.A - q.C)[2])      # + lifts the tip
+    q = LeverInput(**{**q.__dict__, "e_C": e_C})
+    s = Setup(**{**s.__dict__, "q": q})
+    phi = 0.0
+    steps, failure = [], None
+    for theta in np.linspace(0.0, theta_star, STEPS + 1):
+        theta = float(theta)
+        c = _contact(s, theta, phi)
+        if c is None:
+            failure = "the lever can no longer reach the load (the tip left the slot)"
+            break
+        phi, A, n, kind = c
+        R = rot(e_C, phi)
+        pose = lambda X: q.C + (np.atleast_2d(X) - q.C) @ R.T            # noqa: E731
+        corners = pose(s.corners_W)
+        low = float(corners[:, 2].min())
+        if low < -1e-4:
+            failure = "the lever's end reaches the ground"
+            break
+        if s.slot is not None and max(_depth(s, theta, Y) for Y in corners) \
+                > s.slot.depth_m + 1e-4:
+            failure = "the lever's tip hits the slot's back wall"
+            break
+        RP = rot(q.e_P, theta)
+        H = pose(q.H)[0]
+        st = lever_statics(LeverInput(**{**q.__dict__, "A": A, "n": n, "G_L": pose(q.G_L)[0],
+                                         "c_M": q.P + RP @ (q.c_M - q.P), "H": H}))
+        F = float(st["hand_force"])
+        if not np.isfinite(F) or st["tau_push"] <= 0 or st["tau_hand"] <= 0:
+            failure = "the push no longer turns the load"
+            break
+        bite = float(-(R @ s.tip_n) @ (A - pose(s.tip_c)[0])) if kind == "edge" else 0.0
+        steps.append({"theta": theta, "F": F, "H": H, "low": low, "bite": bite, "st": st,
+                      "ceiling": kind == "ceiling"})
+    # The robot's part: up to the last step that needs a push.
+    pushed = [k for k, x in enumerate(steps) if x["F"] > 0]
+    own = steps[: pushed[-1] + 1] if pushed else steps[:1]
+    out = {"tilt_needed_rad": theta_star,
+           "tilt_reached_rad": steps[-1]["theta"] if steps else 0.0,
+           "complete": failure is None, "failure": failure, "stroke_m": 0.0,
+           "lever_turn_rad": float(phi), "initial_hand_force_N": None,
+           "min_hand_force_N": None,
+           "peak_hand_force_N": None, "peak_at_tilt_rad": None, "self_finishing_tilt_rad":
+           steps[len(own)]["theta"] if len(own) < len(steps) else None,
+           "ceiling_contact_from_tilt_rad": next((x["theta"] for x in steps if x["ceiling"]),
+                                                 None),
+           "min_bite_m": None, "min_lever_height_m": None, "max_fulcrum_friction_ratio": None,
+           "min_fulcrum_cop_inside_m": None, "max_fulcrum_ground_friction_ratio": None,
+           "max_reach_error_m": None, "max_torque_ratio": None,
+           "samples": [[x["theta"], x["F"]] for x in steps]}
+    if not steps:
+        return out
+    peak = max(own, key=lambda x: x["F"])
+    worst = {"cop": np.inf, "ground": 0.0}
+    for x in own:
+        _fulcrum_stays(s, x["st"]["R"], worst)
+    out.update({
+        "stroke_m": float(sum(np.linalg.norm(b["H"] - a["H"]) for a, b in zip(own, own[1:]))),
+        "initial_hand_force_N": steps[0]["F"], "peak_hand_force_N": peak["F"],
+        "min_hand_force_N": min(x["F"] for x in own),
+        "peak_at_tilt_rad": peak["theta"],
+        "min_bite_m": min(x["bite"] for x in steps),
+        "min_lever_height_m": min(x["low"] for x in steps),
+        "max_fulcrum_friction_ratio": max(float(x["st"]["R_t"] / max(x["st"]["R_n"], 1e-12))
+                                          for x in own),
+        "min_fulcrum_cop_inside_m": worst["cop"],
+        "max_fulcrum_ground_friction_ratio": worst["ground"]})
+    if reach is not None:
+        errs, taus = [0.0], [0.0]
+        for k, x in enumerate(own):
+            if x["F"] > 0 and (k % REACH_EVERY == 0 or k == len(own) - 1):
+                e, t, _ = reach(x["H"], q.u, x["F"])
+                errs.append(e)
+                taus.append(t)
+        out["max_reach_error_m"], out["max_torque_ratio"] = max(errs), max(taus)
+    return out
+
+
+def _fulcrum_stays(s: Setup, R_on_lever, worst) -> None:
+    from .mechanics import support_reaction
+    F, cx, cy, horiz = support_reaction(R_on_lever, s.q.C, s.G_f, s.m_f, s.q.g)
+    cop_O = s.fulcrum_R.T @ (np.array([cx, cy, 0.0]) - s.fulcrum_p)
+    worst["cop"] = min(worst["cop"], float(min(face_inward_distances(s.fulcrum_base, cop_O))))
+    worst["ground"] = max(worst["ground"], float(horiz / max(-F[2], 1e-12)))
+
+
+def robot_reach(plan: dict):
+    """``reach`` for ``run``: re-solve the robot's pose for the hand at a stroke step, by
+    Levenberg–Marquardt from the previous step's pose over the base position, the lean and
+    every joint. The arm's brakes are released to follow the stroke: a braked arm keeps the
+    push's line of force through its wrist only while the body does not turn, and the body
+    must turn (waist, lean) to follow the hand down. Conditions: hand on the point, balanced,
+    every joint within its range and its nominal torque. The pose found is then re-checked
+    in numpy (forward kinematics, a central-difference Jacobian); CasADi only searches for it.
+    Returns the hand's position error (m, or the balance error as a centre-of-mass offset),
+    the largest |torque| / nominal, and the configuration."""
+    from .robots.kinematics import centre_of_mass, hand_point, numeric_jacobian
+    from .verify_robot import robot_config
+    if not plan.get("robot") or not plan["robot"].get("base"):
+        return None
+    robot, chain, base0, lean0, q0 = robot_config(plan)
+    balancing = chain.base.kind == "balancing"
+    M, g = chain.mass_kg, plan["scene"]["gravity"]
+    yaw = base0[2]
+    left = np.array([-np.sin(yaw), np.cos(yaw), 0.0])
+    f_ik = _ik_function(chain, balancing, float(yaw), float(g))
+    state = {"z": np.array([base0[0], base0[1]] + ([lean0] if balancing else []) + list(q0),
+                           float)}
+    nb = 2 + balancing
+
+    def config(z):
+        return (z[0], z[1], yaw), (z[2] if balancing else 0.0), np.asarray(z[nb:], float)
+
+    def reach(H, u, F):
+        par = np.concatenate([H, [F], u])
+        def rj(z):
+            r, J = f_ik(z, par)
+            return np.asarray(r).ravel(), np.asarray(J)
+        z = levenberg_marquardt(rj, state["z"], max_evals=400)
+        state["z"] = np.round(z / IK_GRID) * IK_GRID
+        b, lean, q = config(state["z"])
+        p = hand_point(chain, b, lean, q)
+        err = float(np.linalg.norm(p - H))
+        f = -F * np.asarray(u)
+        if balancing:
+            axis = np.array([b[0], b[1], chain.base.axis_height_m])
+            com = centre_of_mass(chain, b, lean, q)
+            mom = (np.cross(com - axis, [0, 0, -M * g]) + np.cross(p - axis, f)) @ left
+            err = max(err, abs(float(mom)) / (M * g))
+            err = max(err, abs(lean) - chain.base.max_lean_rad)
+        err = max([err] + [max(j.lower - v, v - j.upper) for j, v in zip(chain.joints, q)])
+        tau = numeric_jacobian(chain, b, lean, q).T @ f
+        ratio = max(abs(float(t)) / j.torque_Nm for t, j in zip(tau, chain.joints))
+        return err, ratio, (b, lean, q)
+    return reach
+
+
+_IK_CACHE: dict = {}
+
+
+def _ik_function(chain, balancing: bool, yaw: float, g: float):
+    """CasADi r(z; H, F, u) and its Jacobian for ``robot_reach`` (cached per chain and yaw)."""
+    import casadi as ca
+    from .robots.kinematics import centre_of_mass, hand_point
+    key = (id(chain), balancing, round(yaw, 12), g)
+    if key in _IK_CACHE:
+        return _IK_CACHE[key][1]
+    nj = len(chain.joints)
+    z = ca.SX.sym("z", 2 + balancing + nj)
+    par = ca.SX.sym("p", 7)
+    H, F, u = par[0:3], par[3], par[4:7]
+    lean = z[2] if balancing else 0.0
+    q = [z[2 + balancing + i] for i in range(nj)]
+    base = (z[0], z[1], ca.SX(yaw))
+    p = hand_point(chain, base, lean, q)
+    f = -F * u
+    res = [(p - H) / 1e-3]
+    if balancing:
+        axis = ca.vertcat(z[0], z[1], chain.base.axis_height_m)
+        com = centre_of_mass(chain, base, lean, q)
+        left = ca.DM([-np.sin(yaw), np.cos(yaw), 0.0])
+        M = chain.mass_kg
+        mom = ca.dot(ca.cross(com - axis, ca.vertcat(0, 0, -M * g)) + ca.cross(p - axis, f),
+                     left)
+        res.append(mom / (1e-3 * M * g))
+        ml = chain.base.max_lean_rad
+        res += [ca.fmax(0, lean - ml) / 1e-3, ca.fmax(0, -ml - lean) / 1e-3]
+    tau = ca.jacobian(p, ca.vertcat(*q)).T @ f
+    for i, j in enumerate(chain.joints):
+        res += [ca.fmax(0, j.lower - q[i]) / 1e-3, ca.fmax(0, q[i] - j.upper) / 1e-3,
+                ca.fmax(0, ca.fabs(tau[i]) / j.torque_Nm - TORQUE_AIM) / 1e-3]
+    r = ca.vertcat(*res)
+    fn = ca.Function("ik", [z, par], [r, ca.jacobian(r, z)])
+    _IK_CACHE[key] = (chain, fn)                 # holding the chain keeps its id unique
+    return fn
+
+
+def end_state(s: Setup) -> dict:
+    """The design-level end of the stroke (``constraints.lever.LeverStroke``) recomputed in
+    numpy: the lever turned until it touches the load at tip-over — its top face on the lift
+    point (bare face) or its tip corner on the slot's ceiling (slot)."""
+    q = s.q
+    theta = tip_over_angle(q.P, q.e_P, q.c_M)
+    e_C = q.e_C / np.linalg.norm(q.e_C)
+    A1 = q.P + rot(q.e_P, theta) @ (q.A - q.P)
+    if s.slot is None:
+        phi = solve_turn(e_C, q.n, A1 - q.C, q.n @ (q.A - q.C), 0.0)
+    else:
+        up = rot(q.e_P, theta) @ s.load_R[:, 2]
+        X = s.tip_top_W[0]
+        phi = solve_turn(e_C, X - q.C, up, up @ (A1 - q.C), 0.0)
+    if phi is None:
+        return {"reaches": False, "lowest_m": -np.inf, "inside_m": -np.inf, "hand_z_m": -np.inf}
+    R = rot(e_C, phi)
+    corners = q.C + (s.corners_W - q.C) @ R.T
+    if s.slot is None:
+        tip_c = q.C + R @ (s.tip_c - q.C)
+        inside = float(-(R @ s.tip_n) @ (A1 - tip_c))
+    else:
+        d = _depth(s, theta, q.C + R @ (s.tip_top_W[0] - q.C))
+        inside = min(d, s.slot.depth_m - d)
+    return {"reaches": True, "lowest_m": float(corners[:, 2].min()), "inside_m": inside,
+            "hand_z_m": float((q.C + R @ (q.H - q.C))[2])}
