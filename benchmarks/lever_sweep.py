@@ -67,7 +67,8 @@ def run_one(seed: int, timeout_s: float) -> dict:
         return {**rec, "status": "crashed", "error": f"{type(exc).__name__}: {exc}"}
     rec.update(status=out.status.value, solve_s=time.monotonic() - t)
     if out.status.value != "solved":
-        return rec
+        closest = (out.plan.get("explanation") or {}).get("closest") or {}
+        return {**rec, "binding": closest.get("constraint")}
     plan = out.plan
     st = plan["mechanics"]["stroke"]
     rec.update(fulcrum_face=plan["design"]["objects"]["block"]["base_face"],
@@ -115,9 +116,9 @@ def plot(recs: list[dict], out: Path) -> None:
     s = summary(recs)
     ax.set(xlabel="simulated threshold (N, MuJoCo)", ylabel="predicted peak hand force (N)",
            xlim=(0, top), ylim=(0, top),
-           title=f"{s['simulated']} designs: median {100 * s.get('median_error', 0):+.0f} %, "
-                 f"worst {100 * s.get('worst_over', 0):+.0f} % / "
-                 f"{100 * s.get('worst_under', 0):+.0f} %")
+           title=f"{s['simulated']} designs: prediction median {100 * s.get('median_error', 0):+.0f} %,"
+                 f" range {100 * s.get('worst_under', 0):+.0f} … "
+                 f"{100 * s.get('worst_over', 0):+.0f} % of the simulated threshold")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
