@@ -1,9 +1,11 @@
 """Feasibility of one node: the residual vector r(x) of its constraints, driven to zero by
-Levenberg–Marquardt (MINPACK through scipy) with CasADi's exact Jacobian, from a warm start
-and seeded random restarts (seed 002, eq. 1 and Algorithm 1 lines 7–9).
+Levenberg–Marquardt (``lm.py``; scipy's MINPACK only for the naive baseline) with CasADi's
+exact Jacobian, from a warm start and seeded random restarts (seed 002, eq. 1 and
+Algorithm 1 lines 7–9).
 
-ENGINEERING.md measured this as reliable (100 % on its toy problem) at ~1.7 ms a solve when r
-and J come from one CasADi Function evaluated once per x, which is what ``_Compiled`` does.
+ENGINEERING.md measured LM as reliable (100 % on its toy problem) at ~1.7 ms a solve with
+MINPACK when r and J come from one CasADi Function evaluated once per x, which is what
+``_Compiled`` does; ``lm.py`` says why smplan's own LM replaced MINPACK.
 """
 from __future__ import annotations
 
@@ -105,7 +107,7 @@ class _Compiled:
         self._buf.set_res(1, memoryview(self._Jbuf))
         self._x = None
         self.calls = 0
-        pad = max(0, self.n - self.m)                   # MINPACK's LM needs m >= n
+        pad = max(0, self.n - self.m)                   # MINPACK's LM (the baseline) needs m >= n
         self._r_out = np.zeros(self.m + pad)
         self._J_out = np.zeros((self.m + pad, self.n))
 
