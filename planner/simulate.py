@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 import trimesh
 
+from .catalog import make_mesh
 from .slot import make_slot
 
 TIMESTEP = 1e-3
@@ -45,12 +46,6 @@ class Run:
     tipped: bool
     max_tilt_rad: float
     frames: list = field(default_factory=list)      # (t, {body: (R, p)}) when recorded
-
-
-def _inertia(shape: str, size, mass: float, file: str | None) -> np.ndarray:
-    from .catalog import make_mesh
-    mesh = make_mesh(shape, size, trimesh.load(file, force="mesh") if shape == "mesh" else None)
-    return np.asarray(mesh.moment_inertia) * (mass / float(mesh.mass))
 
 
 def _geoms(name: str, spec: dict, friction: float) -> str:
@@ -78,13 +73,12 @@ def build_xml(plan: dict) -> str:
     for name in used:
         spec = scene["objects"][name]
         pose = spec if spec.get("fixed") else design[name]
+        mesh = make_mesh(spec["shape"], spec["size"], trimesh.load(spec["file"], force="mesh")
+                         if spec["shape"] == "mesh" else None)
         if spec["shape"] != "box":
-            from .catalog import make_mesh
-            mesh = make_mesh(spec["shape"], spec["size"], trimesh.load(spec["file"], force="mesh")
-                             if spec["shape"] == "mesh" else None)
             assets.append(f'<mesh name="{name}_mesh" vertex="{_v(mesh.convex_hull.vertices)}"/>')
         m = spec["mass_kg"]
-        I = _inertia(spec["shape"], spec["size"], m, spec.get("file"))
+        I = np.asarray(mesh.moment_inertia) * (m / float(mesh.mass))
         full = _v([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
         bodies.append(
             f'<body name="{name}" pos="{_v(pose["position"])}" '

@@ -61,8 +61,6 @@ class Setup:
     tip_top_W: np.ndarray       # (j, 3) its tip end's top corners
     tip_n: np.ndarray           # outward normal of the tip end face
     tip_c: np.ndarray           # a point on it
-    top_n: np.ndarray           # the lever's top face: outward normal, centre
-    top_c: np.ndarray
     load_R: np.ndarray          # the load's pose at rest
     load_p: np.ndarray
     load_half: np.ndarray
@@ -73,7 +71,6 @@ class Setup:
     m_f: float
     G_f: np.ndarray
     mu_ground: float
-    max_force: float
 
 
 def tip_over_angle(P, e_P, c_M) -> float:
@@ -103,7 +100,7 @@ def _contact(s: Setup, theta: float, phi_prev: float):
             if phi_c is None:
                 continue
             Y = q.C + rot(q.e_C, phi_c) @ (X - q.C)
-            d = _depth(s, theta, Y)
+            d = float(_depth(s, theta, Y))
             if 0.0 <= d <= s.slot.depth_m:
                 cands.append((phi_c, Y, up, "ceiling"))
     if not cands:
@@ -116,9 +113,10 @@ def _load_pose(s: Setup, theta: float):
     return RP @ s.load_R, s.q.P + RP @ (s.load_p - s.q.P)
 
 
-def _depth(s: Setup, theta: float, Y: np.ndarray) -> float:
+def _depth(s: Setup, theta: float, Y: np.ndarray):
+    """How far point(s) Y (world, (3,) or (k, 3)) lie inside the lift face, the load at θ."""
     R, p = _load_pose(s, theta)
-    return float(s.slot.depth_of(R.T @ (Y - p), s.load_half))
+    return s.slot.depth_of((np.asarray(Y) - p) @ R, s.load_half)
 
 
 def run(s: Setup, reach=None) -> dict:
@@ -152,8 +150,7 @@ def run(s: Setup, reach=None) -> dict:
         if low < -1e-4:
             failure = "the lever's end reaches the ground"
             break
-        if s.slot is not None and max(_depth(s, theta, Y) for Y in corners) \
-                > s.slot.depth_m + 1e-4:
+        if s.slot is not None and _depth(s, theta, corners).max() > s.slot.depth_m + 1e-4:
             failure = "the lever's tip hits the slot's back wall"
             break
         RP = rot(q.e_P, theta)
@@ -332,7 +329,7 @@ def end_state(s: Setup) -> dict:
         tip_c = q.C + R @ (s.tip_c - q.C)
         inside = float(-(R @ s.tip_n) @ (A1 - tip_c))
     else:
-        d = _depth(s, theta, q.C + R @ (s.tip_top_W[0] - q.C))
+        d = float(_depth(s, theta, q.C + R @ (s.tip_top_W[0] - q.C)))
         inside = min(d, s.slot.depth_m - d)
     return {"reaches": True, "lowest_m": float(corners[:, 2].min()), "inside_m": inside,
             "hand_z_m": float((q.C + R @ (q.H - q.C))[2])}

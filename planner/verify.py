@@ -256,7 +256,7 @@ def lever_setup(sc, a):
     H = np.array(mech["hand_point"])
     u = np.array(mech["push_direction"])
     spec = sc.plan["scene"]["objects"]
-    mu = float(a["friction"])
+    mu = float(a.get("friction", sc.friction))
     q = LeverInput(A=A, n=n, P=P, e_P=e_P, c_M=sc.W1(load, Mb.com_O), m_M=spec[load]["mass_kg"],
                    C=C, e_C=e_C, G_L=sc.W1(lever, Lb.com_O), m_L=spec[lever]["mass_kg"], H=H,
                    u=u, mu_tip=_mu(sc, lever, load, mu), mu_fulcrum=_mu(sc, lever, fulc, mu),
@@ -267,18 +267,20 @@ def lever_setup(sc, a):
     setup = Setup(q=q, corners_W=sc.W(lever, Lb.mesh.convex_hull.vertices),
                   tip_top_W=sc.W(lever, np.array(tip_top_corners(Lb, tip, top.name))),
                   tip_n=sc.dirW(lever, tipf.normal_O), tip_c=sc.W1(lever, tipf.center_O),
-                  top_n=n, top_c=sc.W1(lever, top.center_O), load_R=sc.poses[load][0],
+                  load_R=sc.poses[load][0],
                   load_p=sc.poses[load][1], load_half=np.asarray(Mb.extents_m) / 2,
                   slot=sc.slots.get(load), fulcrum_base=Fb.faces[base],
                   fulcrum_R=sc.poses[fulc][0], fulcrum_p=sc.poses[fulc][1],
                   m_f=spec[fulc]["mass_kg"], G_f=sc.W1(fulc, Fb.com_O),
-                  mu_ground=spec[fulc].get("friction", mu), max_force=float(a["max_force"]))
+                  mu_ground=spec[fulc].get("friction", mu))
     return setup, top, tip
 
 
-def stroke_of(sc, a) -> dict:
+def stroke_of(sc, a, setup=None) -> dict:
+    """The whole stroke of a ``lever_moment`` use, the robot following it if the plan has
+    one (``stroke.run``)."""
     from . import stroke
-    setup, _, _ = lever_setup(sc, a)
+    setup = setup or lever_setup(sc, a)[0]
     return stroke.run(setup, stroke.robot_reach(sc.plan))
 
 
@@ -366,14 +368,12 @@ def _lever_moment(sc, a, label):
     mu_g = spec[fulc].get("friction", mu)
     out.append(Check(f"{label}: fulcrum ground friction needed / available",
                      horiz / max(-F[2], 1e-12), "<=", mu_g, t.check_slack))
-    from . import stroke
-    st = stroke.run(setup, stroke.robot_reach(sc.plan))
-    return out + _stroke_checks(sc, a, label, st, setup)
+    return out + _stroke_checks(sc, a, label, stroke_of(sc, a, setup), setup)
 
 
 def _lever_stroke(sc, a, label):
     from .stroke import end_state
-    setup, _, _ = lever_setup(sc, {**a, "friction": sc.friction, "max_force": np.inf})
+    setup, _, _ = lever_setup(sc, a)
     e = end_state(setup)
     t = sc.tol
     return [Check(f"{label}: lever reaches the lift point at tip-over", float(e["reaches"]),

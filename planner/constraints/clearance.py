@@ -18,13 +18,16 @@ class MinDistance(Template):
 
     @classmethod
     def build(cls, model, args, label):
-        a, plane = args["a"], args["plane"]
-        dmin = float(args.get("min", 0.0))
-        body = model.problem.object(a).body
-        # Only the hull's corners matter for a plane test.
-        for i, v in enumerate(body.mesh.convex_hull.vertices):
-            d = plane_distance(model, plane, model.point_W(a, v))
-            model.add(length_residual(label, f"corner {i} beyond plane", d, ">=", dmin))
+        corners_beyond_plane(model, label, args["a"], args["plane"],
+                             float(args.get("min", 0.0)), "beyond plane")
+
+
+def corners_beyond_plane(model, label: str, obj: str, plane, dmin: float, what: str) -> None:
+    """Every hull corner of ``obj`` at least ``dmin`` beyond the face ``plane`` (only the
+    hull's corners matter for a plane test)."""
+    for i, v in enumerate(model.problem.object(obj).body.mesh.convex_hull.vertices):
+        d = plane_distance(model, plane, model.point_W(obj, v))
+        model.add(length_residual(label, f"corner {i} {what}", d, ">=", dmin))
 
 
 class AboveGround(Template):
@@ -79,19 +82,16 @@ class InSlot(Template):
 
     @classmethod
     def build(cls, model, args, label):
-        from .contact import plane_distance, resolve_point
+        from .contact import resolve_point
         lever, tip, top, plane = args["lever"], args["tip"], args["top"], args["plane"]
         load = model.problem.object(plane.obj)
         depth = load.slot.depth_m if load.slot is not None else 0.0
         body = model.problem.object(lever).body
         A = resolve_point(model, args["lift"])
-        for i, v in enumerate(body.mesh.convex_hull.vertices):
-            d = plane_distance(model, plane, model.point_W(lever, v))
-            model.add(length_residual(label, f"corner {i} deeper than the slot", d, ">=",
-                                      -depth))
+        corners_beyond_plane(model, label, lever, plane, -depth, "deeper than the slot")
         bite = -plane_distance(model, tip, A)
-        # The solver aims for half the slot: the lift point slides towards the tip as the load
-        # tips, and a bite at its bound leaves the slot at the first step of the stroke.
+        # The solver aims for BITE_AIM of the slot: the lift point slides towards the tip as
+        # the load tips, and a bite at its bound leaves the slot at the first step.
         model.add(length_residual(label, "lift point's distance from the tip end (bite)", bite,
                                   ">=", 0.0, BITE_AIM * depth))
         model.add(length_residual(label, "lift point's distance from the tip end (bite)", bite,

@@ -39,6 +39,27 @@ def load_pivot(load, A_W: np.ndarray):
     return P, e_P
 
 
+def lever_geometry(model, bottom, edge_f, lift):
+    """What lever_moment and lever_stroke both read off a design: the lever's top face and
+    its world normal, the lift point A (the load is fixed) with the load's pivot (P, e_P),
+    and the lever's contact line on the fulcrum edge (C, e_C)."""
+    prob = model.problem
+    lever, fulc = prob.object(bottom.obj), prob.object(edge_f.obj)
+    load = prob.object(lift.obj)
+    Lb = lever.body
+    top = Lb.faces[Lb.opposite_face(bottom.name)]
+    R_L, _ = model.pose(lever.name)
+    n = R_L @ ca.DM(top.normal_O)
+    A = load.R_WO @ np.asarray(lift.p_O, float) + load.p_WO
+    P, e_P = load_pivot(load, A)
+    edge = fulc.body.edges[edge_f.name]
+    E0 = model.point_W(fulc.name, edge.p0_O)
+    e_C = (model.point_W(fulc.name, edge.p1_O) - E0) / edge.length_m
+    c0 = model.point_W(lever.name, Lb.faces[bottom.name].center_O)
+    C = E0 + ca.dot(c0 - E0, e_C) * e_C
+    return top, n, A, P, e_P, C, e_C
+
+
 def contact_friction(problem, a: str, b: str, default: float) -> float:
     """Coulomb coefficient of a contact: the smaller of the two objects' own, else the world's."""
     own = [problem.object(n).friction for n in (a, b) if problem.object(n).friction is not None]
@@ -64,20 +85,11 @@ class LeverMoment(Template):
         fulc = prob.object(edge_f.obj)
         load = prob.object(args["load"])
         Lb = lever.body
-        top = Lb.faces[Lb.opposite_face(bottom.name)]
-        R_L, p_L = model.pose(lever.name)
-        n = R_L @ ca.DM(top.normal_O)
+        top, n, A_num, P, e_P, C, e_C = lever_geometry(model, bottom, edge_f, args["lift"])
+        A = ca.DM(A_num)
+        R_L, _ = model.pose(lever.name)
         d = -(R_L @ ca.DM(Lb.faces[tip.name].normal_O))            # tip -> effort end
         length = float(Lb.extents_m[Lb.long_axis])
-        lift = args["lift"]
-        A_num = load.R_WO @ np.asarray(lift.p_O, float) + load.p_WO     # the load is fixed
-        A = ca.DM(A_num)
-        P, e_P = load_pivot(load, A_num)
-        edge = fulc.body.edges[edge_f.name]
-        E0 = model.point_W(fulc.name, edge.p0_O)
-        e_C = (model.point_W(fulc.name, edge.p1_O) - E0) / edge.length_m
-        c0 = model.point_W(lever.name, Lb.faces[bottom.name].center_O)
-        C = E0 + ca.dot(c0 - E0, e_C) * e_C
         offset_min = float(args.get("min_hand_offset", 0.05))
         # Sampled near the effort end, where a push has the most leverage; the constraint allows
         # anywhere on the effort half.
@@ -190,22 +202,13 @@ class LeverStroke(Template):
         from ..stroke import rot, tip_over_angle
         prob = model.problem
         bottom, tip, edge_f = args["lever_face"], args["tip"], args["edge"]
-        lever, fulc, load = (prob.object(bottom.obj), prob.object(edge_f.obj),
-                             prob.object(args["load"]))
+        lever, load = prob.object(bottom.obj), prob.object(args["load"])
         Lb = lever.body
-        top = Lb.faces[Lb.opposite_face(bottom.name)]
-        R_L, p_L = model.pose(lever.name)
-        n = R_L @ ca.DM(top.normal_O)
-        A0 = load.R_WO @ np.asarray(args["lift"].p_O, float) + load.p_WO
-        P, e_P = load_pivot(load, A0)
+        top, n, A0, P, e_P, C, e_C = lever_geometry(model, bottom, edge_f, args["lift"])
+        R_L, _ = model.pose(lever.name)
         c_M = load.R_WO @ load.body.com_O + load.p_WO
         theta = tip_over_angle(P, e_P, c_M)
         A1 = ca.DM(P + rot(e_P, theta) @ (A0 - P))                 # the lift point at tip-over
-        edge = fulc.body.edges[edge_f.name]
-        E0 = model.point_W(fulc.name, edge.p0_O)
-        e_C = (model.point_W(fulc.name, edge.p1_O) - E0) / edge.length_m
-        c0 = model.point_W(lever.name, Lb.faces[bottom.name].center_O)
-        C = E0 + ca.dot(c0 - E0, e_C) * e_C
         add = model.add
         tipf = Lb.faces[tip.name]
         if load.slot is None:
