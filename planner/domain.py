@@ -29,6 +29,8 @@ TYPES = {
     # A plank: a movable box whose longest side is at least four times its second.
     "plank": lambda o: not o.fixed and o.shape == "box" and _elongation(o) >= 4.0,
     "block": lambda o: not o.fixed and o.shape != "cylinder" and _elongation(o) < 4.0,
+    # A box to build with (stairs, a bridge's raise): a movable box that is not a plank.
+    "box": lambda o: not o.fixed and o.shape == "box" and _elongation(o) < 4.0,
 }
 
 # Choice generators: name -> (argument kinds, kind of the values, the object they belong to).
@@ -37,6 +39,10 @@ CHOICES = {
     "top_edges": (("object", "face"), "edge"),
     "long_faces": (("object",), "face"),
     "end_faces": (("object",), "face"),
+    # Base faces ordered by the height they give, tallest first (stairs reach up sooner).
+    "bases": (("object",), "face"),
+    # Quarter turns about the vertical that give a distinct footprint: "0", "90".
+    "turns": (("object", "face"), "turn"),
 }
 
 # Feature functions usable inside constraint arguments: name -> (argument kinds, result kind).
@@ -47,7 +53,10 @@ FUNCTIONS = {
     "hand": (("object",), "point"),
 }
 
-PLACEMENTS = ("on_ground", "free")
+# How a place entry may put an object: on the ground on a base face, on top of another
+# object (``on``), or free. ``turn`` (a ``turns(...)`` choice) fixes the yaw to a quarter
+# turn, which keeps every coordinate of the pose affine in the variables (the LP path).
+PLACEMENTS = ("on_ground", "on", "free")
 REFS = {"goal", "world", "robot"}
 
 
@@ -83,6 +92,17 @@ class ConstraintUse:
 
 
 @dataclass(frozen=True)
+class Place:
+    """Where an action puts an object: ``on_ground`` on face ``base``, ``on`` the top face of
+    ``support`` on face ``base``, or ``free``; ``turn`` names the quarter-turn choice when the
+    yaw is fixed (None: the yaw is a variable)."""
+    kind: str
+    base: str | None = None           # variable names
+    support: Expr | None = None
+    turn: str | None = None
+
+
+@dataclass(frozen=True)
 class Action:
     name: str
     params: dict[str, str]                 # $var -> type
@@ -90,17 +110,22 @@ class Action:
     add: tuple[tuple[Expr, ...], ...]
     delete: tuple[tuple[Expr, ...], ...]
     choose: dict[str, Expr]                # $var -> generator call
-    place: dict[str, tuple[str, Expr | None]]   # $var -> (placement, its feature argument)
+    place: dict[str, Place]                # $var -> where the action puts it
     constraints: tuple[ConstraintUse, ...]
     var_kinds: dict[str, tuple[str, str | None]]   # $var -> (object|face|edge, owner $var)
+
+
+# What a goal key holds: an object name, a positive number, a free mapping, a target
+# ``{height, at: {x}}`` (stairs, ramp) or a ``{from: NAME, to: NAME}`` span (bridge).
+GOAL_KINDS = ("object", "number", "mapping", "reach", "span")
 
 
 @dataclass(frozen=True)
 class GoalKey:
     name: str
-    kind: str            # object | number | mapping
+    kind: str                    # one of GOAL_KINDS
     required: bool
-    default: str | None  # a reference such as robot.max_hand_force
+    default: str | float | None  # a number or a reference such as robot.max_hand_force
 
 
 @dataclass(frozen=True)
@@ -109,7 +134,7 @@ class Domain:
     doc: str
     file: Path
     goal_keys: dict[str, GoalKey]
-    constants: dict[str, str]              # name -> goal key naming an object
+    constants: dict[str, str]              # name -> goal key naming an object ("span.from")
     init: tuple[tuple[Expr, ...], ...]     # facts true at the start, besides free/fixed
     goal: tuple[tuple[Expr, ...], ...]
     actions: tuple[Action, ...]
@@ -144,16 +169,25 @@ def load_domain(path: Path) -> Domain:
         for k in gk.data:
             g = gk.sub(k)
             g.only(("kind", "required", "default"), required=("kind",))
-            goal_keys[k] = GoalKey(k, g.str("kind", choices=("object", "number", "mapping")),
-                                   g.bool("required", False),
-                                   g.str("default") if g.has("default") else None)
+            kind = g.str("kind", choices=GOAL_KINDS)
+            default = None
+            if g.has("default"):
+                default = (g.number("default") if kind == "number"
+                           and not isinstance(g.raw("default"), str) else g.str("default"))
+            goal_keys[k] = GoalKey(k, kind, g.bool("required", False), default)
     constants = {}
     if r.has("constants"):
         cr = r.sub("constants")
         for k, v in cr.data.items():
-            if not isinstance(v, str) or not v.startswith("goal.") or v[5:] not in goal_keys:
-                raise cr.error(f"a constant is bound to 'goal.KEY' for an object goal key; got "
-                               f"{v!r}{did_you_mean(str(v)[5:], goal_keys)}", k)
+            key, _, part = str(v)[5:].partition(".")
+            spec = goal_keys.get(key)
+            ok = isinstance(v, str) and v.startswith("goal.") and spec is not None and (
+                (spec.kind == "object" and not part) or (spec.kind == "span"
+                                                          and part in ("from", "to")))
+            if not ok:
+                raise cr.error(f"a constant is bound to 'goal.KEY' for an object goal key or "
+                               f"'goal.KEY.from'/'.to' for a span; got "
+                               f"{v!r}{did_you_mean(key, goal_keys)}", k)
             constants[k] = v[5:]
     scope_consts = set(constants)
     goal = tuple(_literal(x, r, ("goal", i), scope_consts, {}) for i, x in
@@ -259,23 +293,13 @@ def _action(ar: Reader, consts: set, templates: dict) -> Action:
             _check_args(e, CHOICES[e.value][0], bound, consts, err)
             choose[k[1:]] = e
             bound[k[1:]] = None
-    place: dict[str, tuple[str, Expr | None]] = {}
+    place: dict[str, Place] = {}
     if ar.has("place"):
         plr = ar.sub("place")
         for k, v in plr.data.items():
-            err = lambda m, k=k: plr.error(m, k)  # noqa: E731
             if not k.startswith("$") or k[1:] not in params:
-                raise err("place keys are parameters of the action, written $name")
-            if v == "free":
-                place[k[1:]] = ("free", None)
-            elif isinstance(v, dict) and len(v) == 1 and next(iter(v)) in PLACEMENTS:
-                kind, arg = next(iter(v.items()))
-                e = parse_expr(arg, err)
-                if e.kind != "var" or e.value not in bound:
-                    raise err(f"{kind} takes a bound face variable, got {arg!r}")
-                place[k[1:]] = (kind, e)
-            else:
-                raise err(f"a placement is 'free' or {{on_ground: $face}}, got {v!r}")
+                raise plr.error("place keys are parameters of the action, written $name", k)
+            place[k[1:]] = _placement(v, plr, k, bound, consts)
     uses = []
     for cr in ar.items("constraints") if ar.has("constraints") else []:
         if len(cr.data) != 1:
@@ -307,6 +331,36 @@ def _action(ar: Reader, consts: set, templates: dict) -> Action:
         owner = e.args[0].value
         kinds[v] = (CHOICES[e.value][1], owner)
     return Action(name, params, tuple(pre), add, delete, choose, place, tuple(uses), kinds)
+
+
+def _placement(v, plr: Reader, k: str, bound, consts) -> "Place":
+    """``free``, ``{on_ground: $base}`` or ``{on: $support, base: $base}``, the last two with
+    an optional ``turn: $turn``."""
+    err = lambda m: plr.error(m, k)  # noqa: E731
+    usage = ("a placement is 'free', {on_ground: $face, turn: $turn} or "
+             "{on: $object, base: $face, turn: $turn} (turn optional)")
+    if v == "free":
+        return Place("free")
+    if not isinstance(v, dict) or not ({"on_ground", "on"} & set(v)):
+        raise err(f"{usage}, got {v!r}")
+    sub = plr.sub(k)
+    kind = "on_ground" if "on_ground" in v else "on"
+    sub.only(("on_ground", "turn") if kind == "on_ground" else ("on", "base", "turn"),
+             required=("on_ground",) if kind == "on_ground" else ("on", "base"))
+
+    def var(key):
+        e = parse_expr(v[key], lambda m: sub.error(m, key))
+        if e.kind != "var" or e.value not in bound:
+            raise sub.error(f"'{key}' takes a bound variable, got {v[key]!r}", key)
+        return e.value
+    base = var("on_ground" if kind == "on_ground" else "base")
+    support = None
+    if kind == "on":
+        support = parse_expr(v["on"], lambda m: sub.error(m, "on"))
+        if support.kind not in ("var", "const"):
+            raise sub.error(f"'on' takes an object variable or constant, got {v['on']!r}", "on")
+        _check_expr(support, bound, consts, lambda m: sub.error(m, "on"))
+    return Place(kind, base, support, var("turn") if "turn" in v else None)
 
 
 def _check_args(e: Expr, kinds, bound, consts, err) -> None:

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from .constraints import TEMPLATES, Feature, PointRef
 from .domain import CHOICES, TYPES, Action, Expr
 from .errors import ProblemError
@@ -44,7 +46,11 @@ def _ground_facts(problem: Problem, lits) -> frozenset[Literal]:
 
 
 def constants(problem: Problem) -> dict[str, str]:
-    return {c: problem.goal[k] for c, k in problem.domain.constants.items()}
+    out = {}
+    for c, k in problem.domain.constants.items():
+        key, _, part = k.partition(".")
+        out[c] = problem.goal[key][part] if part else problem.goal[key]
+    return out
 
 
 def apply(state: frozenset, ga: GroundAction, consts: dict) -> frozenset:
@@ -59,7 +65,10 @@ def applicable(problem: Problem, state: frozenset, prune: bool = True):
     related by a symmetry of their object are tried once."""
     consts = constants(problem)
     objs = problem.objects
+    # Untouched: still free and named by no other fact. A used object no fact names any more
+    # (a box under a stack) is not interchangeable with the free members of its class.
     mentioned = {a for lit in state if lit[0] != "free" for a in lit[1:]}
+    mentioned |= {o.name for o in objs if ("free", o.name) not in state}
     for action in problem.domain.actions:
         for binding in _param_bindings(action, objs, mentioned, prune):
             for full in _match_pre(action.pre, 0, binding, state, consts):
@@ -130,7 +139,7 @@ def _choices(problem: Problem, action: Action, binding: dict, prune: bool):
                       if v in action.var_kinds and action.var_kinds[v][0] in ("face", "edge")
                       and b.get(action.var_kinds[v][1]) == owner)
         for val in values:
-            if prune and not problem.object(owner).fixed:
+            if prune and not problem.object(owner).fixed and kind != "turn":
                 images = {body.canonical(kind, val, fixed)} & set(values)
                 if images and min(images) != val:
                     continue
@@ -148,7 +157,28 @@ def _generate(problem: Problem, call: Expr, b: dict) -> list[str]:
         return body.long_faces()
     if call.value == "end_faces":
         return body.end_faces()
+    if call.value == "bases":
+        # Tallest first: a stair column reaches its height with fewer boxes, and the first
+        # design found tends to use fewer objects. Ties keep the faces' own order.
+        return sorted(body.faces, key=lambda f: -float(np.max(body.height_on(
+            f, body.vertices_O))))
+    if call.value == "turns":
+        return quarter_turns(body, b[call.args[1].value])
     raise KeyError(call.value)
+
+
+def quarter_turns(body, base: str) -> list[str]:
+    """The quarter turns about the vertical that give distinct placements of ``body`` on
+    ``base``: a turn by 180 degrees maps a box with a centred mass onto itself, and by 90
+    degrees too when its footprint is square."""
+    from .model import aligned_R
+    R = aligned_R(body.faces[base].normal_O, "0")
+    ext = np.abs(R) @ body.extents_m
+    com = R @ (body.com_O - body.mesh.bounds.mean(axis=0))
+    scale = float(max(body.extents_m))
+    if np.any(np.abs(com[:2]) > 1e-9 * scale) or body.shape != "box":
+        return ["0", "90", "180", "270"]
+    return ["0"] if abs(ext[0] - ext[1]) <= 1e-9 * scale else ["0", "90"]
 
 
 # --- constraint arguments -----------------------------------------------------------------

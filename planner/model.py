@@ -60,8 +60,25 @@ class Residual:
 
 @dataclass
 class Placement:
-    kind: str                  # fixed | on_ground | free
-    face: str | None = None
+    kind: str                  # fixed | on_ground | on | free
+    face: str | None = None    # the base face
+    support: str | None = None  # what it rests on ("ground" or an object), when known
+    turn: str | None = None    # the fixed quarter turn ("0", "90", ...), None if yaw is free
+    z0: float | None = None    # height of the base face (constant for on_ground / on)
+
+
+# Quarter turns about the vertical, exact (no round-off in the constant rotations).
+QUARTER = {"0": np.eye(3), "90": np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]),
+           "180": np.diag([-1.0, -1, 1]), "270": np.array([[0.0, 1, 0], [-1, 0, 0], [0, 0, 1]])}
+
+
+def aligned_R(normal_O: np.ndarray, turn: str) -> np.ndarray:
+    """The rotation that rests a face with outward normal ``normal_O`` face-down, turned by a
+    quarter turn; entries within 1e-12 of an integer are snapped to it, so an axis-aligned box
+    stays exactly axis-aligned and its pose exactly affine."""
+    R = QUARTER[turn] @ R_align(np.asarray(normal_O, float), np.array([0.0, 0.0, -1.0]))
+    near = np.round(R)
+    return np.where(np.abs(R - near) < 1e-12, near, R)
 
 
 @dataclass
@@ -81,12 +98,17 @@ class Model:
     # (residuals, variables) before the first robot-pose constraint, when there is one: the
     # search can solve the design alone first (see search.SearchOptions.staged).
     stage_split: tuple[int, int] | None = None
+    # Structures (stairs): the finished steps' top objects, wall first, and variables shared
+    # by constraints of several actions (the climbing lane), by name.
+    steps: list[str] = field(default_factory=list)
+    named: dict[str, ca.SX] = field(default_factory=dict)
 
     def child(self) -> "Model":
         return Model(self.problem, list(self.vars), list(self.syms), dict(self.poses),
                      dict(self.placements), list(self.residuals), dict(self.points),
                      dict(self.quantities), list(self.contacts), dict(self.reports),
-                     list(self.constraint_keys), list(self.constraint_uses), self.stage_split)
+                     list(self.constraint_keys), list(self.constraint_uses), self.stage_split,
+                     list(self.steps), dict(self.named))
 
     def design_only(self) -> "Model":
         """This model cut before its node's late constraints (the robot's pose, the stroke's
@@ -125,21 +147,69 @@ class Model:
             self.placements[name] = Placement("fixed")
         return self.poses[name]
 
-    def place_on_ground(self, name: str, face: str) -> None:
+    def place_on_ground(self, name: str, face: str, turn: str | None = None) -> None:
         """Rest ``face`` of the object on the ground: pose (u, v, yaw) in the ground's frame.
         Contact holds by construction, which ENGINEERING.md measured ~5x faster than a free pose
-        with a face-on-face residual."""
+        with a face-on-face residual. With ``turn`` the yaw is that quarter turn, not a
+        variable: the pose is then affine in (u, v)."""
+        self._rest(name, face, "ground", 0.0, turn)
+
+    def place_on(self, name: str, face: str, support: str, turn: str | None = None) -> None:
+        """Rest ``face`` of the object on the top face of ``support`` (fixed, or placed on the
+        ground or on another object), at (u, v) on it: stacking."""
+        top, z = self.top_of(support)
+        self._rest(name, face, support, z, turn)
+
+    def _rest(self, name: str, face: str, support: str, z: float, turn: str | None) -> None:
         body = self.problem.object(name).body
         f = body.faces[face]
-        R0 = R_align(f.normal_O, np.array([0.0, 0.0, -1.0]))
         lo, hi = self.scene_box()
         u = self.new_var(f"{name}.u", lo[0], hi[0])
         v = self.new_var(f"{name}.v", lo[1], hi[1])
-        yaw = self.new_var(f"{name}.yaw", -np.pi, np.pi)
-        R = Rz(yaw) @ ca.DM(R0)
-        p = ca.vertcat(u, v, 0) - R @ ca.DM(f.center_O)
+        if turn is None:
+            yaw = self.new_var(f"{name}.yaw", -np.pi, np.pi)
+            R = Rz(yaw) @ ca.DM(R_align(f.normal_O, np.array([0.0, 0.0, -1.0])))
+        else:
+            R = ca.DM(aligned_R(f.normal_O, turn))
+        p = ca.vertcat(u, v, z) - R @ ca.DM(f.center_O)
         self.poses[name] = (R, p)
-        self.placements[name] = Placement("on_ground", face)
+        self.placements[name] = Placement("on_ground" if support == "ground" else "on", face,
+                                          support, turn, z)
+
+    def top_of(self, name: str) -> tuple[str, float]:
+        """The upward face of an object resting on a face (or fixed), and its height."""
+        o = self.problem.object(name)
+        pl = self.placements.get(name)
+        if o.fixed:
+            self.pose(name)
+            up = max(o.body.faces.values(), key=lambda f: float((o.R_WO @ f.normal_O)[2]))
+            if (o.R_WO @ up.normal_O)[2] < 1 - 1e-9:
+                raise ValueError(f"{name} has no horizontal top face to stack on")
+            return up.name, float((o.R_WO @ up.center_O + o.p_WO)[2])
+        if pl is None or pl.z0 is None:
+            raise ValueError(f"{name} is not resting on a face: nothing can be stacked on it")
+        top = o.body.opposite_face(pl.face)
+        return top, pl.z0 + float(o.body.height_on(pl.face, o.body.faces[top].center_O)[0])
+
+    def supported_by(self, name: str) -> list[str]:
+        """Everything resting on ``name``, directly or through others."""
+        out, todo = [], [name]
+        while todo:
+            s = todo.pop()
+            for n, pl in self.placements.items():
+                if pl.support == s and n not in out:
+                    out.append(n)
+                    todo.append(n)
+        return out
+
+    def column(self, top: str) -> list[str]:
+        """The stack under ``top``, top first, down to the object on the ground (or a fixed
+        one)."""
+        out = [top]
+        while (pl := self.placements.get(out[-1])) and pl.support not in (None, "ground") \
+                and self.placements[pl.support].kind != "fixed":
+            out.append(pl.support)
+        return out
 
     def place_free(self, name: str) -> None:
         """A free pose: position and a quaternion normalised inside R(q); one residual fixes the

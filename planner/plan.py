@@ -16,7 +16,7 @@ import jsonschema
 import numpy as np
 
 from . import __version__
-from .constraints import json_arg
+from .constraints import TEMPLATES, json_arg
 from .errors import PlanFileError
 from .geometry import R_to_quat
 from .problem import Problem, Status
@@ -57,7 +57,8 @@ def _num(model, x, expr) -> np.ndarray:
 
 
 def design_block(problem: Problem, model, x, path) -> dict:
-    roles = {**roles_of(path), **{c: problem.goal[k] for c, k in problem.domain.constants.items()}}
+    from .ground import constants
+    roles = {**roles_of(path), **constants(problem)}
     role_of = {v: k for k, v in roles.items()}
     objects = {}
     for name, (R, p) in model.poses.items():
@@ -68,12 +69,14 @@ def design_block(problem: Problem, model, x, path) -> dict:
                          "quaternion_wxyz": R_to_quat(Rn).tolist(),
                          "placement": model.placements[name].kind,
                          "base_face": model.placements[name].face,
+                         "support": model.placements[name].support,
+                         "turn": model.placements[name].turn,
                          "role": role_of.get(name)}
     contacts = [{**{k: v for k, v in c.items() if k != "point"},
                  "point": _num(model, x, c["point"]).tolist()} for c in model.contacts]
     constraints = [{"template": u["template"], "label": u["label"],
                     "args": {k: json_arg(v) for k, v in u["args"].items()}}
-                   for u in model.constraint_uses]
+                   for u in model.constraint_uses if not TEMPLATES[u["template"]].PRUNE]
     return {"roles": roles,
             "actions": [{"name": ga.action.name, "args": ga.args} for ga in path],
             "objects": objects, "contacts": contacts, "constraints": constraints}
@@ -170,11 +173,13 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
     plan = {"format": FORMAT, "smplan_version": __version__,
             "problem": {"name": problem.name, "file": problem_file, "sha256": problem.sha256},
             "status": result.status.value, "seed": problem.seed,
-            "design": None, "mechanics": None, "robot": None, "verification": None,
+            "design": None, "mechanics": None, "structure": None, "robot": None,
+            "verification": None,
             "executor": [], "scene": scene_block(problem), "tolerances": TOL.as_dict()}
     if result.status is Status.SOLVED:
         part = partial_plan(problem, result.model, result.x, result.path)
         plan.update({k: part[k] for k in ("design", "mechanics", "robot")})
+        plan["structure"] = structure_block(problem, plan)
         plan["verification"] = {"residual": result.solve.E, **(verification or {})}
         robot_flags(plan)
         from .executor import build_executor
@@ -186,6 +191,16 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
                      "restart_seeds": s.restart_seeds}
     plan["explanation"] = None if result.status is Status.SOLVED else explanation(result)
     return round_floats(plan)
+
+
+def structure_block(problem: Problem, plan: dict) -> dict | None:
+    """The figures of a stairs, ramp or bridge design, recomputed from the plan's numbers."""
+    from .verify import _Scene
+    from .verify_structure import structure_figures
+    fig = structure_figures(_Scene(plan))
+    if fig is not None and "vehicle_mass" in problem.goal:
+        fig["vehicle_mass_kg"] = float(problem.goal["vehicle_mass"])
+    return fig
 
 
 def explanation(result: SearchResult) -> dict:

@@ -142,7 +142,8 @@ def load_problem(path: Path | str, data: dict | None = None) -> Problem:
                                 s.int("max_nodes", solver.max_nodes, minimum=1))
 
     objects = _objects(r, folder)
-    goal = _goal(r, domain, robot, {o.name for o in objects})
+    goal = _goal(r, domain, robot, {o.name for o in objects},
+                 {o.name for o in objects if o.fixed})
     expect = None
     if r.has("expect"):
         expect = Status(r.str("expect", choices=[s.value for s in Status]))
@@ -258,7 +259,8 @@ def _load_mesh(path: Path, o: Reader) -> trimesh.Trimesh:
     return mesh
 
 
-def _goal(r: Reader, domain: Domain, robot: Robot | None, names: set[str]) -> dict:
+def _goal(r: Reader, domain: Domain, robot: Robot | None, names: set[str],
+          fixed: set[str]) -> dict:
     g = r.sub("goal")
     g.only(tuple(domain.goal_keys), required=[k for k, v in domain.goal_keys.items() if v.required])
     out: dict = {}
@@ -271,8 +273,27 @@ def _goal(r: Reader, domain: Domain, robot: Robot | None, names: set[str]) -> di
                 out[k] = v
             elif spec.kind == "number":
                 out[k] = g.number(k, positive=True)
+            elif spec.kind == "reach":
+                t = g.sub(k)
+                t.only(("height", "at"), required=("height", "at"))
+                at = t.sub("at")
+                at.only(("x",), required=("x",))
+                out[k] = {"height": t.number("height", positive=True), "at": {"x": at.number("x")}}
+            elif spec.kind == "span":
+                t = g.sub(k)
+                t.only(("from", "to"), required=("from", "to"))
+                for end in ("from", "to"):
+                    v = t.str(end)
+                    if v not in fixed:
+                        raise t.error(f"no fixed object named '{v}'{did_you_mean(v, fixed)}"
+                                      f" (a span runs between two fixed objects)", end)
+                if t.data["from"] == t.data["to"]:
+                    raise t.error("a span runs between two different objects", "to")
+                out[k] = {"from": t.data["from"], "to": t.data["to"]}
             else:
                 out[k] = g.raw(k)
+        elif isinstance(spec.default, float):
+            out[k] = spec.default
         elif spec.default:
             head, _, key = spec.default.partition(".")
             if head == "robot":

@@ -77,29 +77,40 @@ def extend(problem: Problem, model: Model, ga: GroundAction) -> Model:
     m = model.child()
     m.stage_split = None                 # each node stages its own late constraints
     b = {**constants(problem), **ga.args}
-    for var, (kind, face) in ga.action.place.items():
-        if kind == "on_ground":
-            m.place_on_ground(b[var], b[face.value])
+    for var, pl in ga.action.place.items():
+        turn = b[pl.turn] if pl.turn else None
+        if pl.kind == "on_ground":
+            m.place_on_ground(b[var], b[pl.base], turn)
+        elif pl.kind == "on":
+            m.place_on(b[var], b[pl.base], b[pl.support.value], turn)
         else:
             m.place_free(b[var])
-        m.contacts.extend(_placement_contacts(m, b[var], kind, b.get(face.value) if face else None))
+        m.contacts.extend(_placement_contacts(m, b[var]))
+        # The cache compares constraint sets by label: a placement is part of the set (two
+        # nodes whose constraints read alike may rest a box on different faces).
+        p = m.placements[b[var]]
+        m.constraint_keys.append(f"place[{b[var]} {p.kind} {p.face} on {p.support} "
+                                 f"turn {p.turn}]")
     for use in ga.action.constraints:
         tmpl = TEMPLATES[use.template]
         args = resolve_args(problem, use.template, use.args, b)
         if (tmpl.ROBOT_POSE or tmpl.LATE) and m.stage_split is None:
             m.stage_split = (len(m.residuals), len(m.vars))
-        label = tmpl.label(args)
+        label = tmpl.label_in(m, args)
         tmpl.build(m, args, label)
         m.constraint_keys.append(label)
         m.constraint_uses.append({"template": use.template, "label": label, "args": args})
     return m
 
 
-def _placement_contacts(m: Model, name: str, kind: str, face: str | None) -> list[dict]:
-    if kind != "on_ground":
+def _placement_contacts(m: Model, name: str) -> list[dict]:
+    pl = m.placements[name]
+    if pl.kind not in ("on_ground", "on"):
         return []
-    f = m.problem.object(name).body.faces[face]
-    return [{"a": name, "a_feature": f"face {face}", "b": "ground", "b_feature": "plane z=0",
+    f = m.problem.object(name).body.faces[pl.face]
+    other = ("plane z=0" if pl.support == "ground"
+             else f"face {m.top_of(pl.support)[0]}")
+    return [{"a": name, "a_feature": f"face {pl.face}", "b": pl.support, "b_feature": other,
              "point": m.point_W(name, f.center_O)}]
 
 

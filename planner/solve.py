@@ -59,6 +59,7 @@ class SolveResult:
     worst: Worst | None = None
     timed_out: bool = False
     refusal: str | None = None      # why the re-check refused the last design that met r(x)=0
+    method: str = "lm"              # lm | lp (solve_linear) | constant (a constant failed)
 
 
 # LM evaluations allowed per variable: converging restarts of the lever examples needed under
@@ -162,10 +163,21 @@ def start_point(model: Model, seed: int, x_warm: np.ndarray | None, k: int) -> n
 def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
                warm: np.ndarray | None = None, deadline: float | None = None,
                tol: Tolerances = TOL, accept=None, inherited: int = 0,
-               finite_differences: bool = False) -> SolveResult:
+               finite_differences: bool = False, linear: bool = True) -> SolveResult:
     """Try the warm start (parent's solution extended with samples) and then ``restarts``
     seeded random starts; stop at the first whose E <= tol.feasible_E and which ``accept``
-    (the final design's independent re-check, at goal nodes) does not refuse."""
+    (the final design's independent re-check, at goal nodes) does not refuse.
+
+    First, the cheap part: a residual that is a constant (a height fixed by the discrete
+    choices) and fails makes the node infeasible with no solve. With ``linear``, a node whose
+    residuals are all affine in x is solved as a linear program instead (``solve_linear``)."""
+    form = affine_form(model)
+    if form.failed_constant is not None:
+        i = form.failed_constant
+        return SolveResult(False, None, np.inf, 0, None, worst=Worst(
+            model.residuals[i], float(form.c[i])), method="constant")
+    if linear and form.A is not None:
+        return solve_linear(model, form, accept, inherited, tol)
     comp = _Compiled(model)
     starts: list[tuple[int | None, np.ndarray | None]] = []
     x_warm = None
@@ -263,3 +275,144 @@ def worst_condition(model: Model, comp: _Compiled, x: np.ndarray) -> Worst | Non
     r = comp.r(x)[: comp.m]
     i = int(np.argmax(np.abs(r)))
     return Worst(model.residuals[i], float(vals[i]))
+
+
+# --- the linear path (seed 002 §2.1: "an efficient simplex algorithm" for convex designs) ---
+
+@dataclass
+class AffineForm:
+    """values(x) = A x + c when every residual is affine in x (A None otherwise); the index of
+    a constant residual that fails, if any (checked either way)."""
+    A: np.ndarray | None
+    c: np.ndarray
+    failed_constant: int | None
+
+
+def affine_form(model: Model) -> AffineForm:
+    x = model.x
+    n = x.numel()
+    if not model.residuals:
+        return AffineForm(np.zeros((0, n)), np.zeros(0), None)
+    vals = ca.vertcat(*[r.value for r in model.residuals])
+    if n:
+        # Per residual: does it depend on x at all, and beyond first order?
+        uses = ca.which_depends(vals, x, 1, True)
+        nonlinear = ca.which_depends(vals, x, 2, True)
+    else:
+        uses = nonlinear = [False] * vals.numel()
+    constant = [not u for u in uses]
+    affine = not any(nonlinear)
+    if not any(constant) and not affine:
+        return AffineForm(None, np.zeros(0), None)
+    if affine:
+        f = ca.Function("affine", [x], [vals, ca.densify(ca.jacobian(vals, x))])
+        c, A = (np.array(v, dtype=float) for v in f(np.zeros(n)))
+    else:
+        c, A = np.array(ca.Function("affine", [x], [vals])(np.zeros(n)), dtype=float), None
+    c = c.ravel()
+    for i, r in enumerate(model.residuals):
+        if constant[i] and r.violation(float(c[i])) > TOL.check_slack:
+            return AffineForm(None, c, i)
+    return AffineForm(A.reshape(len(c), n) if affine else None, c, None)
+
+
+# How far the LP pushes each inequality inside its limit, in units of the residual's scale
+# (1 cm for a length): past that, slack buys nothing, so the design is centred where it can be
+# (a box over the middle of its support) without one row's slack crowding out the others'.
+LP_SLACK_CAP = 0.1
+LP_PULL = 1e-3
+
+
+def solve_linear(model: Model, form: AffineForm, accept=None, inherited: int = 0,
+                 tol: Tolerances = TOL) -> SolveResult:
+    """Feasibility of an affine node as one linear program (SciPy's HiGHS): the variables and
+    a slack per inequality, capped at LP_SLACK_CAP of its scale; maximise the total slack. An
+    optimum is a design (every slack >= 0 means every condition met, exactly); HiGHS' verdict
+    "infeasible" is a proof that no design of this node exists. On infeasibility an elastic LP
+    (the parent's conditions held, the node's own ones allowed to bend at a cost) names the
+    condition that cannot be met."""
+    from scipy.optimize import linprog
+    A, c = form.A, form.c
+    res = model.residuals
+    n = A.shape[1]
+    bounds = [(v.lo, v.hi) for v in model.vars]
+    eq = [i for i, r in enumerate(res) if r.op == "=="]
+    ineq = [i for i, r in enumerate(res) if r.op != "=="]
+    # Every inequality as  sign * (A x + c) <= sign * limit.
+    sign = np.array([1.0 if res[i].op == "<=" else -1.0 for i in ineq])
+    G = sign[:, None] * A[ineq] if ineq else np.zeros((0, n))
+    h = sign * (np.array([res[i].limit for i in ineq]) - c[ineq]) if ineq else np.zeros(0)
+    scale = np.array([res[i].scale for i in ineq])
+    A_eq = A[eq] if eq else None
+    b_eq = (np.array([res[i].limit for i in eq]) - c[eq]) if eq else None
+    m = len(ineq)
+    # Columns: x, slacks s_i in [0, cap_i] with G x + s <= h, and d_j >= |x_j - mid_j|.
+    # Maximise the total scaled slack; among designs as good, take the one nearest the middle
+    # of the scene (LP_PULL per metre, far below a slack's worth), not a corner of the box.
+    mid = np.array([(v.lo + v.hi) / 2 for v in model.vars])
+    obj = np.concatenate([np.zeros(n), -1.0 / scale, np.full(n, LP_PULL)])
+    I_n = np.eye(n)
+    A_ub = np.vstack([np.hstack([G, np.eye(m), np.zeros((m, n))]),
+                      np.hstack([I_n, np.zeros((n, m)), -I_n]),
+                      np.hstack([-I_n, np.zeros((n, m)), -I_n])])
+    b_ub = np.concatenate([h, mid, -mid])
+    A_eq_full = np.hstack([A_eq, np.zeros((len(eq), m + n))]) if eq else None
+    lp = linprog(obj, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq_full, b_eq=b_eq,
+                 bounds=bounds + [(0.0, LP_SLACK_CAP * s) for s in scale] + [(0.0, None)] * n,
+                 method="highs")
+    out = SolveResult(False, None, np.inf, 0, None, method="lp")
+    if lp.status == 0:
+        x = np.asarray(lp.x[:n], dtype=float)
+        vals = A @ x + c
+        E = math.fsum((r.violation(float(v)) / r.scale) ** 2 for r, v in zip(res, vals))
+        out.x, out.E = x, E
+        if E <= tol.feasible_E:
+            verdict = True if accept is None else accept(x)
+            if verdict:
+                out.feasible = True
+                return out
+            out.refusal = getattr(verdict, "reason", None) or "refused by the re-check"
+        out.worst = _worst_of(res, vals)
+        return out
+    if lp.status != 2:          # not a proof either way (iteration limit, numerics)
+        raise ArithmeticError(f"HiGHS could not decide the node's LP: {lp.message}")
+    out.x, out.worst = _elastic(A, c, res, bounds, eq, ineq, inherited)
+    return out
+
+
+def _elastic(A, c, res, bounds, eq, ineq, inherited):
+    """The least total scaled violation of the node's own conditions (index >= inherited)
+    with the parent's held: which one cannot be met, and by how much."""
+    from scipy.optimize import linprog
+    n = A.shape[1]
+    rows = eq + ineq
+    soft = [k for k, i in enumerate(rows) if i >= inherited] or list(range(len(rows)))
+    # Each row: sign*(A x + c - limit) <= e_row (and >= -e_row for equalities), e >= 0 for
+    # soft rows, e = 0 for held ones; minimise sum e / scale.
+    ub_rows, ub_rhs = [], []
+    ne = len(rows)
+    for k, i in enumerate(rows):
+        r = res[i]
+        lim = r.limit - c[i]
+        e = np.zeros(ne)
+        e[k] = -1.0
+        signs = (1.0, -1.0) if r.op == "==" else ((1.0,) if r.op == "<=" else (-1.0,))
+        for sg in signs:
+            ub_rows.append(np.concatenate([sg * A[i], e]))
+            ub_rhs.append(sg * lim)
+    e_bounds = [(0.0, None) if k in soft else (0.0, 0.0) for k in range(ne)]
+    obj = np.concatenate([np.zeros(n), [1.0 / res[i].scale for i in rows]])
+    lp = linprog(obj, A_ub=np.array(ub_rows), b_ub=np.array(ub_rhs), bounds=bounds + e_bounds,
+                 method="highs")
+    if lp.status != 0:
+        return None, None
+    x = np.asarray(lp.x[:n], dtype=float)
+    return x, _worst_of(res, A @ x + c)
+
+
+def _worst_of(res, vals) -> Worst | None:
+    v = [r.violation(float(x)) / r.scale for r, x in zip(res, vals)]
+    if not v:
+        return None
+    i = int(np.argmax(v))
+    return Worst(res[i], float(vals[i]))

@@ -22,6 +22,8 @@ from .mechanics import LeverInput, face_inward_distances, lever_statics, support
 from .slot import make_slot
 from .tolerances import Tolerances
 from .verify_robot import verify_reachable
+from .verify_structure import VERIFIERS as STRUCTURE_VERIFIERS
+from .verify_structure import top_face
 
 
 @dataclass
@@ -412,6 +414,8 @@ VERIFIERS = {"com_over_face": _com_over_face, "edge_on_face": _edge_on_face,
              "square_to_face": _square_to_face, "clear_of": _clear_of, "in_slot": _in_slot,
              "lever_stroke": _lever_stroke,
              "reachable": lambda sc, a, label: verify_reachable(sc, a, label, Check)}
+VERIFIERS.update({name: (lambda f: lambda sc, a, label: f(sc, a, label, Check))(f)
+                  for name, f in STRUCTURE_VERIFIERS.items()})
 
 
 def _global_checks(sc: _Scene) -> tuple[list[Check], list[dict], float]:
@@ -423,6 +427,14 @@ def _global_checks(sc: _Scene) -> tuple[list[Check], list[dict], float]:
             z = sc.W(name, sc.bodies[name].faces[o["base_face"]].vertices_O)[:, 2]
             checks.append(Check(f"on_ground[{name} {o['base_face']}]: base face on the ground (m)",
                                 float(np.abs(z).max()), "<=", 0.0, t.contact_m))
+        elif o.get("placement") == "on":
+            s = o["support"]
+            f, T = top_face(sc, s)
+            z = sc.W(name, sc.bodies[name].faces[o["base_face"]].vertices_O)[:, 2]
+            checks += [Check(f"on[{name} {o['base_face']}, {s}]: support's top horizontal (n_z)",
+                             float(sc.dirW(s, f.normal_O)[2]), ">=", 1.0, t.angle_rad),
+                       Check(f"on[{name} {o['base_face']}, {s}]: base face on {s}'s top (m)",
+                             float(np.abs(z - T[:, 2].max()).max()), "<=", 0.0, t.contact_m)]
         zmin = float(sc.W(name, sc.bodies[name].vertices_O)[:, 2].min())
         checks.append(Check(f"ground[{name}]: lowest point (m)", zmin, ">=", 0.0,
                             t.penetration_m))

@@ -44,6 +44,9 @@ class Template:
     ARGS: dict[str, str] = {}
     OPTIONAL: dict[str, object] = {}
     ROBOT_POSE = False        # adds the robot's push pose (solved after the design when staged)
+    PRUNE = False             # a necessary condition of the search (what the unused objects
+                              # could still add), not a property of the design: not written
+                              # into the plan nor re-checked
     LATE = False              # solved after the node's other constraints when staged, so that
                               # a failure says it was this one (the stroke's end state)
 
@@ -56,6 +59,13 @@ class Template:
         shown = ", ".join(str(args[k]) for k in cls.ARGS if k in args and not isinstance(
             args[k], (float, int, tuple)))
         return f"{cls.NAME}[{shown}]"
+
+    @classmethod
+    def label_in(cls, model, args: dict) -> str:
+        """The label within a node: a template whose meaning depends on what the node holds
+        (the step above, the boxes still unused) says so here, since the infeasible-set cache
+        compares constraints by label."""
+        return cls.label(args)
 
     @classmethod
     def build(cls, model, args: dict, label: str) -> None:
@@ -78,7 +88,9 @@ from .stability import ComOverFace                                  # noqa: E402
 from .lever import LeverMoment, LeverStroke                        # noqa: E402
 from .reach import ReachBand                                        # noqa: E402
 from .robot import Reachable                                        # noqa: E402
+from .structure import ColumnReach, StackStable, StairColumn, StairFoot, StairStep  # noqa: E402
 
 TEMPLATES: dict[str, type[Template]] = {t.NAME: t for t in (
     FaceOnFace, EdgeOnFace, PointOnFace, ComOverFace, MinDistance, AboveGround, LeverMoment,
-    ReachBand, SquareToFace, Reachable, ClearOf, InSlot, LeverStroke)}
+    ReachBand, SquareToFace, Reachable, ClearOf, InSlot, LeverStroke, StackStable, ColumnReach,
+    StairStep, StairFoot, StairColumn)}
