@@ -260,15 +260,32 @@ def show_cmd(plan, png, forces):
 @click.pass_context
 @_guard
 def simulate_cmd(ctx, plan, frames, no_bisect, output):
-    """Run a lever plan in MuJoCo: does the load tip with the planned push force? Exit 0 if
+    """Run a plan in MuJoCo. A lever: does the load tip with the planned push force? Stairs,
+    ramp, bridge: does the structure stand still for 2 s with a test vehicle on it? Exit 0 if
     it does, 1 if not."""
     import json
-    from planner.simulate import simulate
+    from planner.simulate import simulate, simulate_structure
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         raise BadInput(f"{plan}: status {data['status']}: no design to simulate")
+    if data.get("structure"):
+        rep = simulate_structure(data, frames=Path(frames) if frames else None)
+        if output:
+            Path(output).write_text(json.dumps(rep, indent=2) + "\n")
+        if not ctx.obj.get("quiet"):
+            verdict = "stood still" if rep["stood"] else "did NOT stand still"
+            click.echo(f"{plan}: the {rep['kind']} {verdict} for {rep['duration_s']:g} s with "
+                       f"{rep['vehicles']} test vehicle(s) of {rep['vehicle_mass_kg'] or 0:g} kg "
+                       f"(most moved: {rep['worst_object']}, "
+                       f"{1000 * rep['max_displacement_m']:.2f} mm, "
+                       f"{rep['max_rotation_rad']:.4f} rad; limits "
+                       f"{1000 * rep['still_limits']['displacement_m']:g} mm, "
+                       f"{rep['still_limits']['rotation_rad']:g} rad)")
+            if frames:
+                click.echo(f"wrote {frames}")
+        ctx.exit(0 if rep["stood"] else 1)
     if not data.get("mechanics"):
-        raise BadInput(f"{plan}: not a lever plan: nothing to push")
+        raise BadInput(f"{plan}: neither a lever nor a structure plan: nothing to simulate")
     rep = simulate(data, bisect=not no_bisect, frames=Path(frames) if frames else None)
     if output:
         Path(output).write_text(json.dumps(rep, indent=2) + "\n")

@@ -44,6 +44,7 @@ actions:
           min_tread: goal.min_tread
           min_width: goal.min_width
           tolerance: goal.tolerance
+          vehicle_mass: goal.vehicle_mass
 
   - name: stack
     params: {$b: box}

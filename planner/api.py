@@ -73,7 +73,8 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
     result = plan_search(problem, deadline, progress, accept=accept,
                          options=VARIANTS[variant])
     t_polish = time.monotonic()
-    if result.status is Status.SOLVED and variant != "naive":
+    if result.status is Status.SOLVED and variant != "naive" and any(
+            r.polish for r in result.model.residuals):
         polish_margin(problem, result, accept, deadline)
     t_out = time.monotonic()
     verification = None

@@ -96,9 +96,12 @@ def face_inward_distances(face, p_O) -> list:
     face's convex polygon, positive inside: the polygon winds counter-clockwise about the
     outward normal, so the inside is to the left of every edge."""
     V, n = face.vertices_O, face.normal_O
-    out = []
-    for a, b in zip(V, np.roll(V, -1, axis=0)):
-        e = b - a
-        inward = np.cross(n, e) / np.linalg.norm(e)      # in-plane, pointing inside
-        out.append(dot(_vec(inward, p_O), p_O - _vec(a, p_O)))
-    return out
+    E = np.roll(V, -1, axis=0) - V
+    inward = np.cross(n, E) / np.linalg.norm(E, axis=1)[:, None]   # in-plane, pointing inside
+    offset = np.einsum("ij,ij->i", inward, V)
+    if is_symbolic(p_O):
+        # One matrix product for all edges: building a node's model spends its time in
+        # CasADi's per-operation overhead, and a stack's stability adds hundreds of these.
+        d = ca.mtimes(ca.DM(inward), p_O) - ca.DM(offset)
+        return [d[i] for i in range(len(offset))]
+    return [float(v) for v in inward @ np.asarray(p_O, float) - offset]

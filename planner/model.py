@@ -102,6 +102,7 @@ class Model:
     # by constraints of several actions (the climbing lane), by name.
     steps: list[str] = field(default_factory=list)
     named: dict[str, ca.SX] = field(default_factory=dict)
+    dead: int | None = None        # index of a constant residual that fails (see ``add``)
 
     def child(self) -> "Model":
         return Model(self.problem, list(self.vars), list(self.syms), dict(self.poses),
@@ -237,6 +238,12 @@ class Model:
 
     def add(self, r: Residual) -> None:
         self.residuals.append(r)
+        v = r.value
+        if self.dead is None and (not isinstance(v, ca.SX) or v.is_constant()):
+            # A condition the discrete choices alone decide (a column's height): if it fails,
+            # no solve can help, and the search skips the rest of the node's constraints.
+            if r.violation(float(ca.DM(v))) > TOL.check_slack:
+                self.dead = len(self.residuals) - 1
 
 
 def length_residual(constraint: str, what: str, value, op: str, limit: float,

@@ -187,6 +187,7 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
     s = result.stats
     plan["stats"] = {"time_s": time_s, "nodes_expanded": s.nodes_expanded, "solves": s.solves,
                      "restarts": s.restarts, "cache_hits": s.cache_hits,
+                     "lp_solves": s.lp_solves, "constant_fails": s.constant_fails,
                      "margin_target": result.margin_target,
                      "restart_seeds": s.restart_seeds}
     plan["explanation"] = None if result.status is Status.SOLVED else explanation(result)

@@ -76,6 +76,18 @@ def _caption(plan: dict) -> str:
         line += (f"\nhand force {m['hand_force_N']:.0f} N of {m['max_hand_force_N']:.0f} N "
                  f"(margin {100 * m['force_margin']:.0f} %), lever IMA "
                  f"{m['lever']['ideal_mechanical_advantage']:.2f}")
+    st = plan.get("structure") or {}
+    if st.get("kind") == "stairs":
+        line += (f"\n{len(st['steps'])} steps, tops "
+                 + ", ".join(f"{s['height_m']:.2f}" for s in st["steps"])
+                 + f" m; lane {st['lane_width_m']:.2f} m; least COM margin "
+                 f"{100 * st['min_stability_margin_m']:.1f} cm")
+        if st.get("min_margin_with_vehicle_m") is not None:
+            line += (f", {100 * st['min_margin_with_vehicle_m']:.1f} cm with a "
+                     f"{st.get('vehicle_mass_kg', 0):g} kg vehicle on a tread corner")
+    elif st:
+        line += "\n" + "; ".join(f"{k} {v:.3g}" for k, v in st.items()
+                                  if isinstance(v, float))
     if "joints" in rb:
         flags = " ".join(f"{k[:-3]} {'ok' if rb.get(k) else 'FAIL'}"
                          for k in ("reach_ok", "torque_ok", "balance_ok", "clear_ok") if k in rb)
@@ -154,9 +166,11 @@ def render_forces(plan: dict, out: Path) -> Path:
     return out
 
 
-def render_sim_frames(plan: dict, frames: list, out: Path) -> Path:
+def render_sim_frames(plan: dict, frames: list, out: Path, extra: list[dict] = (),
+                      title: str | None = None) -> Path:
     """Side views (x–z) of a MuJoCo run, one panel per recorded frame: ``frames`` holds
-    (time, {body: (R, p)}) as ``simulate.LeverSim.run`` records them."""
+    (time, {body: (R, p)}) as ``simulate.LeverSim.run`` records them; ``extra``: boxes the
+    simulation added (test vehicles), drawn in red."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -166,25 +180,35 @@ def render_sim_frames(plan: dict, frames: list, out: Path) -> Path:
     cols = min(4, max(1, len(frames)))
     rows = int(np.ceil(len(frames) / cols)) or 1
     fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 2.8 * rows), squeeze=False)
+    boxes = {e["name"]: np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1)
+                                  for sz in (-1, 1)]) * np.asarray(e["size"]) / 2 for e in extra}
     everything = np.vstack([sc.W(n, sc.bodies[n].mesh.convex_hull.vertices) for n in sc.poses])
     lo, hi = everything.min(axis=0) - 0.3, everything.max(axis=0) + 0.3
     for ax in axes.ravel()[len(frames):]:
         ax.axis("off")
     for ax, (t, poses) in zip(axes.ravel(), frames):
         for name, (R, p) in poses.items():
-            V = sc.bodies[name].mesh.convex_hull.vertices @ R.T + p
+            if name in boxes:
+                V = boxes[name] @ R.T + p
+                color = "crimson"
+            elif name in sc.bodies:
+                V = sc.bodies[name].mesh.convex_hull.vertices @ R.T + p
+                color = ROLE_COLORS.get(roles.get(name, ""), "#aaa")
+            else:
+                continue
             poly = _hull2d(V[:, [0, 2]])
-            ax.fill(poly[:, 0], poly[:, 1], color=ROLE_COLORS.get(roles.get(name, ""), "#aaa"),
-                    alpha=0.6, ec="k", lw=0.6)
+            ax.fill(poly[:, 0], poly[:, 1], color=color, alpha=0.6, ec="k", lw=0.6)
         ax.axhline(0, color="k", lw=1)
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(-0.05, hi[2] + 0.3)
         ax.set_aspect("equal")
         ax.set_title(f"t = {t:.2f} s", fontsize=9)
         ax.tick_params(labelsize=7)
-    from .simulate import planned_force
-    fig.suptitle(f"{plan['problem']['name']}: MuJoCo, push capped at the planned "
-                 f"{planned_force(plan):.0f} N", fontsize=10)
+    if title is None:
+        from .simulate import planned_force
+        title = (f"{plan['problem']['name']}: MuJoCo, push capped at the planned "
+                 f"{planned_force(plan):.0f} N")
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     out = Path(out)
     fig.savefig(out, dpi=100)

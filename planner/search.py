@@ -48,6 +48,8 @@ class SearchStats:
     solves: int = 0
     restarts: int = 0
     cache_hits: int = 0
+    lp_solves: int = 0            # nodes decided by one linear program
+    constant_fails: int = 0       # nodes refused by a failing constant, without a solve
     restart_seeds: list[int] = field(default_factory=list)
 
 
@@ -100,6 +102,8 @@ def extend(problem: Problem, model: Model, ga: GroundAction) -> Model:
         tmpl.build(m, args, label)
         m.constraint_keys.append(label)
         m.constraint_uses.append({"template": use.template, "label": label, "args": args})
+        if m.dead is not None:
+            break       # a constant already fails: the node is infeasible whatever follows
     return m
 
 
@@ -134,6 +138,8 @@ class SearchOptions:
     # Solve a node with a robot pose in two steps: the design alone, then design and pose
     # together from that design. A design that fails mechanically never pays for the robot.
     staged: bool = True
+    # Solve a node whose residuals are all affine as a linear program (HiGHS), not by LM.
+    linear: bool = True
 
 
 # The variants a benchmark can run side by side, by the names a suite file uses.
@@ -142,9 +148,11 @@ VARIANTS = {
     # Algorithm 1 exactly as seed 002 writes it: no pruning, no cache, no warm start, every
     # applicable action solved at expansion, derivatives by finite differences.
     "naive": SearchOptions(prune=False, cache=False, warm_start=False, eager=True,
-                           finite_differences=True, staged=False),
+                           finite_differences=True, staged=False, linear=False),
     # The robot pose solved only jointly with the design (for the measurement in the README).
     "joint": SearchOptions(staged=False),
+    # Every node by LM restarts, linear or not (the LP path's measurement).
+    "no_lp": SearchOptions(linear=False),
 }
 
 
@@ -187,13 +195,15 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
         warm = parent.x if opt.warm_start else None
         solve = lambda m, w, chk, inh: solve_node(  # noqa: E731
             m, key, problem.seed, problem.solver.restarts, w, deadline, TOL, chk,
-            inherited=inh, finite_differences=opt.finite_differences)
+            inherited=inh, finite_differences=opt.finite_differences, linear=opt.linear)
         sol = None
         held = len(parent.model.residuals)
 
         def run(m, w, chk, inh):
             out = solve(m, w, chk, inh)
             stats.solves += 1
+            stats.lp_solves += out.method == "lp"
+            stats.constant_fails += out.method == "constant"
             stats.restarts += out.restarts
             stats.restart_seeds.extend(out.seeds)
             return out

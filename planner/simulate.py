@@ -64,7 +64,10 @@ def _v(a) -> str:
     return " ".join(f"{float(x):.9g}" for x in np.ravel(a))
 
 
-def build_xml(plan: dict) -> str:
+def build_xml(plan: dict, static_fixed: bool = False, extra: list[dict] = ()) -> str:
+    """The plan's scene as MJCF. ``static_fixed``: fixed objects are part of the world (a
+    wall, a platform) rather than free bodies (a lever's load); ``extra``: more free boxes
+    ({name, size, mass, position}), such as test vehicles."""
     scene = plan["scene"]
     design = plan["design"]["objects"]
     mu = scene["friction"]
@@ -73,6 +76,15 @@ def build_xml(plan: dict) -> str:
     for name in used:
         spec = scene["objects"][name]
         pose = spec if spec.get("fixed") else design[name]
+        if static_fixed and spec.get("fixed"):
+            bodies.append(f'<body name="{name}" pos="{_v(pose["position"])}" '
+                          f'quat="{_v(pose["quaternion_wxyz"])}">{_geoms(name, spec, mu)}</body>')
+            if spec["shape"] != "box":
+                mesh = make_mesh(spec["shape"], spec["size"], trimesh.load(
+                    spec["file"], force="mesh") if spec["shape"] == "mesh" else None)
+                assets.append(f'<mesh name="{name}_mesh" '
+                              f'vertex="{_v(mesh.convex_hull.vertices)}"/>')
+            continue
         mesh = make_mesh(spec["shape"], spec["size"], trimesh.load(spec["file"], force="mesh")
                          if spec["shape"] == "mesh" else None)
         if spec["shape"] != "box":
@@ -85,6 +97,12 @@ def build_xml(plan: dict) -> str:
             f'quat="{_v(pose["quaternion_wxyz"])}">'
             f'<freejoint/><inertial pos="{_v(spec["com"])}" mass="{m}" fullinertia="{full}"/>'
             f'{_geoms(name, spec, mu)}</body>')
+    for e in extra:
+        bodies.append(
+            f'<body name="{e["name"]}" pos="{_v(e["position"])}" '
+            f'quat="{_v(e.get("quaternion_wxyz", [1, 0, 0, 0]))}"><freejoint/>'
+            f'<geom type="box" size="{_v(np.asarray(e["size"]) / 2)}" mass="{e["mass"]}" '
+            f'friction="{mu} 0.005 0.0001"/></body>')
     return (f'<mujoco model="smplan"><compiler angle="radian"/>'
             f'<option timestep="{TIMESTEP}" gravity="0 0 {-scene["gravity"]}" cone="elliptic" '
             f'impratio="10" integrator="implicitfast"/>'
@@ -221,5 +239,87 @@ def simulate(plan: dict, bisect: bool = True, frames: Path | None = None,
     if frames:
         from .render import render_sim_frames
         render_sim_frames(plan, at_plan.frames, frames)
+        out["frames"] = str(frames)
+    return out
+
+
+# --- structures: does it stand? ------------------------------------------------------------
+
+STAND_S = 2.0
+# "Stood still": no object (test vehicles included) moved more than this from where it was
+# placed, nor turned more than STILL_RAD. The contacts' softness sinks a box a fraction of a
+# millimetre under load; a box that slides or tips moves centimetres within the 2 s.
+STILL_M = 5e-3
+STILL_RAD = 0.02
+VEHICLE_SIZE = (0.25, 0.25, 0.1)      # the test vehicle's box, shrunk to fit a small tread
+VEHICLE_FILL = 0.8
+
+
+def vehicles(plan: dict) -> list[dict]:
+    """A test vehicle (a box of ``structure.vehicle_mass_kg``) resting on each tread's
+    exposed part (stairs) or on the middle of the plank (ramp, bridge)."""
+    st = plan.get("structure") or {}
+    m = float(st.get("vehicle_mass_kg") or 0.0)
+    if m <= 0:
+        return []
+    out = []
+    for k, spot in enumerate(st.get("vehicle_spots") or []):
+        sx = min(VEHICLE_SIZE[0], VEHICLE_FILL * spot["depth_m"])
+        sy = min(VEHICLE_SIZE[1], VEHICLE_FILL * spot["width_m"])
+        c = np.asarray(spot["point"], float)
+        R = np.asarray(spot.get("axes", np.eye(3)), float).T      # columns: along, across, up
+        from .geometry import R_to_quat
+        out.append({"name": f"vehicle{k}", "size": [sx, sy, VEHICLE_SIZE[2]], "mass": m,
+                    "position": (c + R[:, 2] * (VEHICLE_SIZE[2] / 2 + 1e-4)).tolist(),
+                    "quaternion_wxyz": R_to_quat(R).tolist()})
+    return out
+
+
+def simulate_structure(plan: dict, frames: Path | None = None, n_frames: int = 8,
+                       duration_s: float = STAND_S) -> dict:
+    """Build the design in MuJoCo with the fixed objects as part of the world and a test
+    vehicle on each tread, run ``duration_s`` from rest, and report whether it stood still."""
+    if plan.get("status") != "solved" or not plan.get("structure"):
+        raise ValueError("simulate_structure needs a solved stairs, ramp or bridge plan")
+    extra = vehicles(plan)
+    model = mujoco.MjModel.from_xml_string(build_xml(plan, static_fixed=True, extra=extra))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    free = [i for i in range(1, model.nbody) if model.body_jntnum[i] > 0]
+    names = [model.body(i).name for i in free]
+    p0 = {i: data.xpos[i].copy() for i in free}
+    R0 = {i: data.xmat[i].reshape(3, 3).copy() for i in free}
+    moved = dict.fromkeys(names, 0.0)
+    turned = dict.fromkeys(names, 0.0)
+    n = int(duration_s / TIMESTEP)
+    every = max(1, n // max(1, n_frames - 1)) if frames else 0
+    recorded = []
+    for k in range(n + 1):
+        if k:
+            mujoco.mj_step(model, data)
+        for i, name in zip(free, names):
+            moved[name] = max(moved[name], float(np.linalg.norm(data.xpos[i] - p0[i])))
+            dR = R0[i].T @ data.xmat[i].reshape(3, 3)
+            turned[name] = max(turned[name], float(np.arccos(np.clip(
+                (np.trace(dR) - 1) / 2, -1.0, 1.0))))
+        if every and k % every == 0:
+            recorded.append((k * TIMESTEP, {model.body(i).name: (
+                data.xmat[i].reshape(3, 3).copy(), data.xpos[i].copy())
+                for i in range(1, model.nbody)}))
+    worst = max(names, key=lambda nm: moved[nm] / STILL_M + turned[nm] / STILL_RAD)
+    stood = all(moved[nm] <= STILL_M and turned[nm] <= STILL_RAD for nm in names)
+    out = {"kind": plan["structure"]["kind"], "duration_s": duration_s, "stood": stood,
+           "vehicle_mass_kg": plan["structure"].get("vehicle_mass_kg"),
+           "vehicles": len(extra), "max_displacement_m": max(moved.values()),
+           "max_rotation_rad": max(turned.values()), "worst_object": worst,
+           "still_limits": {"displacement_m": STILL_M, "rotation_rad": STILL_RAD},
+           "objects": {nm: {"displacement_m": moved[nm], "rotation_rad": turned[nm]}
+                       for nm in names}}
+    if frames:
+        from .render import render_sim_frames
+        render_sim_frames(plan, recorded, frames, extra=extra,
+                          title=f"{plan['problem']['name']}: MuJoCo, {duration_s:g} s with a "
+                                f"{out['vehicle_mass_kg'] or 0:g} kg vehicle "
+                                + ("on each tread" if out["kind"] == "stairs" else "on the plank"))
         out["frames"] = str(frames)
     return out

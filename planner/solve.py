@@ -171,6 +171,10 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     First, the cheap part: a residual that is a constant (a height fixed by the discrete
     choices) and fails makes the node infeasible with no solve. With ``linear``, a node whose
     residuals are all affine in x is solved as a linear program instead (``solve_linear``)."""
+    if model.dead is not None:
+        r = model.residuals[model.dead]
+        return SolveResult(False, None, np.inf, 0, None, worst=Worst(r, float(ca.DM(r.value))),
+                           method="constant")
     form = affine_form(model)
     if form.failed_constant is not None:
         i = form.failed_constant

@@ -24,7 +24,10 @@ def test_example_reaches_declared_status(path, run, tmp_path):
     assert plan["status"] == expect
     if expect == "solved":
         assert plan["verification"]["ok"]
-        assert plan["mechanics"]["hand_force_N"] <= plan["mechanics"]["max_hand_force_N"]
+        if plan["mechanics"]:
+            assert plan["mechanics"]["hand_force_N"] <= plan["mechanics"]["max_hand_force_N"]
+        else:
+            assert plan["structure"]["kind"] in ("stairs", "ramp", "bridge")
         chk = run("check", out)
         assert chk.exit_code == 0, chk.stdout
         assert "all" in chk.stdout and "checks pass" in chk.stdout

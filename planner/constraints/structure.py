@@ -12,7 +12,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..model import length_residual
+from ..model import Residual, length_residual
 from ..tolerances import TOL
 from . import Feature, Template
 from .contact import add_inside
@@ -80,6 +80,30 @@ class StackStable(Template):
             if pl.support != "ground":
                 add_inside(model, label, Feature(pl.support, model.top_of(pl.support)[0]), com,
                            f"COM over {pl.support}'s top", margin)
+
+
+def _vehicle_stable(model, label: str, top: str, m_v: float) -> None:
+    """The column under ``top`` stands with a vehicle of mass ``m_v`` anywhere on its tread:
+    the centre of mass of each level's load plus the vehicle stays inside that level's base
+    face and its support's top face. The combined centre of mass is affine in where the
+    vehicle stands and the faces are convex, so the tread's corners are the cases to check."""
+    if m_v <= 0:
+        return
+    face, _ = model.top_of(top)
+    corners = [model.point_W(top, v) for v in model.problem.object(top).body.faces[face]
+               .vertices_O]
+    col = model.column(top)
+    for i, c in enumerate(col):
+        com, m = group_com(model, col[: i + 1])
+        pl = model.placements[c]
+        faces = [Feature(c, pl.face)]
+        if pl.support != "ground":
+            faces.append(Feature(pl.support, model.top_of(pl.support)[0]))
+        for k, q in enumerate(corners):
+            both = (m * com + m_v * q) / (m + m_v)
+            for f in faces:
+                add_inside(model, label, f, both, f"COM with the vehicle at tread corner {k}, "
+                           f"over {f}")
 
 
 def _rise_limits(model, z: float, reach: dict, max_rise: float):
@@ -155,7 +179,8 @@ class StairStep(Template):
     runs over every tread."""
     NAME = "stair_step"
     ARGS = {"top": "object", "reach": "reach", "max_rise": "number", "min_tread": "number",
-            "min_width": "number", "tolerance": "number"}
+            "min_width": "number", "tolerance": "number", "vehicle_mass": "number"}
+    OPTIONAL = {"vehicle_mass": 0.0}
 
     @classmethod
     def label_in(cls, model, args):
@@ -169,6 +194,8 @@ class StairStep(Template):
         above, hi, lo = _rise_limits(model, z, args["reach"], float(args["max_rise"]))
         model.add(length_residual(label, "step top height", const(z), "<=", hi))
         model.add(length_residual(label, "step top height", const(z), ">=", lo))
+        if model.dead is not None:
+            return
         col = model.column(top)
         x_min_tread = top_face_extreme(model, top, 0, -1)
         x_max_tread = top_face_extreme(model, top, 0, +1)
@@ -209,6 +236,7 @@ class StairStep(Template):
         model.add(length_residual(label, "tread covers the lane (right)",
                                   top_face_extreme(model, top, 1, +1) - model.named["lane.hi"],
                                   ">=", 0.0))
+        _vehicle_stable(model, label, top, float(args.get("vehicle_mass", 0.0)))
         model.steps.append(top)
 
 
@@ -228,3 +256,292 @@ class StairFoot(Template):
         z = model.top_of(model.steps[-1])[1]
         model.add(length_residual(label, "first rise from the ground", const(z), "<=",
                                   float(args["max_rise"])))
+
+
+# --- planks: bridges and ramps --------------------------------------------------------------
+
+def along(model, name: str, direction, side: int, vertices=None):
+    """Like ``extreme``, along a horizontal unit ``direction`` (numpy) instead of an axis."""
+    R, p = model.pose(name)
+    V = model.problem.object(name).body.mesh.convex_hull.vertices if vertices is None \
+        else np.asarray(vertices)
+    d = np.asarray(direction, float)
+    if is_constant(R):
+        Rn = np.array(ca.DM(R))
+        vals = V @ (Rn.T @ d)
+        i = int(np.argmax(side * vals))
+        return float(vals[i]) + ca.dot(ca.DM(d), p)
+    out = None
+    for v in V:
+        c = ca.dot(ca.DM(d), R @ ca.DM(v) + p)
+        out = c if out is None else (ca.fmax(out, c) if side > 0 else ca.fmin(out, c))
+    return out
+
+
+def span_direction(model, a: str, c: str) -> np.ndarray:
+    """Horizontal unit vector from the fixed object under ``a`` towards the one under ``c``
+    (the ledges of a bridge): fixed, so the choice of facing edges is a constant."""
+    ends = []
+    for s in (a, c):
+        while model.placements.get(s) and model.placements[s].kind != "fixed":
+            s = model.placements[s].support
+        ends.append(model.problem.object(s).p_WO)
+    d = np.asarray(ends[1] - ends[0], float)
+    d[2] = 0.0
+    n = np.linalg.norm(d)
+    if n < 1e-9:
+        raise ValueError(f"{a} and {c} stand over one another: no span between them")
+    return d / n
+
+
+def _ledge_gap(model, a: str, c: str, u: np.ndarray) -> float:
+    """The horizontal gap between the two fixed ledges under a and c, along u, less the most
+    that boxes stacked on them could overhang (each at most half its longest side past what it
+    rests on, with its centre of mass over it)."""
+    ends = []
+    for s in (a, c):
+        while model.placements.get(s) and model.placements[s].kind != "fixed":
+            s = model.placements[s].support
+        ends.append(s)
+    la, lc = (model.problem.object(s) for s in ends)
+    xa = float(np.max((la.body.vertices_O @ la.R_WO.T + la.p_WO) @ u))
+    xc = float(np.min((lc.body.vertices_O @ lc.R_WO.T + lc.p_WO) @ u))
+    from ..domain import TYPES
+    boxes = sum(float(max(o.body.extents_m)) / 2 for o in model.problem.objects
+                if TYPES["box"](o) and (o.name not in model.placements
+                                        or model.placements[o.name].kind == "on"))
+    return xc - xa - boxes
+
+
+class PlankLength(Template):
+    """A cheap necessary condition (a constant): the plank is long enough to span the gap
+    between the two ledges with ``min_overlap`` on each, even if every box there overhangs
+    the gap as far as it could."""
+    NAME = "plank_length"
+    ARGS = {"plank": "object", "from": "object", "to": "object", "min_overlap": "number"}
+    PRUNE = True
+
+    @classmethod
+    def label_in(cls, model, args):
+        u = span_direction(model, args["from"], args["to"])
+        return (f"plank_length[{args['plank']} over {args['from']}-{args['to']}, gap "
+                f"{_ledge_gap(model, args['from'], args['to'], u):.6g} m]")
+
+    @classmethod
+    def build(cls, model, args, label):
+        u = span_direction(model, args["from"], args["to"])
+        body = model.problem.object(args["plank"]).body
+        L = float(body.extents_m[body.long_axis])
+        model.add(length_residual(label, "plank length less the overlaps", const(
+            L - 2 * float(args["min_overlap"])), ">=",
+            _ledge_gap(model, args["from"], args["to"], u)))
+
+
+class LevelBridge(Template):
+    """A plank lying flat on the top of ``from`` (its placement) and on the top of ``to``,
+    which must stand exactly as high (a constant), its long axis along the span, resting at
+    least ``min_overlap`` on each and its whole width on both. Affine: the LP path."""
+    NAME = "level_bridge"
+    ARGS = {"plank": "object", "from": "object", "to": "object", "min_overlap": "number"}
+
+    @classmethod
+    def build(cls, model, args, label):
+        l, a, c = args["plank"], args["from"], args["to"]
+        u = span_direction(model, a, c)
+        w = np.array([-u[1], u[0], 0.0])
+        _, za = model.top_of(a)
+        _, zc = model.top_of(c)
+        R, _ = model.pose(l)
+        body = model.problem.object(l).body
+        if not is_constant(R):
+            raise ValueError("level_bridge needs the plank placed with a fixed turn")
+        d = np.array(ca.DM(R)) @ np.eye(3)[body.long_axis]
+        model.add(length_residual(label, "plank's long axis off the span (1 - |cos|)",
+                                  const(1.0 - abs(float(d @ u))), "<=", TOL.angle_rad))
+        model.add(length_residual(label, f"height of {c}'s top less {a}'s", const(zc - za),
+                                  "==", 0.0))
+        if model.dead is not None:
+            return
+        om = float(args["min_overlap"])
+        model.add(length_residual(label, f"overlap on {a}", along(model, a, u, +1)
+                                  - along(model, l, u, -1), ">=", om, TOL.margin_m))
+        model.add(length_residual(label, f"overlap on {c}", along(model, l, u, +1)
+                                  - along(model, c, u, -1), ">=", om, TOL.margin_m))
+        for s in (a, c):
+            model.add(length_residual(label, f"plank's width on {s} (left)",
+                                      along(model, l, w, -1) - along(model, s, w, -1), ">=",
+                                      0.0))
+            model.add(length_residual(label, f"plank's width on {s} (right)",
+                                      along(model, s, w, +1) - along(model, l, w, +1), ">=",
+                                      0.0))
+        mid = (along(model, l, u, +1) + along(model, c, u, -1)) / 2
+        centre = model.point_W(l, body.faces[model.placements[l].face].center_O)
+        model.contacts.append({"a": l, "a_feature": f"face {model.placements[l].face}",
+                               "b": c, "b_feature": f"face {model.top_of(c)[0]}",
+                               "point": centre + ca.DM(u) * (mid - ca.dot(ca.DM(u), centre))})
+
+
+def facing_edge(model, s: str, u: np.ndarray, side: int) -> str:
+    """The edge of ``s``'s top face that faces along ``side * u`` (its rotation constant)."""
+    top, _ = model.top_of(s)
+    body = model.problem.object(s).body
+    R = np.array(ca.DM(model.pose(s)[0]))
+    f = body.faces[top]
+    edges = [e for e in body.edges.values() if top in e.faces]
+    return max(edges, key=lambda e: side * float((R @ ((e.p0_O + e.p1_O) / 2 - f.center_O)) @ u)
+               ).name
+
+
+def end_edge(body, bottom: str, end: str) -> list:
+    """The two corners (object frame) where a plank's underside meets one of its ends."""
+    f = body.faces[bottom]
+    return [v for v in body.faces[end].vertices_O
+            if abs(float((v - f.center_O) @ f.normal_O)) < 1e-9]
+
+
+def leaning_plank(model, label: str, plank: str, bottom, end, u: np.ndarray, z_low: float,
+                  up_point, min_overlap: float, slope_limit: float, friction: float,
+                  vehicle_kg: float, g: float) -> dict:
+    """The conditions shared by a ramp and a sloped bridge: a plank whose ``end`` rests on a
+    horizontal surface at ``z_low`` and whose underside bears on a horizontal edge higher up
+    (``up_point`` on it), the plank rising along ``u``. Returns the symbols the caller adds
+    its own conditions on (the low end's corners, the plank's direction, the edge's position
+    along it)."""
+    body = model.problem.object(plank).body
+    L = float(body.extents_m[body.long_axis])
+    d = -model.dir_W(plank, body.faces[end.name].normal_O)      # from the low end upwards
+    corners = [model.point_W(plank, v) for v in end_edge(body, bottom.name, end.name)]
+    for i, q in enumerate(corners):
+        model.add(length_residual(label, f"low end corner {i} on its surface (height)", q[2],
+                                  "==", z_low))
+    side = np.array([-u[1], u[0], 0.0])
+    model.add(length_residual(label, "plank in the climb's vertical plane (sin)",
+                              ca.dot(d, ca.DM(side)), "==", 0.0))
+    model.add(length_residual(label, "climbing the right way (cos)", ca.dot(d, ca.DM(u)), ">=",
+                              0.0))
+    model.add(length_residual(label, "slope (sin)", d[2], ">=", 0.0))
+    model.add(length_residual(label, "slope (sin)", d[2], "<=", float(np.sin(slope_limit)),
+                              TOL.margin_m))
+    from .contact import plane_distance
+    model.add(length_residual(label, "upper edge on the plank's underside",
+                              plane_distance(model, bottom, up_point), "==", 0.0))
+    low_mid = (corners[0] + corners[1]) / 2
+    a = ca.dot(up_point - low_mid, d)           # from the low end to the edge, along the plank
+    model.add(length_residual(label, "plank beyond the upper edge (overlap)", L - a, ">=",
+                              min_overlap, TOL.margin_m))
+    model.add(length_residual(label, "upper edge past the low end", a, ">=", 0.1 * L))
+    # Statics in the climb's plane. The edge pushes square to the plank (N_e) and can hold
+    # friction along it (F_e); the foot's surface gives N_g and F_g. Moments about the foot
+    # fix N_e; with tan(slope) <= friction (the slope limit) the edge can take
+    # F_e = N_e tan(slope), which leaves the foot no horizontal force at all, and then the
+    # foot stays down (N_g >= 0) whenever the edge is past the plank's middle, whatever the
+    # vehicle's place between foot and edge. Sufficient, and simple: neither end slides.
+    model.add(length_residual(label, "edge past the plank's middle (the foot stays down)", a,
+                              ">=", L / 2, TOL.margin_m))
+    return {"corners": corners, "d": d, "a": a, "L": L}
+
+
+class SlopedBridge(Template):
+    """A plank from the top of the lower support up onto the facing top edge of the higher:
+    its end resting on the lower one's top at least ``min_overlap`` in from that support's
+    facing edge, its underside on the higher one's edge with at least ``min_overlap`` beyond,
+    neither support above the plank, its slope at most ``max_slope`` and not sliding (the low
+    end's friction holds it with a ``vehicle_mass`` at the edge; the slope within the
+    friction angle)."""
+    NAME = "sloped_bridge"
+    ARGS = {"plank": "object", "bottom": "face", "end": "face", "from": "object", "to": "object",
+            "max_slope": "number", "min_overlap": "number", "friction": "number",
+            "vehicle_mass": "number"}
+    OPTIONAL = {"vehicle_mass": 0.0}
+
+    @classmethod
+    def label(cls, args):
+        return f"sloped_bridge[{args['bottom']}, {args['end'].name} down, on {args['from']}, " \
+               f"{args['to']}]"
+
+    @classmethod
+    def build(cls, model, args, label):
+        from .clearance import corners_beyond_plane
+        from .contact import EdgeOnFace
+        l, a, c = args["plank"], args["from"], args["to"]
+        u = span_direction(model, a, c)
+        (low, z_low), (high, _) = sorted(((s, model.top_of(s)[1]) for s in (a, c)),
+                                         key=lambda t: t[1])
+        rise = u if low == a else -u               # the plank climbs from low to high
+        e = facing_edge(model, high, -rise, +1)
+        EdgeOnFace.build(model, {"edge": Feature(high, e, "edge"), "face": args["bottom"],
+                                 "across": 1.0}, label)
+        corners_beyond_plane(model, label, high, args["bottom"], 0.0, f"of {high} under the plank")
+        edge = model.problem.object(high).body.edges[e]
+        q = model.point_W(high, (edge.p0_O + edge.p1_O) / 2)
+        mu = float(args["friction"])
+        limit = min(float(args["max_slope"]), float(np.arctan(mu)))
+        k = leaning_plank(model, label, l, args["bottom"], args["end"], rise, z_low, q,
+                          float(args["min_overlap"]), limit, mu, float(args["vehicle_mass"]),
+                          model.problem.world.gravity_mps2)
+        top, _ = model.top_of(low)
+        facing = along(model, low, rise, +1)
+        for i, p in enumerate(k["corners"]):
+            add_inside(model, label, Feature(low, top), p, f"low end corner {i} on {low}")
+            model.add(length_residual(label, f"low end corner {i} in from {low}'s edge",
+                                      facing - ca.dot(ca.DM(rise), p), ">=",
+                                      float(args["min_overlap"]), TOL.margin_m))
+
+
+def platform_at(problem, x: float, h: float) -> str | None:
+    """The fixed object whose front top edge is the ramp's target edge (x = ``x``, z = ``h``,
+    within a millimetre), if the scene has one."""
+    for o in problem.objects:
+        if o.fixed and o.R_WO is not None:
+            V = o.body.vertices_O @ o.R_WO.T + o.p_WO
+            if abs(V[:, 0].min() - x) < 1e-3 and abs(V[:, 2].max() - h) < 1e-3:
+                return o.name
+    return None
+
+
+class RampPlank(Template):
+    """A plank from the ground up onto the edge ``x = reach.at.x, z = reach.height`` (a
+    platform's front edge): its end on the ground, its underside on the edge with at least
+    ``min_overlap`` beyond it, climbing along +x, its slope at most ``max_slope`` and not
+    sliding (``tan(slope) <= friction``; the ground holds the foot with a ``vehicle_mass`` at
+    the edge)."""
+    NAME = "ramp_plank"
+    ARGS = {"plank": "object", "bottom": "face", "end": "face", "reach": "reach",
+            "max_slope": "number", "min_overlap": "number", "friction": "number",
+            "vehicle_mass": "number"}
+    OPTIONAL = {"vehicle_mass": 0.0}
+
+    @classmethod
+    def label(cls, args):
+        return f"ramp_plank[{args['bottom']}, {args['end'].name} down]"
+
+    @classmethod
+    def build(cls, model, args, label):
+        l = args["plank"]
+        body = model.problem.object(l).body
+        L = float(body.extents_m[body.long_axis])
+        h, x = float(args["reach"]["height"]), float(args["reach"]["at"]["x"])
+        mu = float(args["friction"])
+        limit = min(float(args["max_slope"]), float(np.arctan(mu)))
+        # A cheap necessary condition: the plank must reach the edge within the slope limit.
+        model.add(length_residual(label, "plank length at the steepest slope, less the overlap",
+                                  const((L - float(args["min_overlap"])) * np.sin(limit)), ">=",
+                                  h))
+        if model.dead is not None:
+            return
+        centre = model.point_W(l, body.com_O)
+        q = ca.vertcat(x, centre[1], h)
+        deck = platform_at(model.problem, x, h)
+        if deck is not None:
+            # The plank lands on the platform: its whole width within the platform's.
+            o = model.problem.object(deck)
+            ys = (o.body.vertices_O @ o.R_WO.T + o.p_WO)[:, 1]
+            model.add(length_residual(label, f"plank's width on {deck} (left)",
+                                      extreme(model, l, 1, -1), ">=", float(ys.min())))
+            model.add(length_residual(label, f"plank's width on {deck} (right)",
+                                      extreme(model, l, 1, +1), "<=", float(ys.max())))
+        leaning_plank(model, label, l, args["bottom"], args["end"], np.array([1.0, 0, 0]), 0.0,
+                      q, float(args["min_overlap"]), limit, mu, float(args["vehicle_mass"]),
+                      model.problem.world.gravity_mps2)
+        model.contacts.append({"a": l, "a_feature": f"face {args['bottom'].name}", "b": "ground",
+                               "b_feature": "plane z=0", "point": centre})
