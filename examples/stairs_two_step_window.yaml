@@ -6,6 +6,7 @@
 smplan: 1
 name: stairs-two-step-window
 domain: stairs
+robot: krang               # builds it: the executor lists lift, carry and place per crate
 seed: 0
 expect: solved
 world: {gravity: 9.81, friction: 0.6}

@@ -52,8 +52,10 @@ def build_executor(plan: dict) -> list[dict]:
     g = sc.g
     steps: list[dict] = []
     design = plan["design"]
+    # Objects in the order the design's actions first name them: the order they are placed
+    # (a stack bottom-up, the stairs' columns wall first).
     order = [a["args"][k] for a in design["actions"] for k in a["args"]
-             if a["name"].startswith("place_") and a["args"][k] in design["objects"]]
+             if a["args"][k] in design["objects"]]
     seen = []
     for name in order:
         if name in seen:
@@ -67,7 +69,7 @@ def build_executor(plan: dict) -> list[dict]:
         R_0 = quat_to_R(init["quaternion_wxyz"]) if init else R_d
         p_0 = np.array(init["position"]) if init else p_d
         m = spec["mass_kg"]
-        if target.get("placement") == "on_ground":
+        if target.get("placement") in ("on_ground", "on"):
             R_d, p_d, faces = _equivalent_target(body, R_d, p_d, target["base_face"], R_0)
             steps += _reorient_steps(name, body, m, g, R_0, faces, manip)
         role = target.get("role")

@@ -52,6 +52,11 @@ def render(plan: dict, out: Path) -> Path:
                         fontsize=9, ha="left", va="bottom")
             P = np.array(m["pivot_point"])
             ax.plot(P[i], P[j], "^", color="k", ms=7)
+        target = _target(plan)
+        if j == 2 and target is not None:
+            x, h, what = target
+            ax.plot([x - 0.4, x], [h, h], color="crimson", lw=2, ls="--")
+            ax.annotate(what, (x - 0.4, h), color="crimson", fontsize=8, va="bottom")
         if j == 2:
             ax.axhline(0, color="k", lw=1)
         ax.set_title(title)
@@ -65,6 +70,16 @@ def render(plan: dict, out: Path) -> Path:
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def _target(plan: dict):
+    """(x, height, name) of what a stairs or ramp must reach, for the side view."""
+    for u in (plan.get("design") or {}).get("constraints", []):
+        reach = u["args"].get("reach") if isinstance(u.get("args"), dict) else None
+        if isinstance(reach, dict) and "height" in reach:
+            what = "sill" if u["template"].startswith("stair") else "edge"
+            return float(reach["at"]["x"]), float(reach["height"]), what
+    return None
 
 
 def _caption(plan: dict) -> str:

@@ -190,14 +190,12 @@ def _stair_column(sc, a, label, Check):
     column is next towards the wall from the box's own column."""
     b = a["object"]
     steps = [s for s, _ in step_order(sc.plan)]
-    mine = next((k for k, s in enumerate(steps) if b in chain(sc, s)), None)
+    # The step whose column holds it (a column never closed would come after the last).
+    mine = next((k for k, s in enumerate(steps) if b in chain(sc, s)), len(steps))
     back = float(hull_W(sc, b)[:, 0].max())
-    if not mine:     # the wall column (or a column that never became a step)
-        if mine is None and steps:
-            mine = len(steps)
-        else:
-            return [Check(f"{label}: before the wall plane (m)", back, "<=",
-                          float(a["reach"]["at"]["x"]), sc.tol.penetration_m)]
+    if mine == 0:
+        return [Check(f"{label}: before the wall plane (m)", back, "<=",
+                      float(a["reach"]["at"]["x"]), sc.tol.penetration_m)]
     front = min(float(hull_W(sc, q)[:, 0].min()) for q in chain(sc, steps[mine - 1]))
     return [Check(f"{label}: in front of the step above (m)", front - back, ">=", 0.0,
                   sc.tol.penetration_m)]

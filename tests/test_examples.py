@@ -31,7 +31,7 @@ def test_example_reaches_declared_status(path, run, tmp_path):
         chk = run("check", out)
         assert chk.exit_code == 0, chk.stdout
         assert "all" in chk.stdout and "checks pass" in chk.stdout
-        if plan.get("robot", {}).get("base"):
+        if (plan.get("robot") or {}).get("base"):
             assert abs(plan["robot"]["base"]["yaw"]) <= 3.1416     # written wrapped
     else:
         ex = plan["explanation"]

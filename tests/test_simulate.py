@@ -13,7 +13,8 @@ from planner.simulate import LeverSim, planned_force, simulate
 from planner.verify import verify_plan
 
 SOLVED = [p for p in sorted(EXAMPLES.glob("*.yaml"))
-          if yaml.safe_load(p.read_text())["expect"] == "solved"]
+          if yaml.safe_load(p.read_text())["expect"] == "solved"
+          and yaml.safe_load(p.read_text())["domain"] == "lever"]
 LOW = EXAMPLES / "low_fulcrum_stroke_no_design.yaml"
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..model import Residual, length_residual
+from ..model import length_residual
 from ..tolerances import TOL
 from . import Feature, Template
 from .contact import add_inside
@@ -106,7 +106,7 @@ def _vehicle_stable(model, label: str, top: str, m_v: float) -> None:
                            f"over {f}")
 
 
-def _rise_limits(model, z: float, reach: dict, max_rise: float):
+def _rise_limits(model, reach: dict, max_rise: float):
     """The height window for the next step's top: under the previous step (the window sill
     for the first) by more than nothing and at most ``max_rise``."""
     if model.steps:
@@ -139,7 +139,7 @@ class ColumnReach(Template):
     @classmethod
     def build(cls, model, args, label):
         _, z = model.top_of(args["top"])
-        _, hi, lo = _rise_limits(model, z, args["reach"], float(args["max_rise"]))
+        _, hi, lo = _rise_limits(model, args["reach"], float(args["max_rise"]))
         spare = _spare(model)
         model.add(length_residual(label, "column top height", const(z), "<=", hi))
         model.add(length_residual(label, "column top with every unused box on it", const(
@@ -191,7 +191,7 @@ class StairStep(Template):
         top = args["top"]
         _, z = model.top_of(top)
         tol = float(args["tolerance"])
-        above, hi, lo = _rise_limits(model, z, args["reach"], float(args["max_rise"]))
+        _, hi, lo = _rise_limits(model, args["reach"], float(args["max_rise"]))
         model.add(length_residual(label, "step top height", const(z), "<=", hi))
         model.add(length_residual(label, "step top height", const(z), ">=", lo))
         if model.dead is not None:
