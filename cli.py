@@ -268,11 +268,17 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output):
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         raise BadInput(f"{plan}: status {data['status']}: no design to simulate")
-    if data.get("structure"):
+    structure = bool(data.get("structure"))
+    if structure:
         rep = simulate_structure(data, frames=Path(frames) if frames else None)
-        if output:
-            Path(output).write_text(json.dumps(rep, indent=2) + "\n")
-        if not ctx.obj.get("quiet"):
+    elif data.get("mechanics"):
+        rep = simulate(data, bisect=not no_bisect, frames=Path(frames) if frames else None)
+    else:
+        raise BadInput(f"{plan}: neither a lever nor a structure plan: nothing to simulate")
+    if output:
+        Path(output).write_text(json.dumps(rep, indent=2) + "\n")
+    if not ctx.obj.get("quiet"):
+        if structure:
             verdict = "stood still" if rep["stood"] else "did NOT stand still"
             click.echo(f"{plan}: the {rep['kind']} {verdict} for {rep['duration_s']:g} s with "
                        f"{rep['vehicles']} test vehicle(s) of {rep['vehicle_mass_kg'] or 0:g} kg "
@@ -281,31 +287,23 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output):
                        f"{rep['max_rotation_rad']:.4f} rad; limits "
                        f"{1000 * rep['still_limits']['displacement_m']:g} mm, "
                        f"{rep['still_limits']['rotation_rad']:g} rad)")
-            if frames:
-                click.echo(f"wrote {frames}")
-        ctx.exit(0 if rep["stood"] else 1)
-    if not data.get("mechanics"):
-        raise BadInput(f"{plan}: neither a lever nor a structure plan: nothing to simulate")
-    rep = simulate(data, bisect=not no_bisect, frames=Path(frames) if frames else None)
-    if output:
-        Path(output).write_text(json.dumps(rep, indent=2) + "\n")
-    if not ctx.obj.get("quiet"):
-        ok = "tipped over" if rep["tipped_with_planned_force"] else "did NOT tip"
-        click.echo(f"{plan}: the load {ok} with the planned {rep['planned_force_N']:.1f} N "
-                   f"(max tilt {rep['max_tilt_with_planned_force_rad']:.3f} of "
-                   f"{rep['tilt_needed_rad']:.3f} rad needed)")
-        if "simulated_threshold_N" in rep:
-            thr = rep["simulated_threshold_N"]
-            shown = f"{thr:.1f} N" if thr is not None else "none up to 3x the planned force"
-            err = rep.get("prediction_error")
-            click.echo(f"  threshold: predicted {rep['planned_force_N']:.1f} N (peak over the "
-                       f"stroke), simulated {shown}"
-                       + (f", prediction {100 * err:+.1f} %" if err is not None else ""))
-        click.echo(f"  with 85 % of the planned force: "
-                   f"{'tipped' if rep['tipped_with_85_percent'] else 'did not tip'}")
+        else:
+            ok = "tipped over" if rep["tipped_with_planned_force"] else "did NOT tip"
+            click.echo(f"{plan}: the load {ok} with the planned {rep['planned_force_N']:.1f} N "
+                       f"(max tilt {rep['max_tilt_with_planned_force_rad']:.3f} of "
+                       f"{rep['tilt_needed_rad']:.3f} rad needed)")
+            if "simulated_threshold_N" in rep:
+                thr = rep["simulated_threshold_N"]
+                shown = f"{thr:.1f} N" if thr is not None else "none up to 3x the planned force"
+                err = rep.get("prediction_error")
+                click.echo(f"  threshold: predicted {rep['planned_force_N']:.1f} N (peak over the "
+                           f"stroke), simulated {shown}"
+                           + (f", prediction {100 * err:+.1f} %" if err is not None else ""))
+            click.echo(f"  with 85 % of the planned force: "
+                       f"{'tipped' if rep['tipped_with_85_percent'] else 'did not tip'}")
         if frames:
             click.echo(f"wrote {frames}")
-    ctx.exit(0 if rep["tipped_with_planned_force"] else 1)
+    ctx.exit(0 if (rep["stood"] if structure else rep["tipped_with_planned_force"]) else 1)
 
 
 @main.command("bench")

@@ -18,6 +18,8 @@ import sys
 import time
 from pathlib import Path
 
+import yaml
+
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from planner.api import load, solve                   # noqa: E402
@@ -26,6 +28,10 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ["stairs_six_box.yaml", "stairs_two_step_window.yaml",
             "stairs_too_high_no_design.yaml", "bridge_gap.yaml", "bridge_too_wide_no_design.yaml",
             "ramp_platform.yaml"]
+# Variants: (name, example, goal keys replaced). A lane wider than any crate: no design, and
+# the search must exhaust the columns the heights allow (the LP proves each step node).
+VARIANTS = [("stairs_six_box, min_width 0.7 (no design)", "stairs_six_box.yaml",
+             {"min_width": 0.7})]
 
 
 def main() -> None:
@@ -33,8 +39,14 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    for name in EXAMPLES:
-        problem = load(ROOT / "examples" / name, args.seed)
+    cases = [(n, n, {}) for n in EXAMPLES] + VARIANTS
+    for name, file, goal in cases:
+        data = None
+        if goal:
+            data = yaml.safe_load((ROOT / "examples" / file).read_text())
+            data["goal"].update(goal)
+            data["expect"] = "infeasible"
+        problem = load(ROOT / "examples" / file, args.seed, data=data)
         solve(problem)                                  # warm caches (CasADi, imports)
         times: dict[str, list[float]] = {"smplan": [], "no_lp": []}
         outs = {}

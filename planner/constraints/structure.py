@@ -400,8 +400,7 @@ def end_edge(body, bottom: str, end: str) -> list:
 
 
 def leaning_plank(model, label: str, plank: str, bottom, end, u: np.ndarray, z_low: float,
-                  up_point, min_overlap: float, slope_limit: float, friction: float,
-                  vehicle_kg: float, g: float) -> dict:
+                  up_point, min_overlap: float, slope_limit: float) -> dict:
     """The conditions shared by a ramp and a sloped bridge: a plank whose ``end`` rests on a
     horizontal surface at ``z_low`` and whose underside bears on a horizontal edge higher up
     (``up_point`` on it), the plank rising along ``u``. Returns the symbols the caller adds
@@ -445,9 +444,9 @@ class SlopedBridge(Template):
     """A plank from the top of the lower support up onto the facing top edge of the higher:
     its end resting on the lower one's top at least ``min_overlap`` in from that support's
     facing edge, its underside on the higher one's edge with at least ``min_overlap`` beyond,
-    neither support above the plank, its slope at most ``max_slope`` and not sliding (the low
-    end's friction holds it with a ``vehicle_mass`` at the edge; the slope within the
-    friction angle)."""
+    neither support above the plank, its slope at most ``max_slope`` and not sliding (the
+    slope within the friction angle, the edge past the plank's middle; see ``leaning_plank``).
+    ``vehicle_mass`` only enters the plan's figures."""
     NAME = "sloped_bridge"
     ARGS = {"plank": "object", "bottom": "face", "end": "face", "from": "object", "to": "object",
             "max_slope": "number", "min_overlap": "number", "friction": "number",
@@ -477,8 +476,7 @@ class SlopedBridge(Template):
         mu = float(args["friction"])
         limit = min(float(args["max_slope"]), float(np.arctan(mu)))
         k = leaning_plank(model, label, l, args["bottom"], args["end"], rise, z_low, q,
-                          float(args["min_overlap"]), limit, mu, float(args["vehicle_mass"]),
-                          model.problem.world.gravity_mps2)
+                          float(args["min_overlap"]), limit)
         top, _ = model.top_of(low)
         facing = along(model, low, rise, +1)
         for i, p in enumerate(k["corners"]):
@@ -541,7 +539,6 @@ class RampPlank(Template):
             model.add(length_residual(label, f"plank's width on {deck} (right)",
                                       extreme(model, l, 1, +1), "<=", float(ys.max())))
         leaning_plank(model, label, l, args["bottom"], args["end"], np.array([1.0, 0, 0]), 0.0,
-                      q, float(args["min_overlap"]), limit, mu, float(args["vehicle_mass"]),
-                      model.problem.world.gravity_mps2)
+                      q, float(args["min_overlap"]), limit)
         model.contacts.append({"a": l, "a_feature": f"face {args['bottom'].name}", "b": "ground",
                                "b_feature": "plane z=0", "point": centre})
