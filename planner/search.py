@@ -166,7 +166,11 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
     consts = constants(problem)
     result = SearchResult(Status.INFEASIBLE)
     stats = result.stats
-    failed_sets: list[frozenset] = []
+    # Failed constraint sets, indexed by their last key (the failing action's last
+    # constraint): a failed set can only be a subset of a node's set if that key is in it,
+    # so a lookup costs the node's size, not the number of failures (a linear scan took a
+    # third of an infeasible stairs search with 14000 failed nodes).
+    failed_index: dict[str, list[frozenset]] = {}
 
     def attempt(parent: _Node, ga: GroundAction):
         """Solve one child. Returns (node or None, is_goal); records stats and failures."""
@@ -180,7 +184,8 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             result.reason = f"could not build the constraints of {ga}: {exc}"
             return None, False
         cset = frozenset(model.constraint_keys)
-        if opt.cache and any(f <= cset for f in failed_sets):
+        if opt.cache and any(f <= cset for k in model.constraint_keys
+                             for f in failed_index.get(k, ())):
             stats.cache_hits += 1
             result.attempts.append(Attempt(tuple(map(str, path)), roles_of(path), str(ga),
                                            "contains a constraint set that already failed", "",
@@ -232,7 +237,7 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
         if sol.timed_out and not sol.feasible:
             raise _Timeout
         if not sol.feasible:
-            failed_sets.append(cset)
+            failed_index.setdefault(model.constraint_keys[-1], []).append(cset)
             w = sol.worst
             if sol.refusal:
                 # Every design that met the node's constraints failed the re-check: say why.

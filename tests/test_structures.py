@@ -257,3 +257,28 @@ def test_krang_builds_the_stairs_bottom_up(plans):
         support = plan["design"]["objects"][name]["support"]
         assert support == "ground" or support in placed[:i]     # its support placed first
     assert all(s["ok"] for s in plan["executor"])
+
+
+def test_descent_bound():
+    from planner.constraints.structure import descent
+    # Below a 0.9 m step with rises of 0.3 m: steps at >= 0.6 and >= 0.3 m (0.9 m of columns).
+    assert descent(0.9, 0.3) == pytest.approx(0.9)
+    assert descent(0.3, 0.3) == 0.0 and descent(0.31, 0.3) == pytest.approx(0.01)
+
+
+RANDOM = [(2 + s % 5, s) for s in (3, 9, 13, 23, 29)]
+
+
+@pytest.mark.parametrize("n,seed", RANDOM)
+def test_random_stairs_lp_and_lm_agree_and_lp_designs_stand(n, seed):
+    from planner.generate import random_stairs
+    p = load(EXAMPLES / "generated.yaml", data=random_stairs(n, seed))
+    lp, lm = solve(p, timeout_s=120), solve(p, timeout_s=120, variant="no_lp")
+    # The LP is exact on every node and the search the same: whatever LM finds, it finds.
+    if lm.status is Status.SOLVED:
+        assert lp.status is Status.SOLVED
+    if lp.status is Status.SOLVED:
+        assert lp.plan["verification"]["ok"]
+        assert simulate_structure(lp.plan)["stood"]
+    else:
+        assert lp.status is Status.INFEASIBLE and lp.plan["explanation"]["closest"]

@@ -116,6 +116,14 @@ def _rise_limits(model, reach: dict, max_rise: float):
     return h, h, h - max_rise
 
 
+def descent(z: float, max_rise: float) -> float:
+    """The least total column height the steps below a step at height ``z`` need: k more
+    steps, k the least with z - k * max_rise <= max_rise, the j-th at least z - j * max_rise
+    high."""
+    k = max(0, int(np.ceil(z / max_rise - 1.0 - 1e-9)))
+    return float(sum(z - j * max_rise for j in range(1, k + 1)))
+
+
 def _spare(model) -> float:
     """The most height the objects not yet used could add: each stood on its longest side."""
     return sum(float(max(o.body.extents_m)) for o in model.problem.objects
@@ -139,11 +147,16 @@ class ColumnReach(Template):
     @classmethod
     def build(cls, model, args, label):
         _, z = model.top_of(args["top"])
-        _, hi, lo = _rise_limits(model, args["reach"], float(args["max_rise"]))
+        r = float(args["max_rise"])
+        _, hi, lo = _rise_limits(model, args["reach"], r)
         spare = _spare(model)
         model.add(length_residual(label, "column top height", const(z), "<=", hi))
-        model.add(length_residual(label, "column top with every unused box on it", const(
-            z + spare), ">=", lo))
+        # What the unused boxes must still add: this column up to its window, and below it a
+        # step at least every max_rise down to the ground (``descent``).
+        need = max(0.0, lo - z) + descent(max(z, lo), r)
+        model.add(length_residual(label, "height the unused boxes could add, less what the "
+                                  "column and the steps below it need", const(spare - need),
+                                  ">=", 0.0))
 
 
 class StairColumn(Template):
