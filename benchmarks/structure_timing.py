@@ -27,7 +27,7 @@ from planner.api import load, solve                   # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ["stairs_six_box.yaml", "stairs_two_step_window.yaml",
             "stairs_too_high_no_design.yaml", "bridge_gap.yaml", "bridge_too_wide_no_design.yaml",
-            "ramp_platform.yaml"]
+            "ramp_platform.yaml", "ramp_raised_window.yaml"]
 # Variants: (name, example, goal keys replaced). A lane wider than any crate: no design, and
 # the search must exhaust the columns the heights allow (the LP proves each step node).
 VARIANTS = [("stairs_six_box, min_width 0.7 (no design)", "stairs_six_box.yaml",

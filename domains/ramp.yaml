@@ -1,17 +1,22 @@
 # The ramp domain (DESIGN §2): a plank from the ground (at smaller x) up onto a target edge at
-# x = reach.at.x, z = reach.height (a platform's front edge), resting at least min_overlap on
-# it, its slope at most max_slope and within the friction angle, and neither end sliding.
+# x = reach.at.x, z = reach.height, resting at least min_overlap on it, its slope at most
+# max_slope and within the friction angle, and neither end sliding. The edge is a fixed
+# object's front top edge (a platform); where there is none (a window sill in a wall), the
+# plank is raised on a column of stacked boxes standing against the wall plane, its top within
+# `tolerance` below the target height.
 smplan_domain: 1
 name: ramp
-doc: A plank ramp from the ground onto a platform.
+doc: A plank ramp from the ground onto a platform, or onto stacked boxes up to a sill.
 
 goal_keys:
-  reach: {kind: reach, required: true}       # {height, at: {x}}: the platform's front edge
+  reach: {kind: reach, required: true}       # {height, at: {x}}: the target edge
   max_slope: {kind: number, default: 0.3}    # rad
   min_overlap: {kind: number, default: 0.15} # m of plank beyond the edge
+  tolerance: {kind: number, default: 0.02}   # m: how far below the target a support may end
   vehicle_mass: {kind: number, default: 20}  # kg, the test vehicle of the physics check
 
-init: []
+init:
+  - [idle]
 
 goal:
   - [ramped]
@@ -19,7 +24,7 @@ goal:
 actions:
   - name: place_ramp
     params: {$l: plank}
-    pre: [[free, $l]]
+    pre: [[idle], [free, $l]]
     choose:
       $bottom: long_faces($l)
       $end: end_faces($l)            # the end on the ground
@@ -36,3 +41,53 @@ actions:
           min_overlap: goal.min_overlap
           friction: world.friction
           vehicle_mass: goal.vehicle_mass
+
+  - name: place_raised_ramp
+    params: {$l: plank}
+    pre: [[support, $s], [free, $l]]
+    choose:
+      $bottom: long_faces($l)
+      $end: end_faces($l)
+    place: {$l: free}
+    add: [[ramped]]
+    del: [[free, $l]]
+    constraints:
+      - raised_ramp:
+          plank: $l
+          bottom: [$l, $bottom]
+          end: [$l, $end]
+          support: $s
+          reach: goal.reach
+          max_slope: goal.max_slope
+          min_overlap: goal.min_overlap
+          friction: world.friction
+          tolerance: goal.tolerance
+          vehicle_mass: goal.vehicle_mass
+
+  - name: stack_support
+    params: {$b: box}
+    pre: [[support, $s], [free, $b]]
+    choose:
+      $base: bases($b)
+      $turn: turns($b, $base)
+    place: {$b: {on: $s, base: $base, turn: $turn}}
+    add: [[support, $b]]
+    del: [[support, $s], [free, $b]]
+    constraints:
+      - support_height: {top: $b, reach: goal.reach, tolerance: goal.tolerance}
+      - stair_column: {object: $b, reach: goal.reach}
+      - stack_stable: {object: $b}
+
+  - name: start_support
+    params: {$b: box}
+    pre: [[idle], [free, $b]]
+    choose:
+      $base: bases($b)
+      $turn: turns($b, $base)
+    place: {$b: {on_ground: $base, turn: $turn}}
+    add: [[support, $b]]
+    del: [[idle], [free, $b]]
+    constraints:
+      - support_height: {top: $b, reach: goal.reach, tolerance: goal.tolerance}
+      - stair_column: {object: $b, reach: goal.reach}
+      - stack_stable: {object: $b}

@@ -100,9 +100,13 @@ def _caption(plan: dict) -> str:
         if st.get("min_margin_with_vehicle_m") is not None:
             line += (f", {100 * st['min_margin_with_vehicle_m']:.1f} cm with a "
                      f"{st.get('vehicle_mass_kg', 0):g} kg vehicle on a tread corner")
-    elif st:
-        line += "\n" + "; ".join(f"{k} {v:.3g}" for k, v in st.items()
-                                  if isinstance(v, float))
+    elif st.get("kind") == "ramp":
+        line += (f"\nramp: slope {st['slope_rad']:.3f} rad, {st['overlap_m']:.2f} m beyond the "
+                 f"edge at x = {st['edge_x_m']:.2f} m, foot at x = {st['foot_x_m']:.2f} m"
+                 + (f", on {' + '.join(st['support'])}" if st.get("support") else ""))
+    elif st.get("kind") == "bridge":
+        line += (f"\nbridge: gap {st['gap_m']:.2f} m, overlaps {st['overlap_from_m']:.2f} / "
+                 f"{st['overlap_to_m']:.2f} m, slope {st['slope_rad']:.3f} rad")
     if "joints" in rb:
         flags = " ".join(f"{k[:-3]} {'ok' if rb.get(k) else 'FAIL'}"
                          for k in ("reach_ok", "torque_ok", "balance_ok", "clear_ok") if k in rb)

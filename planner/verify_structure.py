@@ -46,12 +46,13 @@ def com_margin(sc, group: list[str], face_owner: str, face, extra=None) -> float
     return sc.inside([face_owner, face.name], c)
 
 
-def stack_levels(sc, top: str, vehicle_kg: float = 0.0) -> list[dict]:
+def stack_levels(sc, top: str, vehicle_kg: float = 0.0, points=None) -> list[dict]:
     """For each object of the column under ``top``, with everything from it up to ``top``:
     the COM margin on its own base face and on its support's top face; with ``vehicle_kg``,
-    also the least margin with a vehicle of that mass at any corner of ``top``'s top face."""
+    also the least margin with a vehicle of that mass at any corner of ``top``'s top face
+    (or at any of ``points``)."""
     col = chain(sc, top)
-    corners = top_face(sc, top)[1]
+    corners = top_face(sc, top)[1] if points is None else np.asarray(points)
     out = []
     for i, c in enumerate(col):
         group = col[: i + 1]
@@ -257,7 +258,7 @@ def structure_figures(sc) -> dict | None:
     for use in sc.plan["design"]["constraints"]:
         if use["template"] in ("level_bridge", "sloped_bridge"):
             return bridge_figures(sc, use)
-        if use["template"] == "ramp_plank":
+        if use["template"] in ("ramp_plank", "raised_ramp"):
             return ramp_figures(sc, use)
     return stairs_figures(sc)
 
@@ -374,25 +375,83 @@ def _sloped_bridge(sc, a, label, Check):
     return out
 
 
+def _support_edge(sc, top: str):
+    """The front (-x) top edge of a raised ramp's support column and its midpoint."""
+    f, _ = top_face(sc, top)
+    b = sc.bodies[top]
+    e = max((e for e in b.edges.values() if f.name in e.faces),
+            key=lambda e: -float(sc.dirW(top, (e.p0_O + e.p1_O) / 2 - f.center_O)[0]))
+    return e, sc.W1(top, (e.p0_O + e.p1_O) / 2)
+
+
+def _ramp_edge(sc, a) -> np.ndarray:
+    """Where a ramp's plank bears: the target edge (a platform's), or its support's edge."""
+    if "support" in a:
+        return _support_edge(sc, a["support"])[1]
+    centre = sc.W1(a["plank"], sc.bodies[a["plank"]].com_O)
+    return np.array([float(a["reach"]["at"]["x"]), centre[1], float(a["reach"]["height"])])
+
+
 def ramp_figures(sc, use: dict) -> dict:
     a = use["args"]
     l = a["plank"]
     body = sc.bodies[l]
     h, x = float(a["reach"]["height"]), float(a["reach"]["at"]["x"])
-    centre = sc.W1(l, body.com_O)
-    q = np.array([x, centre[1], h])
+    q = _ramp_edge(sc, a)
     k = leaning(sc, l, a["bottom"][1], a["end"][1], q, float(a.get("vehicle_mass", 0.0)),
                 float(a["friction"]))
     foot = k["corners"].mean(axis=0)
     top = body.faces[body.opposite_face(a["bottom"][1])]
     mid = (foot + q) / 2 + sc.dirW(l, top.normal_O) * float(sorted(body.extents_m)[0])
-    return {"kind": "ramp", "plank": l, "height_m": h, "edge_x_m": x,
+    support = {"support": chain(sc, a["support"])[::-1],
+               "support_top_m": float(q[2])} if "support" in a else {}
+    return {"kind": "ramp", "plank": l, "height_m": h, "edge_x_m": float(q[0]), "wall_x_m": x,
+            **support,
             "foot_x_m": float(foot[0]), "slope_rad": k["slope_rad"],
             "overlap_m": k["overlap_m"], "contact_from_foot_m": k["a"],
             "edge_friction_ratio": k["edge_friction_ratio"], "friction": k["friction"],
             "edge_force_N": k["edge_force_N"], "foot_normal_N": k["foot_normal_N"],
             "vehicle_spots": [_plank_spot(sc, l, top, mid, 0.3,
                                           float(sorted(body.extents_m)[1]))]}
+
+
+def _raised_ramp(sc, a, label, Check):
+    from .verify import _edge_on_face, _min_distance
+    t = sc.tol
+    l, top = a["plank"], a["support"]
+    h, x = float(a["reach"]["height"]), float(a["reach"]["at"]["x"])
+    e, q = _support_edge(sc, top)
+    mu = float(a["friction"])
+    limit = min(float(a["max_slope"]), float(np.arctan(mu)))
+    k = leaning(sc, l, a["bottom"][1], a["end"][1], q, float(a.get("vehicle_mass", 0.0)), mu)
+    T = top_face(sc, top)[1]
+    out = [Check(f"{label}: support top under the target (m)", float(T[:, 2].max()), "<=", h,
+                 t.contact_m),
+           Check(f"{label}: support top within tolerance of the target (m)",
+                 float(T[:, 2].max()), ">=", h - float(a["tolerance"]), t.contact_m),
+           Check(f"{label}: support's top reaches the wall (m)", float(T[:, 0].max()), ">=",
+                 x - float(a["tolerance"]), t.contact_m),
+           Check(f"{label}: plank's upper end before the wall (m)",
+                 float(hull_W(sc, l)[:, 0].max()), "<=", x, t.penetration_m)]
+    out += _edge_on_face(sc, {"edge": [top, e.name], "face": a["bottom"], "across": 1.0},
+                         f"{label}: on {top}'s edge")
+    for c in chain(sc, top):
+        out += _min_distance(sc, {"a": c, "plane": a["bottom"], "min": 0.0}, f"{label}: {c}")
+    out += _leaning_checks(sc, label, k, l, a["bottom"][1], 0.0, q, np.array([1.0, 0, 0]),
+                           float(a["min_overlap"]), limit, Check)
+    m_v = float(a.get("vehicle_mass", 0.0))
+    if m_v > 0:
+        ends = sc.W(top, np.array([e.p0_O, e.p1_O]))
+        plank_load = sc.plan["scene"]["objects"][l]["mass_kg"] + m_v
+        for lv_p, lv_v in zip(stack_levels(sc, top, plank_load, ends),
+                              stack_levels(sc, top, m_v)):
+            out.append(Check(f"{label}: support stands with the plank's load on its edge: COM "
+                             f"over {lv_p['object']}'s support (m)",
+                             lv_p["margin_with_vehicle_m"], ">=", 0.0, t.check_slack))
+            out.append(Check(f"{label}: support stands with a {m_v:g} kg vehicle on its top: "
+                             f"COM over {lv_v['object']}'s support (m)",
+                             lv_v["margin_with_vehicle_m"], ">=", 0.0, t.check_slack))
+    return out
 
 
 def _ramp_plank(sc, a, label, Check):
@@ -420,4 +479,4 @@ def _ramp_plank(sc, a, label, Check):
 VERIFIERS = {"stack_stable": _stack_stable, "stair_step": _stair_step,
              "stair_foot": _stair_foot, "stair_column": _stair_column,
              "level_bridge": _level_bridge, "sloped_bridge": _sloped_bridge,
-             "ramp_plank": _ramp_plank}
+             "ramp_plank": _ramp_plank, "raised_ramp": _raised_ramp}

@@ -282,3 +282,17 @@ def test_random_stairs_lp_and_lm_agree_and_lp_designs_stand(n, seed):
         assert simulate_structure(lp.plan)["stood"]
     else:
         assert lp.status is Status.INFEASIBLE and lp.plan["explanation"]["closest"]
+
+
+def test_ramp_to_a_bare_sill_is_raised_on_boxes(plans):
+    plan = plans["ramp_raised_window"]
+    st = plan["structure"]
+    assert st["support"] == ["crate_a", "crate_b"]
+    assert 0.9 - 0.02 <= st["support_top_m"] <= 0.9 + 1e-9
+    assert st["slope_rad"] <= 0.45 + 1e-3 and st["overlap_m"] >= 0.15 - 1e-3
+    names = [c["name"] for c in plan["verification"]["checks"]]
+    assert any("support stands with the plank's load on its edge" in n for n in names)
+    # Nothing at the sill to lean on: the plain ramp was refused on that, by a constant.
+    out = solve_file(EXAMPLES / "ramp_raised_window.yaml")
+    first = out.search.attempts[0]
+    assert first.path[-1].startswith("place_ramp") and "front top edge" in first.message

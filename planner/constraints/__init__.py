@@ -88,11 +88,11 @@ from .stability import ComOverFace                                  # noqa: E402
 from .lever import LeverMoment, LeverStroke                        # noqa: E402
 from .reach import ReachBand                                        # noqa: E402
 from .robot import Reachable                                        # noqa: E402
-from .structure import ColumnReach, LevelBridge, PlankLength, RampPlank, SlopedBridge, \
-    StackStable, StairColumn, StairFoot, StairStep  # noqa: E402
+from .structure import ColumnReach, LevelBridge, PlankLength, RaisedRamp, RampPlank, \
+    SlopedBridge, StackStable, StairColumn, StairFoot, StairStep, SupportHeight  # noqa: E402
 
 TEMPLATES: dict[str, type[Template]] = {t.NAME: t for t in (
     FaceOnFace, EdgeOnFace, PointOnFace, ComOverFace, MinDistance, AboveGround, LeverMoment,
     ReachBand, SquareToFace, Reachable, ClearOf, InSlot, LeverStroke, StackStable, ColumnReach,
     StairStep, StairFoot, StairColumn, PlankLength, LevelBridge, SlopedBridge,
-    RampPlank)}
+    RampPlank, SupportHeight, RaisedRamp)}

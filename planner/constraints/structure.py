@@ -82,16 +82,18 @@ class StackStable(Template):
                            f"COM over {pl.support}'s top", margin)
 
 
-def _vehicle_stable(model, label: str, top: str, m_v: float) -> None:
+def _vehicle_stable(model, label: str, top: str, m_v: float, points=None,
+                    what: str = "the vehicle at tread corner") -> None:
     """The column under ``top`` stands with a vehicle of mass ``m_v`` anywhere on its tread:
     the centre of mass of each level's load plus the vehicle stays inside that level's base
     face and its support's top face. The combined centre of mass is affine in where the
-    vehicle stands and the faces are convex, so the tread's corners are the cases to check."""
+    vehicle stands and the faces are convex, so the tread's corners are the cases to check.
+    ``points``: other places for the extra mass (a plank's edge load)."""
     if m_v <= 0:
         return
     face, _ = model.top_of(top)
-    corners = [model.point_W(top, v) for v in model.problem.object(top).body.faces[face]
-               .vertices_O]
+    corners = points if points is not None else [
+        model.point_W(top, v) for v in model.problem.object(top).body.faces[face].vertices_O]
     col = model.column(top)
     for i, c in enumerate(col):
         com, m = group_com(model, col[: i + 1])
@@ -102,8 +104,7 @@ def _vehicle_stable(model, label: str, top: str, m_v: float) -> None:
         for k, q in enumerate(corners):
             both = (m * com + m_v * q) / (m + m_v)
             for f in faces:
-                add_inside(model, label, f, both, f"COM with the vehicle at tread corner {k}, "
-                           f"over {f}")
+                add_inside(model, label, f, both, f"COM with {what} {k}, over {f}")
 
 
 def _rise_limits(model, reach: dict, max_rise: float):
@@ -543,6 +544,11 @@ class RampPlank(Template):
         centre = model.point_W(l, body.com_O)
         q = ca.vertcat(x, centre[1], h)
         deck = platform_at(model.problem, x, h)
+        # Something must be there to lean on: a fixed object with that front top edge (for a
+        # bare target, such as a window sill, the ramp domain raises a support of boxes).
+        model.add(length_residual(label, "a fixed object's front top edge at the target "
+                                  "(1 if there is one)", const(float(deck is not None)), "==",
+                                  1.0))
         if deck is not None:
             # The plank lands on the platform: its whole width within the platform's.
             o = model.problem.object(deck)
@@ -555,3 +561,81 @@ class RampPlank(Template):
                       q, float(args["min_overlap"]), limit)
         model.contacts.append({"a": l, "a_feature": f"face {args['bottom'].name}", "b": "ground",
                                "b_feature": "plane z=0", "point": centre})
+
+
+class SupportHeight(Template):
+    """A cheap necessary condition (constants) on a support column under construction: not
+    above ``reach.height``, and able to reach ``tolerance`` below it with every unused box
+    stood on its longest side on it."""
+    NAME = "support_height"
+    ARGS = {"top": "object", "reach": "reach", "tolerance": "number"}
+    PRUNE = True
+
+    @classmethod
+    def label_in(cls, model, args):
+        _, z = model.top_of(args["top"])
+        return f"support_height[{args['top']} at {z:.6g} m, spare {_spare(model):.6g} m]"
+
+    @classmethod
+    def build(cls, model, args, label):
+        _, z = model.top_of(args["top"])
+        h = float(args["reach"]["height"])
+        model.add(length_residual(label, "support top height", const(z), "<=", h))
+        model.add(length_residual(label, "support top with every unused box on it",
+                                  const(z + _spare(model)), ">=", h - float(args["tolerance"])))
+
+
+class RaisedRamp(Template):
+    """A plank from the ground onto the front top edge of a column of boxes that stands
+    against the wall plane ``x = reach.at.x`` with its top within ``tolerance`` below
+    ``reach.height`` (a bare target such as a window sill): the plank's underside on that edge
+    with at least ``min_overlap`` beyond it and its upper end before the wall, no box of the
+    column above the plank's underside, and the leaning conditions of a ramp."""
+    NAME = "raised_ramp"
+    ARGS = {"plank": "object", "bottom": "face", "end": "face", "support": "object",
+            "reach": "reach", "max_slope": "number", "min_overlap": "number",
+            "friction": "number", "tolerance": "number", "vehicle_mass": "number"}
+    OPTIONAL = {"vehicle_mass": 0.0}
+
+    @classmethod
+    def label(cls, args):
+        return f"raised_ramp[{args['bottom']}, {args['end'].name} down, on {args['support']}]"
+
+    @classmethod
+    def build(cls, model, args, label):
+        from .clearance import corners_beyond_plane
+        from .contact import EdgeOnFace
+        l, top = args["plank"], args["support"]
+        h, x = float(args["reach"]["height"]), float(args["reach"]["at"]["x"])
+        tol = float(args["tolerance"])
+        _, z = model.top_of(top)
+        model.add(length_residual(label, "support top height", const(z), "<=", h))
+        model.add(length_residual(label, "support top height", const(z), ">=", h - tol))
+        if model.dead is not None:
+            return
+        u = np.array([1.0, 0.0, 0.0])
+        model.add(length_residual(label, "support's top reaches the wall",
+                                  top_face_extreme(model, top, 0, +1), ">=", x - tol))
+        e = facing_edge(model, top, u, -1)
+        EdgeOnFace.build(model, {"edge": Feature(top, e, "edge"), "face": args["bottom"],
+                                 "across": 1.0}, label)
+        for c in model.column(top):
+            corners_beyond_plane(model, label, c, args["bottom"], 0.0, f"of {c} under the plank")
+        edge = model.problem.object(top).body.edges[e]
+        q = model.point_W(top, (edge.p0_O + edge.p1_O) / 2)
+        mu = float(args["friction"])
+        limit = min(float(args["max_slope"]), float(np.arctan(mu)))
+        leaning_plank(model, label, l, args["bottom"], args["end"], u, 0.0, q,
+                      float(args["min_overlap"]), limit)
+        model.add(length_residual(label, "plank's upper end before the wall",
+                                  extreme(model, l, 0, +1), "<=", x))
+        # The support carries the plank: with the edge's friction taking F_e = N_e tan(slope)
+        # (``leaning_plank``) the plank's load on the edge is vertical, (W L/2 + V a) / a, at
+        # most W + V since the edge is past the middle. The column stands with that load at
+        # the edge's ends, and with the vehicle on its top (the landing).
+        m_v = float(args.get("vehicle_mass", 0.0))
+        load = model.problem.object(l).mass_kg + m_v
+        _vehicle_stable(model, label, top, load,
+                        [model.point_W(top, edge.p0_O), model.point_W(top, edge.p1_O)],
+                        "the plank's load at the edge's end")
+        _vehicle_stable(model, label, top, m_v)
