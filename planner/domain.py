@@ -3,7 +3,9 @@ action branches on and the constraint templates it adds; grounding over objects 
 
 Syntax (documented in the README): variables are written ``$name``; ``params`` bind objects by
 type, ``pre`` literals may bind further variables by matching the state, ``choose`` branches on
-features (``faces($f)``, ``top_edges($f, $base)``); constraint arguments are variables,
+features (``faces($f)``, ``top_edges($f, $base)``, ``turns($b, $base)``); ``place`` puts an
+object ``free``, ``on_ground`` or ``on`` another's top, optionally at a fixed quarter ``turn``
+(which keeps its pose affine: the LP path); constraint arguments are variables,
 constants (``load``), feature pairs (``[$l, $bottom]``), feature functions (``lift_point(load)``,
 ``opposite($l, $bottom)``), references (``goal.max_hand_force``, ``world.friction``) or numbers.
 """

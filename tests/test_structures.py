@@ -296,3 +296,19 @@ def test_ramp_to_a_bare_sill_is_raised_on_boxes(plans):
     out = solve_file(EXAMPLES / "ramp_raised_window.yaml")
     first = out.search.attempts[0]
     assert first.path[-1].startswith("place_ramp") and "front top edge" in first.message
+
+
+def test_a_bad_placement_in_a_domain_file_is_an_input_error(run, tmp_path):
+    from conftest import ROOT
+    text = (ROOT / "domains" / "stairs.yaml").read_text()
+    bad = text.replace("place: {$b: {on: $s, base: $base, turn: $turn}}",
+                       "place: {$b: {on: $s, turn: $turn}}")
+    assert bad != text
+    (tmp_path / "mystairs.yaml").write_text(bad)
+    prob = TWO.read_text().replace("domain: stairs", "domain: mystairs.yaml").replace(
+        "robot: krang", "")
+    (tmp_path / "p.yaml").write_text(prob)
+    res = run("solve", tmp_path / "p.yaml")
+    assert res.exit_code == 31
+    assert "mystairs.yaml" in res.stderr and "base" in res.stderr
+    assert "Traceback" not in res.stderr
