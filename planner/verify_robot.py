@@ -5,10 +5,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import fcl
 import numpy as np
 
-from .collision import collision_object, signed_distance
+from .collision import capsule_object, collision_object, signed_distance
 from .geometry import R_align
 from .robots import load_robot
 from .robots.kinematics import centre_of_mass, frames, hand_point, numeric_jacobian
@@ -35,9 +34,8 @@ def capsules_W(chain, base, lean, q):
         axis = b - a
         length = float(np.linalg.norm(axis))
         Rc = R_align(np.array([0, 0, 1.0]), axis / length) if length > 0 else np.eye(3)
-        obj = fcl.CollisionObject(fcl.Capsule(c.radius, length),
-                                  fcl.Transform(Rc, (a + b) / 2))
-        out.append((link, obj, float(min(a[2], b[2]) - c.radius)))
+        out.append((link, capsule_object(a, b, c.radius, Rc),
+                    float(min(a[2], b[2]) - c.radius)))
     return out
 
 

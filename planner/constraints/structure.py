@@ -12,7 +12,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..model import length_residual
+from ..model import Residual, length_residual
 from ..tolerances import TOL
 from . import Feature, Template
 from .contact import add_inside
@@ -117,18 +117,25 @@ def _rise_limits(model, reach: dict, max_rise: float):
     return h, h, h - max_rise
 
 
+def steps_below(z: float, max_rise: float) -> int:
+    """How many more steps a step at height ``z`` needs below it: the least k with
+    z - k * max_rise <= max_rise."""
+    return max(0, int(np.ceil(z / max_rise - 1.0 - 1e-9)))
+
+
 def descent(z: float, max_rise: float) -> float:
-    """The least total column height the steps below a step at height ``z`` need: k more
-    steps, k the least with z - k * max_rise <= max_rise, the j-th at least z - j * max_rise
-    high."""
-    k = max(0, int(np.ceil(z / max_rise - 1.0 - 1e-9)))
-    return float(sum(z - j * max_rise for j in range(1, k + 1)))
+    """The least total column height the steps below a step at height ``z`` need: the j-th
+    of ``steps_below`` at least z - j * max_rise high."""
+    return float(sum(z - j * max_rise for j in range(1, steps_below(z, max_rise) + 1)))
+
+
+def _unused(model) -> list:
+    return [o for o in model.problem.objects if not o.fixed and o.name not in model.placements]
 
 
 def _spare(model) -> float:
     """The most height the objects not yet used could add: each stood on its longest side."""
-    return sum(float(max(o.body.extents_m)) for o in model.problem.objects
-               if not o.fixed and o.name not in model.placements)
+    return sum(float(max(o.body.extents_m)) for o in _unused(model))
 
 
 class ColumnReach(Template):
@@ -142,8 +149,11 @@ class ColumnReach(Template):
     @classmethod
     def label_in(cls, model, args):
         _, z = model.top_of(args["top"])
+        free = _unused(model)
+        low = min((float(min(o.body.extents_m)) for o in free), default=np.inf)
         return (f"column_reach[{args['top']} at {z:.6g} m, under "
-                f"{model.steps[-1] if model.steps else 'the sill'}, spare {_spare(model):.6g} m]")
+                f"{model.steps[-1] if model.steps else 'the sill'}, {len(free)} unused, spare "
+                f"{_spare(model):.6g} m, lowest {low:.6g} m]")
 
     @classmethod
     def build(cls, model, args, label):
@@ -158,6 +168,16 @@ class ColumnReach(Template):
         model.add(length_residual(label, "height the unused boxes could add, less what the "
                                   "column and the steps below it need", const(spare - need),
                                   ">=", 0.0))
+        # Each step still needed below takes a box of its own, and the lowest a box no
+        # higher than max_rise on some face.
+        k = steps_below(max(z, lo), r)
+        free = _unused(model)
+        model.add(Residual(label, "unused boxes less the steps still needed below",
+                           const(len(free) - k), ">=", 0.0, "", 1.0))
+        if k:
+            low = min((float(min(o.body.extents_m)) for o in free), default=np.inf)
+            model.add(length_residual(label, "lowest height an unused box can stand at (for "
+                                      "the first step)", const(min(low, 1e3)), "<=", r))
 
 
 class StairColumn(Template):
