@@ -22,6 +22,7 @@ import numpy as np
 import trimesh
 
 from .catalog import make_mesh
+from .geometry import R_to_quat
 from .slot import make_slot
 
 TIMESTEP = 1e-3
@@ -76,19 +77,14 @@ def build_xml(plan: dict, static_fixed: bool = False, extra: list[dict] = ()) ->
     for name in used:
         spec = scene["objects"][name]
         pose = spec if spec.get("fixed") else design[name]
-        if static_fixed and spec.get("fixed"):
-            bodies.append(f'<body name="{name}" pos="{_v(pose["position"])}" '
-                          f'quat="{_v(pose["quaternion_wxyz"])}">{_geoms(name, spec, mu)}</body>')
-            if spec["shape"] != "box":
-                mesh = make_mesh(spec["shape"], spec["size"], trimesh.load(
-                    spec["file"], force="mesh") if spec["shape"] == "mesh" else None)
-                assets.append(f'<mesh name="{name}_mesh" '
-                              f'vertex="{_v(mesh.convex_hull.vertices)}"/>')
-            continue
         mesh = make_mesh(spec["shape"], spec["size"], trimesh.load(spec["file"], force="mesh")
                          if spec["shape"] == "mesh" else None)
         if spec["shape"] != "box":
             assets.append(f'<mesh name="{name}_mesh" vertex="{_v(mesh.convex_hull.vertices)}"/>')
+        if static_fixed and spec.get("fixed"):
+            bodies.append(f'<body name="{name}" pos="{_v(pose["position"])}" '
+                          f'quat="{_v(pose["quaternion_wxyz"])}">{_geoms(name, spec, mu)}</body>')
+            continue
         m = spec["mass_kg"]
         I = np.asarray(mesh.moment_inertia) * (m / float(mesh.mass))
         full = _v([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
@@ -268,7 +264,6 @@ def vehicles(plan: dict) -> list[dict]:
         sy = min(VEHICLE_SIZE[1], VEHICLE_FILL * spot["width_m"])
         c = np.asarray(spot["point"], float)
         R = np.asarray(spot.get("axes", np.eye(3)), float).T      # columns: along, across, up
-        from .geometry import R_to_quat
         out.append({"name": f"vehicle{k}", "size": [sx, sy, VEHICLE_SIZE[2]], "mass": m,
                     "position": (c + R[:, 2] * (VEHICLE_SIZE[2] / 2 + 1e-4)).tolist(),
                     "quaternion_wxyz": R_to_quat(R).tolist()})

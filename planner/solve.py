@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import least_squares, linprog
 
 from .lm import levenberg_marquardt
 from .model import Model, Residual
@@ -335,7 +335,6 @@ def solve_linear(model: Model, form: AffineForm, accept=None, inherited: int = 0
     "infeasible" is a proof that no design of this node exists. On infeasibility an elastic LP
     (the parent's conditions held, the node's own ones allowed to bend at a cost) names the
     condition that cannot be met."""
-    from scipy.optimize import linprog
     A, c = form.A, form.c
     res = model.residuals
     n = A.shape[1]
@@ -387,7 +386,6 @@ def solve_linear(model: Model, form: AffineForm, accept=None, inherited: int = 0
 def _elastic(A, c, res, bounds, eq, ineq, inherited):
     """The least total scaled violation of the node's own conditions (index >= inherited)
     with the parent's held: which one cannot be met, and by how much."""
-    from scipy.optimize import linprog
     n = A.shape[1]
     rows = eq + ineq
     soft = [k for k, i in enumerate(rows) if i >= inherited] or list(range(len(rows)))

@@ -9,7 +9,7 @@ with the forces the plan states.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 
 import numpy as np
@@ -414,8 +414,7 @@ VERIFIERS = {"com_over_face": _com_over_face, "edge_on_face": _edge_on_face,
              "square_to_face": _square_to_face, "clear_of": _clear_of, "in_slot": _in_slot,
              "lever_stroke": _lever_stroke,
              "reachable": lambda sc, a, label: verify_reachable(sc, a, label, Check)}
-VERIFIERS.update({name: (lambda f: lambda sc, a, label: f(sc, a, label, Check))(f)
-                  for name, f in STRUCTURE_VERIFIERS.items()})
+VERIFIERS.update({name: partial(f, Check=Check) for name, f in STRUCTURE_VERIFIERS.items()})
 
 
 def _global_checks(sc: _Scene) -> tuple[list[Check], list[dict], float]:

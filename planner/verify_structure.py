@@ -94,6 +94,13 @@ def step_order(plan: dict) -> list[tuple[str, dict]]:
 
 
 def stairs_figures(sc) -> dict | None:
+    """The stairs' figures, computed once per scene (every step's check reads them)."""
+    if not hasattr(sc, "_stairs_figures"):
+        sc._stairs_figures = _stairs_figures(sc)
+    return sc._stairs_figures
+
+
+def _stairs_figures(sc) -> dict | None:
     steps = step_order(sc.plan)
     if not steps:
         return None
@@ -165,15 +172,10 @@ def _stair_step(sc, a, label, Check):
                  t.contact_m),
            Check(f"{label}: gap from the tread to its riser (m)", s["gap_to_riser_m"], "<=",
                  tol, t.contact_m)]
+    # Every box before the wall / in front of the step above: ``_stair_column``'s checks.
     if k == 0:
-        out.append(Check(f"{label}: column before the wall plane (m)", s["column_back_x_m"],
-                         "<=", float(a["reach"]["at"]["x"]), t.penetration_m))
         out.append(Check(f"{label}: top step under the sill (m)", s["height_m"], "<=",
                          above, t.contact_m))
-    else:
-        out.append(Check(f"{label}: column in front of the step above (m)",
-                         fig[k - 1]["column_front_x_m"] - s["column_back_x_m"], ">=", 0.0,
-                         t.penetration_m))
     for lv in s["stability"]:
         if "margin_with_vehicle_m" in lv:
             out.append(Check(f"{label}: stands with a {float(a['vehicle_mass']):g} kg vehicle "
@@ -344,11 +346,7 @@ def _sloped_geometry(sc, a):
     (low, z_low), (high, _) = sorted(((s, float(top_face(sc, s)[1][:, 2].max()))
                                       for s in (s_from, s_to)), key=lambda t: t[1])
     rise = u if low == s_from else -u
-    f, _ = top_face(sc, high)
-    hb = sc.bodies[high]
-    e = max((e for e in hb.edges.values() if f.name in e.faces),
-            key=lambda e: float(sc.dirW(high, (e.p0_O + e.p1_O) / 2 - f.center_O) @ -rise))
-    return low, z_low, high, rise, e
+    return low, z_low, high, rise, facing_edge(sc, high, -rise)[0]
 
 
 def _sloped_bridge(sc, a, label, Check):
@@ -375,13 +373,18 @@ def _sloped_bridge(sc, a, label, Check):
     return out
 
 
+def facing_edge(sc, name: str, direction) -> tuple:
+    """The edge of ``name``'s top face that faces ``direction`` (world), and its midpoint."""
+    f, _ = top_face(sc, name)
+    e = max((e for e in sc.bodies[name].edges.values() if f.name in e.faces),
+            key=lambda e: float(sc.dirW(name, (e.p0_O + e.p1_O) / 2 - f.center_O)
+                                @ np.asarray(direction, float)))
+    return e, sc.W1(name, (e.p0_O + e.p1_O) / 2)
+
+
 def _support_edge(sc, top: str):
     """The front (-x) top edge of a raised ramp's support column and its midpoint."""
-    f, _ = top_face(sc, top)
-    b = sc.bodies[top]
-    e = max((e for e in b.edges.values() if f.name in e.faces),
-            key=lambda e: -float(sc.dirW(top, (e.p0_O + e.p1_O) / 2 - f.center_O)[0]))
-    return e, sc.W1(top, (e.p0_O + e.p1_O) / 2)
+    return facing_edge(sc, top, [-1.0, 0.0, 0.0])
 
 
 def _ramp_edge(sc, a) -> np.ndarray:

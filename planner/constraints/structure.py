@@ -22,23 +22,30 @@ def is_constant(R) -> bool:
     return isinstance(R, ca.DM) or (isinstance(R, ca.SX) and R.is_constant())
 
 
-def extreme(model, name: str, axis: int, side: int, vertices=None):
-    """The largest (side=+1) or smallest (side=-1) world coordinate along ``axis`` of the
-    object's hull corners (or of ``vertices``, object frame). Affine in the pose when its
-    rotation is constant (the extreme corner is then known); else a smooth-enough max."""
+def along(model, name: str, direction, side: int, vertices=None):
+    """The largest (side=+1) or smallest (side=-1) coordinate along the unit ``direction``
+    (numpy) of the object's hull corners (or of ``vertices``, object frame). Affine in the
+    pose when its rotation is constant (the extreme corner is then known); else a max."""
     R, p = model.pose(name)
     V = model.problem.object(name).body.mesh.convex_hull.vertices if vertices is None \
         else np.asarray(vertices)
+    d = np.asarray(direction, float)
     if is_constant(R):
         Rn = np.array(ca.DM(R))
-        vals = V @ Rn[axis]
+        vals = V @ (Rn.T @ d)
         i = int(np.argmax(side * vals))
-        return float(vals[i]) + p[axis]
+        return float(vals[i]) + ca.dot(ca.DM(d), p)
     out = None
     for v in V:
-        c = (R @ ca.DM(v))[axis] + p[axis]
+        c = ca.dot(ca.DM(d), R @ ca.DM(v) + p)
         out = c if out is None else (ca.fmax(out, c) if side > 0 else ca.fmin(out, c))
     return out
+
+
+def extreme(model, name: str, axis: int, side: int, vertices=None):
+    """The largest (side=+1) or smallest (side=-1) world coordinate along ``axis`` of the
+    object's hull corners (or of ``vertices``, object frame): ``along`` a world axis."""
+    return along(model, name, np.eye(3)[axis], side, vertices)
 
 
 def top_face_extreme(model, name: str, axis: int, side: int):
@@ -230,14 +237,12 @@ class StairStep(Template):
         model.add(length_residual(label, "step top height", const(z), ">=", lo))
         if model.dead is not None:
             return
-        col = model.column(top)
         x_min_tread = top_face_extreme(model, top, 0, -1)
         x_max_tread = top_face_extreme(model, top, 0, +1)
+        # No box of the column behind the riser or the wall: ``stair_column`` holds that for
+        # each box as it is placed.
         if not model.steps:
             wall = float(args["reach"]["at"]["x"])
-            for c in col:
-                model.add(length_residual(label, f"{c} before the wall plane",
-                                          extreme(model, c, 0, +1), "<=", wall))
             model.add(length_residual(label, "tread reaches the wall", x_max_tread, ">=",
                                       wall - tol))
             model.add(length_residual(label, "tread depth", wall - x_min_tread, ">=",
@@ -249,12 +254,9 @@ class StairStep(Template):
             riser = min((q for q in prev if model.top_of(q)[1] > z + TOL.contact_m),
                         key=lambda q: model.top_of(q)[1])
             for q in prev:
-                front = extreme(model, q, 0, -1)
-                for c in col:
-                    model.add(length_residual(label, f"{c} in front of {q}",
-                                              front - extreme(model, c, 0, +1), ">=", 0.0))
-                model.add(length_residual(label, f"tread depth to {q}", front - x_min_tread,
-                                          ">=", float(args["min_tread"]), TOL.margin_m))
+                model.add(length_residual(label, f"tread depth to {q}", extreme(model, q, 0, -1)
+                                          - x_min_tread, ">=", float(args["min_tread"]),
+                                          TOL.margin_m))
             model.add(length_residual(label, f"gap from the tread to the riser {riser}",
                                       extreme(model, riser, 0, -1) - x_max_tread, "<=", tol))
         if "lane.lo" not in model.named:
@@ -294,33 +296,18 @@ class StairFoot(Template):
 
 # --- planks: bridges and ramps --------------------------------------------------------------
 
-def along(model, name: str, direction, side: int, vertices=None):
-    """Like ``extreme``, along a horizontal unit ``direction`` (numpy) instead of an axis."""
-    R, p = model.pose(name)
-    V = model.problem.object(name).body.mesh.convex_hull.vertices if vertices is None \
-        else np.asarray(vertices)
-    d = np.asarray(direction, float)
-    if is_constant(R):
-        Rn = np.array(ca.DM(R))
-        vals = V @ (Rn.T @ d)
-        i = int(np.argmax(side * vals))
-        return float(vals[i]) + ca.dot(ca.DM(d), p)
-    out = None
-    for v in V:
-        c = ca.dot(ca.DM(d), R @ ca.DM(v) + p)
-        out = c if out is None else (ca.fmax(out, c) if side > 0 else ca.fmin(out, c))
-    return out
+def ledge_under(model, s: str) -> str:
+    """The fixed object at the bottom of the stack ``s`` stands in (``s`` itself if fixed)."""
+    while model.placements.get(s) and model.placements[s].kind != "fixed":
+        s = model.placements[s].support
+    return s
 
 
 def span_direction(model, a: str, c: str) -> np.ndarray:
     """Horizontal unit vector from the fixed object under ``a`` towards the one under ``c``
     (the ledges of a bridge): fixed, so the choice of facing edges is a constant."""
-    ends = []
-    for s in (a, c):
-        while model.placements.get(s) and model.placements[s].kind != "fixed":
-            s = model.placements[s].support
-        ends.append(model.problem.object(s).p_WO)
-    d = np.asarray(ends[1] - ends[0], float)
+    d = np.asarray(model.problem.object(ledge_under(model, c)).p_WO
+                   - model.problem.object(ledge_under(model, a)).p_WO, float)
     d[2] = 0.0
     n = np.linalg.norm(d)
     if n < 1e-9:
@@ -332,11 +319,7 @@ def _ledge_gap(model, a: str, c: str, u: np.ndarray) -> float:
     """The horizontal gap between the two fixed ledges under a and c, along u, less the most
     that boxes stacked on them could overhang (each at most half its longest side past what it
     rests on, with its centre of mass over it)."""
-    ends = []
-    for s in (a, c):
-        while model.placements.get(s) and model.placements[s].kind != "fixed":
-            s = model.placements[s].support
-        ends.append(s)
+    ends = [ledge_under(model, a), ledge_under(model, c)]
     la, lc = (model.problem.object(s) for s in ends)
     xa = float(np.max((la.body.vertices_O @ la.R_WO.T + la.p_WO) @ u))
     xc = float(np.min((lc.body.vertices_O @ lc.R_WO.T + lc.p_WO) @ u))
@@ -474,6 +457,27 @@ def leaning_plank(model, label: str, plank: str, bottom, end, u: np.ndarray, z_l
     return {"corners": corners, "d": d, "a": a, "L": L}
 
 
+def plank_on_edge(model, label: str, args: dict, owner: str, below: list[str],
+                  rise: np.ndarray, z_low: float):
+    """A plank (``args``: plank, bottom, end, max_slope, min_overlap, friction) leaning from a
+    surface at ``z_low`` onto the top edge of ``owner`` that faces down the climb ``rise``:
+    that edge on the plank's underside and across it, no corner of ``below`` above the
+    underside, and ``leaning_plank``'s conditions with the slope within the friction angle.
+    Returns ``leaning_plank``'s symbols and the edge."""
+    from .clearance import corners_beyond_plane
+    from .contact import EdgeOnFace
+    e = facing_edge(model, owner, -rise, +1)
+    EdgeOnFace.build(model, {"edge": Feature(owner, e, "edge"), "face": args["bottom"],
+                             "across": 1.0}, label)
+    for c in below:
+        corners_beyond_plane(model, label, c, args["bottom"], 0.0, f"of {c} under the plank")
+    edge = model.problem.object(owner).body.edges[e]
+    q = model.point_W(owner, (edge.p0_O + edge.p1_O) / 2)
+    limit = min(float(args["max_slope"]), float(np.arctan(float(args["friction"]))))
+    return leaning_plank(model, label, args["plank"], args["bottom"], args["end"], rise, z_low,
+                         q, float(args["min_overlap"]), limit), edge
+
+
 class SlopedBridge(Template):
     """A plank from the top of the lower support up onto the facing top edge of the higher:
     its end resting on the lower one's top at least ``min_overlap`` in from that support's
@@ -494,23 +498,12 @@ class SlopedBridge(Template):
 
     @classmethod
     def build(cls, model, args, label):
-        from .clearance import corners_beyond_plane
-        from .contact import EdgeOnFace
-        l, a, c = args["plank"], args["from"], args["to"]
+        a, c = args["from"], args["to"]
         u = span_direction(model, a, c)
         (low, z_low), (high, _) = sorted(((s, model.top_of(s)[1]) for s in (a, c)),
                                          key=lambda t: t[1])
         rise = u if low == a else -u               # the plank climbs from low to high
-        e = facing_edge(model, high, -rise, +1)
-        EdgeOnFace.build(model, {"edge": Feature(high, e, "edge"), "face": args["bottom"],
-                                 "across": 1.0}, label)
-        corners_beyond_plane(model, label, high, args["bottom"], 0.0, f"of {high} under the plank")
-        edge = model.problem.object(high).body.edges[e]
-        q = model.point_W(high, (edge.p0_O + edge.p1_O) / 2)
-        mu = float(args["friction"])
-        limit = min(float(args["max_slope"]), float(np.arctan(mu)))
-        k = leaning_plank(model, label, l, args["bottom"], args["end"], rise, z_low, q,
-                          float(args["min_overlap"]), limit)
+        k, _ = plank_on_edge(model, label, args, high, [high], rise, z_low)
         top, _ = model.top_of(low)
         facing = along(model, low, rise, +1)
         for i, p in enumerate(k["corners"]):
@@ -623,8 +616,6 @@ class RaisedRamp(Template):
 
     @classmethod
     def build(cls, model, args, label):
-        from .clearance import corners_beyond_plane
-        from .contact import EdgeOnFace
         l, top = args["plank"], args["support"]
         h, x = float(args["reach"]["height"]), float(args["reach"]["at"]["x"])
         tol = float(args["tolerance"])
@@ -633,20 +624,10 @@ class RaisedRamp(Template):
         model.add(length_residual(label, "support top height", const(z), ">=", h - tol))
         if model.dead is not None:
             return
-        u = np.array([1.0, 0.0, 0.0])
         model.add(length_residual(label, "support's top reaches the wall",
                                   top_face_extreme(model, top, 0, +1), ">=", x - tol))
-        e = facing_edge(model, top, u, -1)
-        EdgeOnFace.build(model, {"edge": Feature(top, e, "edge"), "face": args["bottom"],
-                                 "across": 1.0}, label)
-        for c in model.column(top):
-            corners_beyond_plane(model, label, c, args["bottom"], 0.0, f"of {c} under the plank")
-        edge = model.problem.object(top).body.edges[e]
-        q = model.point_W(top, (edge.p0_O + edge.p1_O) / 2)
-        mu = float(args["friction"])
-        limit = min(float(args["max_slope"]), float(np.arctan(mu)))
-        leaning_plank(model, label, l, args["bottom"], args["end"], u, 0.0, q,
-                      float(args["min_overlap"]), limit)
+        _, edge = plank_on_edge(model, label, args, top, model.column(top),
+                                np.array([1.0, 0.0, 0.0]), 0.0)
         model.add(length_residual(label, "plank's upper end before the wall",
                                   extreme(model, l, 0, +1), "<=", x))
         # The support carries the plank: with the edge's friction taking F_e = N_e tan(slope)
