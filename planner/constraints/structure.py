@@ -528,8 +528,8 @@ class RampPlank(Template):
     """A plank from the ground up onto the edge ``x = reach.at.x, z = reach.height`` (a
     platform's front edge): its end on the ground, its underside on the edge with at least
     ``min_overlap`` beyond it, climbing along +x, its slope at most ``max_slope`` and not
-    sliding (``tan(slope) <= friction``; the ground holds the foot with a ``vehicle_mass`` at
-    the edge)."""
+    sliding (``tan(slope) <= friction`` and the edge past the plank's middle: see
+    ``leaning_plank``). ``vehicle_mass`` only enters the plan's figures."""
     NAME = "ramp_plank"
     ARGS = {"plank": "object", "bottom": "face", "end": "face", "reach": "reach",
             "max_slope": "number", "min_overlap": "number", "friction": "number",
