@@ -1,19 +1,18 @@
 """smplan bench: suites, durable records, resume, crashes, Dask, reports."""
 import json
+import multiprocessing as mp
 import os
 import signal
 import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
 from conftest import EXAMPLES, ROOT
 from planner import bench, report
-
-NO_DESIGN = EXAMPLES / "krang_lever_400kg_no_design.yaml"
-
 
 def _suite(tmp_path, text):
     p = tmp_path / "suite.yaml"
@@ -71,62 +70,89 @@ def test_folder_suite_runs_and_resumes(tmp_path, run):
     assert "2 already in" in again.stderr and len(bench.read_records(out)) == 2
 
 
-def _long_job(timeout=40.0):
-    # The naive baseline on the no-design problem runs for about a minute: cut at `timeout`.
-    return bench._job("long", str(NO_DESIGN), None, {}, None, 0, "naive", timeout)
+# Jobs that must be running when a test kills their worker wait on a named pipe the test
+# holds: opening a FIFO for reading blocks until a writer comes, so the job is still running
+# however slow or fast the machine is, and no timeout races the kill.
+SHORT = EXAMPLES / "bridge_gap.yaml"      # an LP solve: a fraction of a second
+
+
+def _fifo(tmp_path, name="blocked.yaml"):
+    path = tmp_path / name
+    os.mkfifo(path)
+    return path
+
+
+def _blocked_job(fifo):
+    return bench._job("long", str(fifo), None, {}, None, 0, "smplan", 3600.0)
 
 
 def _short_job(seed):
-    return bench._job("short", str(EXAMPLES / "krang_lever_50kg.yaml"), None, {}, None, seed,
-                      "smplan", 30.0)
+    return bench._job("short", str(SHORT), None, {}, None, seed, "smplan", 3600.0)
 
 
-def _children_running_a_job():
-    import multiprocessing as mp
-    return [p for p in mp.active_children()]
+def _wait_for(cond, what, limit_s=600.0):
+    # An upper bound against a hung test, not a timing assumption: the conditions awaited
+    # here do not depend on the machine's speed.
+    deadline = time.monotonic() + limit_s
+    while not cond():
+        assert time.monotonic() < deadline, f"gave up waiting for {what}"
+        time.sleep(0.05)
 
 
-def test_local_worker_killed_mid_job_is_recorded_and_the_run_goes_on():
-    jobs = [_long_job(), _short_job(0), _short_job(1), _short_job(2)]
+def _feed(fifo, text):
+    """Write ``text`` into the FIFO from a thread (the write blocks until a reader opens)."""
+    def write():
+        with open(fifo, "w") as f:
+            f.write(text)
+    t = threading.Thread(target=write, daemon=True)
+    t.start()
+    return t
+
+
+def test_local_worker_killed_mid_job_is_recorded_and_the_run_goes_on(tmp_path):
+    jobs = [_blocked_job(_fifo(tmp_path)), _short_job(0), _short_job(1), _short_job(2)]
     records = []
     t = threading.Thread(target=bench.run_local, args=(jobs, 2, records.append))
     t.start()
-    # Wait until the short jobs are done (the long one is still running), then kill its worker.
-    deadline = time.monotonic() + 60
-    while len(records) < 3 and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert len(records) == 3
-    for p in _children_running_a_job():
+    _wait_for(lambda: len(records) == 3, "the three short jobs")
+    # The blocked job's worker is the only one busy; idle workers die too, and lose nothing.
+    for p in mp.active_children():
         os.kill(p.pid, signal.SIGKILL)
-    t.join(60)
+    t.join(600)
+    assert not t.is_alive()
     statuses = {r["family"]: r["status"] for r in records}
     assert statuses["long"] == "crashed"
+    assert "worker died" in next(r["error"] for r in records if r["family"] == "long")
     assert [r["status"] for r in records if r["family"] == "short"] == ["solved"] * 3
 
 
 def test_killed_runner_loses_no_record_and_rerun_completes_the_rest(tmp_path):
-    suite = _suite(tmp_path, f"""
-smplan_suite: 1
-seeds: [0, 1, 2, 3, 4, 5]
-jobs:
-  - problem: {EXAMPLES / 'krang_lever_50kg.yaml'}
-""")
+    # A folder suite runs its files in name order: two finish, the third waits on the FIFO
+    # while the test kills the runner, the fourth never starts.
+    folder = tmp_path / "probs"
+    folder.mkdir()
+    text = SHORT.read_text()
+    (folder / "a.yaml").write_text(text)
+    (folder / "b.yaml").write_text(text)
+    fifo = _fifo(folder, "c.yaml")
+    (folder / "d.yaml").write_text(text)
     out = tmp_path / "r.jsonl"
-    cmd = [sys.executable, str(ROOT / "cli.py"), "bench", str(suite), "-o", str(out), "-j", "1",
+    cmd = [sys.executable, str(ROOT / "cli.py"), "bench", str(folder), "-o", str(out), "-j", "1",
            "--no-plots"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True, cwd=ROOT)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and (not out.exists() or
-                                           len(out.read_text().splitlines()) < 2):
-        time.sleep(0.02)
+    _wait_for(lambda: out.exists() and len(out.read_text().splitlines()) >= 2, "two records")
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     first = bench.read_records(out)
-    assert 2 <= len(first) < 6
-    subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
+    assert [Path(r["problem"]).name for r in first] == ["a.yaml", "b.yaml"]
+    writer = _feed(fifo, text)
+    subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT, timeout=600)
+    writer.join(5)
     recs = bench.read_records(out)
-    assert sorted(r["seed"] for r in recs) == [0, 1, 2, 3, 4, 5]
+    assert sorted(Path(r["problem"]).name for r in recs) == ["a.yaml", "b.yaml", "c.yaml",
+                                                             "d.yaml"]
+    assert all(r["status"] == "solved" for r in recs)
     assert recs[: len(first)] == first
 
 
@@ -136,21 +162,20 @@ def test_dask_localcluster_path_with_a_killed_worker(tmp_path):
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
         with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                           dashboard_address=None) as cluster, Client(cluster) as client:
-            jobs = [_long_job(20.0), _short_job(0), _short_job(1)]
+            jobs = [_blocked_job(_fifo(tmp_path)), _short_job(0), _short_job(1)]
             records = []
             t = threading.Thread(target=bench.run_dask,
                                  args=(jobs, cluster.scheduler_address, records.append))
             t.start()
-            deadline = time.monotonic() + 90
-            while len(records) < 2 and time.monotonic() < deadline:
-                time.sleep(0.1)
-            assert len(records) == 2, records
-            # Kill the worker still busy (with the long job).
+            _wait_for(lambda: len(records) == 2, "the two short jobs")
+            # Kill the worker still busy (with the blocked job).
             busy = {w for w, tasks in client.processing().items() if tasks}
+            assert len(busy) == 1
             pids = client.run(os.getpid, workers=list(busy))
             for pid in pids.values():
                 os.kill(pid, signal.SIGKILL)
-            t.join(90)
+            t.join(600)
+            assert not t.is_alive()
     by = {r["family"]: r for r in records}
     assert by["long"]["status"] == "worker_killed"
     assert [r["status"] for r in records if r["family"] == "short"] == ["solved", "solved"]
