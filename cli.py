@@ -169,12 +169,13 @@ def explain_cmd(ctx, problem, seed, timeout):
         ctx.exit(0)
     ex = plan["explanation"]
     click.echo(f"{plan['problem']['name']}: {plan['status']} — {ex['summary']}")
-    rows = [("roles", "failed action", "binding constraint", "best E", "seed")]
+    rows = [("roles", "failed action", "binding constraint", "best E", "proof")]
     for a in ex["attempts"]:
         roles = ", ".join(f"{k}={v}" for k, v in a["roles"].items()) or "-"
         e = "cached" if a["skipped_by_cache"] else (
             f"{a['best_residual']:.3g}" if a["best_residual"] is not None else "-")
-        rows.append((roles, a["failed_action"], a["message"], e, str(a["seed"] or "-")))
+        proof = a["proof"]["certificate"] or f"none ({a['proof']['lm_runs']} LM runs)"
+        rows.append((roles, a["failed_action"], a["message"], e, proof))
     widths = [min(max(len(r[i]) for r in rows), 110) for i in range(5)]
     for j, r in enumerate(rows):
         click.echo("  ".join(c[:110].ljust(w) for c, w in zip(r, widths)).rstrip())

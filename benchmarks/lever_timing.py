@@ -1,62 +1,134 @@
-"""In-process planning time of the lever examples: median of N runs, with nodes and solves.
+"""In-process planning time of the lever examples over seeds, against a baseline commit
+measured in the same run, and the whole commands' times.
 
-    python benchmarks/lever_timing.py [--runs 5] [--seed 0]
+    python benchmarks/lever_timing.py [--seeds 0-9] [--baseline REV] [--commands]
 
-Writes one JSON record per example to stdout. ``median_s`` is the whole in-process
-solve (search, independent re-check, plan JSON); ``search_median_s`` the search alone. The
-baseline, measured in the same run, is the same search with class/symmetry pruning, the
-infeasible-set cache and warm starts off (the naive baseline with finite differences is the
-bench issue's), so the ratio is side by side on this machine. Never asserts on time.
+For each example and seed: the status and the time of ``planner.api.solve`` (search,
+independent re-check, plan JSON; loading excluded), in this checkout and, with
+``--baseline``, in a git worktree of REV made for the run (the same worker code imported
+from there). Prints one JSON record per (tree, example) with the per-seed times and the
+median, then a table with the ratios. ``--commands`` also times whole commands (median of 5:
+``smplan solve`` on the 50 kg example, ``smplan --help``, ``smplan validate``). Never asserts
+on time.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
-from planner.api import load, solve                   # noqa: E402
-from planner.search import plan_search                # noqa: E402
-
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = ["krang_lever_50kg.yaml", "krang_lever_100kg.yaml", "krang_lever_400kg_no_design.yaml",
-            "pedestal_arm_lever.yaml"]
+EXAMPLES = ["krang_lever_50kg.yaml", "krang_lever_100kg.yaml", "pedestal_arm_lever.yaml",
+            "krang_lever_400kg_no_design.yaml"]
+
+# Run inside the tree measured (this checkout or the baseline's worktree), one process per
+# example, so that one tree's caches never help the other.
+WORKER = r"""
+import json, sys, time
+sys.path.insert(0, sys.argv[1])
+from planner.api import load, solve
+name, seeds = sys.argv[2], [int(s) for s in sys.argv[3].split(",")]
+out = []
+for seed in seeds:
+    p = load(sys.argv[1] + "/examples/" + name, seed)
+    t = time.perf_counter()
+    o = solve(p)
+    out.append({"seed": seed, "status": o.status.value, "time_s": time.perf_counter() - t})
+print(json.dumps(out))
+"""
+
+
+def measure(tree: Path, name: str, seeds: list[int]) -> list[dict]:
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    res = subprocess.run([sys.executable, "-c", WORKER, str(tree), name,
+                          ",".join(map(str, seeds))], capture_output=True, text=True, env=env,
+                         cwd=tree, check=True)
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def seeds_arg(text: str) -> list[int]:
+    if "-" in text:
+        a, b = text.split("-")
+        return list(range(int(a), int(b) + 1))
+    return [int(s) for s in text.split(",")]
+
+
+def whole(cmd: list[str], runs: int = 5) -> float:
+    times = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        subprocess.run(cmd, capture_output=True, cwd=ROOT)
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=5)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--baseline-runs", type=int, default=1)
+    ap.add_argument("--seeds", type=seeds_arg, default=list(range(10)))
+    ap.add_argument("--baseline", help="a git revision to measure in the same run")
+    ap.add_argument("--examples", nargs="*", default=EXAMPLES)
+    ap.add_argument("--commands", action="store_true")
     args = ap.parse_args()
-    for name in EXAMPLES:
-        problem = load(ROOT / "examples" / name, args.seed)
-        times, search_times, base_times = [], [], []
-        for _ in range(args.runs):
-            t = time.perf_counter()
-            out = solve(problem)                       # search + re-check + plan JSON
-            times.append(time.perf_counter() - t)
-            t = time.perf_counter()
-            plan_search(problem)                       # the search alone, no re-check
-            search_times.append(time.perf_counter() - t)
-        for _ in range(args.baseline_runs):
-            t = time.perf_counter()
-            base = plan_search(problem, prune=False, cache=False, warm_start=False)
-            base_times.append(time.perf_counter() - t)
-        s = out.plan["stats"]
-        rec = {"problem": name, "status": out.status.value, "runs": args.runs,
-               "median_s": statistics.median(times),
-               "search_median_s": statistics.median(search_times), "nodes_expanded": s["nodes_expanded"],
-               "solves": s["solves"], "restarts": s["restarts"],
-               "baseline_status": base.status.value,
-               "baseline_median_s": statistics.median(base_times),
-               "baseline_solves": base.stats.solves,
-               "speedup_search": statistics.median(base_times) / statistics.median(search_times)}
-        print(json.dumps(rec), flush=True)
+    trees = {"this": ROOT}
+    tmp = None
+    if args.baseline:
+        tmp = tempfile.mkdtemp(prefix="smplan-baseline-")
+        subprocess.run(["git", "worktree", "add", "--detach", tmp, args.baseline], cwd=ROOT,
+                       check=True, capture_output=True)
+        trees["baseline"] = Path(tmp)
+    rows = {}
+    try:
+        for name in args.examples:
+            for tree_name, tree in trees.items():
+                recs = measure(tree, name, args.seeds)
+                med = statistics.median(r["time_s"] for r in recs)
+                rec = {"tree": tree_name, "example": name, "median_s": med,
+                       "statuses": [r["status"] for r in recs],
+                       "times_s": [round(r["time_s"], 3) for r in recs]}
+                print(json.dumps(rec), flush=True)
+                rows[(tree_name, name)] = rec
+    finally:
+        if tmp:
+            subprocess.run(["git", "worktree", "remove", "--force", tmp], cwd=ROOT,
+                           capture_output=True)
+    print(f"\n{'example':36s} {'median s':>9s} {'statuses':>28s}" +
+          (f" {'baseline s':>11s} {'baseline statuses':>28s} {'speedup':>8s}"
+           if args.baseline else ""))
+    for name in args.examples:
+        a = rows[("this", name)]
+        line = f"{name:36s} {a['median_s']:9.2f} {_counts(a['statuses']):>28s}"
+        if args.baseline:
+            b = rows[("baseline", name)]
+            line += (f" {b['median_s']:11.2f} {_counts(b['statuses']):>28s} "
+                     f"{b['median_s'] / a['median_s']:7.1f}x")
+        print(line)
+    if args.commands:
+        smplan = [sys.executable, "-m", "cli"] if not _has_script() else ["smplan"]
+        ex = str(ROOT / "examples" / "krang_lever_50kg.yaml")
+        for label, cmd in (("smplan solve krang_lever_50kg.yaml", smplan + ["solve", ex, "-q",
+                                                                           "-o", os.devnull]),
+                           ("smplan --help", smplan + ["--help"]),
+                           ("smplan validate krang_lever_50kg.yaml", smplan + ["validate",
+                                                                                ex])):
+            print(json.dumps({"command": label, "median_s": whole(cmd)}), flush=True)
+
+
+def _counts(statuses: list[str]) -> str:
+    out = {}
+    for s in statuses:
+        out[s] = out.get(s, 0) + 1
+    return ", ".join(f"{k} {v}" for k, v in sorted(out.items()))
+
+
+def _has_script() -> bool:
+    from shutil import which
+    return which("smplan") is not None
 
 
 if __name__ == "__main__":

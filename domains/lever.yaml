@@ -41,7 +41,11 @@ actions:
       $edge: top_edges($f, $base)
       $tip: end_faces($l)
       $bottom: long_faces($l)
-    place: {$l: free}
+    # The plank across the fulcrum's edge, square to the lift face, its top face through the
+    # lift point: the contacts below then hold by construction (``Model.place_across``).
+    place:
+      $l: {across: [$f, $edge], bottom: $bottom, tip: $tip, at: lift_point(load),
+           facing: lift_face(load)}
     add: [[lever, $l, $bottom, $tip, $f, $edge]]
     del: [[need_lever], [free, $l]]
     constraints:
@@ -81,4 +85,19 @@ actions:
           lift: lift_point(load)
           max_force: goal.max_hand_force
           friction: world.friction
+      # The same through the stroke, at a subset of the steps the re-check computes.
+      - stroke_statics:
+          lever_face: [$l, $bottom]
+          tip: [$l, $tip]
+          edge: [$f, $edge]
+          load: load
+          lift: lift_point(load)
+          max_force: goal.max_hand_force
+          friction: world.friction
+      # Search devices (not written into the plan): the stroke's end no lower than the
+      # robot can reach, balanced, with no push; and the robot's pose there.
+      - stroke_end_in_reach: {lever: $l}
       - reachable: {lever: $l}
+      # Where the robot's part of the stroke ends and where the push jumps (a search device:
+      # the re-check follows the whole stroke with the robot).
+      - reachable_along_stroke: {lever: $l}

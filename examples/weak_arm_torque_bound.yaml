@@ -2,12 +2,15 @@
 # worked by an arm with hobby-servo joints (examples/robots/weak_arm.yaml: 2 N·m). Every
 # design that works mechanically needs a hand force well inside the 150 N limit, but the arm
 # must hold the hand at least ~0.2 m out from its pedestal, and τ = Jᵀ f then exceeds what its
-# joints can give; the other role assignments fail on the lever's own mechanics.
+# joints can give; the other role assignments fail on the lever's own mechanics. No design
+# is found, but it is not proven: the lever's mechanics are refuted by a bound for some role
+# assignments, while the ones that fail on torque fail only in their restarts (smplan has no
+# certificate for a robot's joint torques yet), so the answer is "incomplete" (exit 12).
 smplan: 1
 name: weak-arm-torque-bound
 domain: lever
 robot: robots/weak_arm.yaml
-expect: infeasible
+expect: incomplete
 objects:
   - name: load
     shape: box

@@ -100,14 +100,29 @@ def polish_margin(problem: Problem, result: SearchResult, accept, deadline) -> N
     polishable limits tightened, largest margin first; keep the first design that passes the
     independent re-check (against the original limits). Deterministic like the search."""
     key = " ; ".join(map(str, result.path))
+    names = [v.name for v in result.model.vars]
+    design = result.model.design_stage
     for m in MARGIN_STEPS:
         if deadline is not None and time.monotonic() > deadline:
             return
-        tight = result.model.child()
-        tight.residuals = [dataclasses.replace(r, limit=r.limit * (1 - m)) if r.polish else r
-                           for r in tight.residuals]
-        sol = solve_node(tight, f"{key} ; margin {m}", problem.seed, POLISH_RESTARTS, result.x,
-                         deadline, TOL, lambda x: accept(result.model, x, result.path))
+        check = lambda x: accept(result.model, x, result.path)       # noqa: E731
+        tight = _tightened(result.model, m)
+        now = dict(zip(names, result.x))
+        if design is not None:
+            # In stages, as the search solved it: the design with the tightened limits from
+            # its own solution, then the robot's poses apart from theirs.
+            d = solve_node(_tightened(design, m), f"{key} ; margin {m}", problem.seed,
+                           POLISH_RESTARTS, {v.name: now[v.name] for v in design.vars},
+                           deadline, TOL)
+            sol = d
+            if d.feasible:
+                warm = dict(zip((v.name for v in design.vars), d.x))
+                sol = solve_node(tight, f"{key} ; margin {m} ; robot", problem.seed,
+                                 problem.solver.restarts, warm, deadline, TOL, check,
+                                 by_parts=True, parts_only=True, hint=now)
+        else:
+            sol = solve_node(tight, f"{key} ; margin {m}", problem.seed, POLISH_RESTARTS, now,
+                             deadline, TOL, check)
         result.stats.solves += 1
         result.stats.restarts += sol.restarts
         result.stats.restart_seeds.extend(sol.seeds)
@@ -116,6 +131,14 @@ def polish_margin(problem: Problem, result: SearchResult, accept, deadline) -> N
             result.solve = dataclasses.replace(result.solve, x=sol.x, E=sol.E)
             result.margin_target = m
             return
+
+
+def _tightened(model, m: float):
+    """The model with its polishable limits (the hand force's) tightened by the fraction m."""
+    tight = model.child()
+    tight.residuals = [dataclasses.replace(r, limit=r.limit * (1 - m)) if r.polish else r
+                       for r in model.residuals]
+    return tight
 
 
 def solve_file(path: Path | str, seed: int | None = None, timeout_s: float | None = None,

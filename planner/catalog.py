@@ -108,6 +108,20 @@ class Body:
         return min(self.faces.values(), key=dist).name
 
     @cached_property
+    def hull_planes(self) -> tuple[np.ndarray, np.ndarray]:
+        """The convex hull's face planes (object frame): unit outward normals N (k, 3) and
+        offsets o (k,) with N @ p - o <= 0 inside. Coplanar triangles give one plane; a
+        triangle that is not part of a coplanar facet gives its own."""
+        hull = self.mesh.convex_hull
+        n = hull.facets_normal if len(hull.facets) else hull.face_normals
+        o = hull.facets_origin if len(hull.facets) else hull.triangles_center
+        planes = {tuple(np.round(np.r_[ni, ni @ oi], 9)) for ni, oi in zip(n, o)}
+        planes |= {tuple(np.round(np.r_[ni, ni @ ci], 9))
+                   for ni, ci in zip(hull.face_normals, hull.triangles_center)}
+        P = np.array(sorted(planes))
+        return P[:, :3], P[:, 3]
+
+    @cached_property
     def symmetries(self) -> list[Symmetry]:
         return _symmetries(self)
 

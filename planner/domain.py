@@ -58,7 +58,10 @@ FUNCTIONS = {
 # How a place entry may put an object: on the ground on a base face, on top of another
 # object (``on``), or free. ``turn`` (a ``turns(...)`` choice) fixes the yaw to a quarter
 # turn, which keeps every coordinate of the pose affine in the variables (the LP path).
-PLACEMENTS = ("on_ground", "on", "free")
+# ``across`` rests a plank across another object's edge with its other face through a point
+# (a lever under a lift point): ``{across: [$f, $edge], bottom: $b, tip: $t, at: POINT,
+# facing: FACE}`` (``Model.place_across``).
+PLACEMENTS = ("on_ground", "on", "across", "free")
 REFS = {"goal", "world", "robot"}
 
 
@@ -102,6 +105,7 @@ class Place:
     base: str | None = None           # variable names
     support: Expr | None = None
     turn: str | None = None
+    across: dict[str, Expr] | None = None   # ``across``: edge, bottom, tip, at, facing
 
 
 @dataclass(frozen=True)
@@ -343,6 +347,8 @@ def _placement(v, plr: Reader, k: str, bound, consts) -> "Place":
              "{on: $object, base: $face, turn: $turn} (turn optional)")
     if v == "free":
         return Place("free")
+    if isinstance(v, dict) and "across" in v:
+        return _across(v, plr.sub(k), bound, consts)
     if not isinstance(v, dict) or not ({"on_ground", "on"} & set(v)):
         raise err(f"{usage}, got {v!r}")
     sub = plr.sub(k)
@@ -363,6 +369,28 @@ def _placement(v, plr: Reader, k: str, bound, consts) -> "Place":
             raise sub.error(f"'on' takes an object variable or constant, got {v['on']!r}", "on")
         _check_expr(support, bound, consts, lambda m: sub.error(m, "on"))
     return Place(kind, base, support, var("turn") if "turn" in v else None)
+
+
+ACROSS_KINDS = {"across": "feature", "bottom": "var", "tip": "var", "at": "point",
+                "facing": "face"}
+
+
+def _across(v: dict, sub: Reader, bound, consts) -> Place:
+    sub.only(tuple(ACROSS_KINDS), required=tuple(ACROSS_KINDS))
+    args = {}
+    for key, kind in ACROSS_KINDS.items():
+        err = lambda m, key=key: sub.error(m, key)  # noqa: E731
+        e = parse_expr(v[key], err)
+        _check_expr(e, bound, consts, err)
+        ok = {"feature": e.kind == "feature", "var": e.kind == "var",
+              "point": e.kind == "call" and FUNCTIONS.get(e.value, ((), ""))[1] == "point",
+              "face": e.kind == "feature" or (e.kind == "call"
+                                              and FUNCTIONS.get(e.value, ((), ""))[1] == "face")}
+        if not ok[kind]:
+            raise err(f"'{key}' takes {'an [object, edge] pair' if kind == 'feature' else 'a ' + kind}"
+                      f", got {v[key]!r}")
+        args[key] = e
+    return Place("across", args["bottom"].value, across=args)
 
 
 def _check_args(e: Expr, kinds, bound, consts, err) -> None:

@@ -16,9 +16,18 @@ from __future__ import annotations
 import numpy as np
 
 
+# A run whose cost, still above its target, fell by less than this fraction over the last
+# STALL_WINDOW evaluations has stalled in a local minimum: a new start is a better use of the
+# evaluations left (measured: failing runs spent most of the lever search's time).
+STALL_WINDOW = 10
+STALL_DECREASE = 1e-2
+
+
 def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 1e-12,
-                        ftol: float = 1e-12, gtol: float = 1e-12) -> np.ndarray:
-    """Minimize |r(x)|² from x0; ``rj(x) -> (r, J)`` with J of shape (len(r), len(x))."""
+                        ftol: float = 1e-12, gtol: float = 1e-12,
+                        target: float | None = None) -> np.ndarray:
+    """Minimize |r(x)|² from x0; ``rj(x) -> (r, J)`` with J of shape (len(r), len(x)). With
+    ``target``, a run that stalls above it stops early (see STALL_WINDOW)."""
     x = np.array(x0, float)
     r, J = rj(x)
     cost = float(r @ r)
@@ -26,7 +35,11 @@ def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 
         return x
     lam, nu = 1e-3, 2.0
     evals = 1
+    history = [cost]
     while evals < max_evals:
+        if target is not None and len(history) > STALL_WINDOW and cost > target and \
+                history[-STALL_WINDOW - 1] - cost < STALL_DECREASE * history[-STALL_WINDOW - 1]:
+            break
         g = J.T @ r
         if np.max(np.abs(g), initial=0.0) <= gtol:
             break
@@ -43,6 +56,7 @@ def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 
         r_new, J_new = rj(x_new)
         evals += 1
         c_new = float(r_new @ r_new)
+        history.append(min(cost, c_new) if np.isfinite(c_new) else cost)
         if np.isfinite(c_new) and c_new < cost:
             done = (np.linalg.norm(step) <= xtol * (np.linalg.norm(x) + xtol)
                     or cost - c_new <= ftol * cost)

@@ -105,3 +105,29 @@ def face_inward_distances(face, p_O) -> list:
         d = ca.mtimes(ca.DM(inward), p_O) - ca.DM(offset)
         return [d[i] for i in range(len(offset))]
     return [float(v) for v in inward @ np.asarray(p_O, float) - offset]
+
+
+def load_pivot(load, A_W: np.ndarray):
+    """The load's pivot: the edge of its ground face farthest from the lift point, as a point
+    and a unit axis oriented so that a positive rotation about it lifts A (world frame)."""
+    body = load.body
+    down = min(body.faces.values(), key=lambda f: float((load.R_WO @ f.normal_O)[2]))
+    V = down.vertices_O @ load.R_WO.T + load.p_WO
+    best = None
+    for a, b in zip(V, np.roll(V, -1, axis=0)):
+        e = (b - a) / np.linalg.norm(b - a)
+        off = (A_W - a) - ((A_W - a) @ e) * e
+        off[2] = 0.0
+        dist = float(np.linalg.norm(off))
+        if best is None or dist > best[0]:
+            best = (dist, a, e)
+    _, P, e_P = best
+    if np.cross(e_P, A_W - P)[2] < 0:
+        e_P = -e_P
+    return P, e_P
+
+
+def contact_friction(problem, a: str, b: str, default: float) -> float:
+    """Coulomb coefficient of a contact: the smaller of the two objects' own, else the world's."""
+    own = [problem.object(n).friction for n in (a, b) if problem.object(n).friction is not None]
+    return min(own) if own else default

@@ -5,6 +5,8 @@ seed's Algorithm 1 (``newConsts = state.consts ∪ action.consts``). Expressions
 """
 from __future__ import annotations
 
+import dataclasses
+import functools
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -20,6 +22,13 @@ class Var:
     name: str
     lo: float              # range random restarts sample from
     hi: float
+
+
+def _positive_part(v):
+    """max(0, v), written (v + |v|) / 2 so that a NaN stays NaN: CasADi's fmax(0, NaN) is 0,
+    which would count a condition that cannot be evaluated (a lever that misses the load)
+    as met."""
+    return 0.5 * (v + ca.fabs(v))
 
 
 @dataclass(frozen=True)
@@ -39,12 +48,18 @@ class Residual:
     capacity: bool = False  # what the robot can give (a joint torque): blamed only when the
                             # node is feasible without every capacity limit
 
-    def expr(self) -> ca.SX:
+    @functools.cached_property
+    def _expr(self) -> ca.SX:
         if self.op == "==":
             return (self.value - self.limit) / self.scale
         if self.op == "<=":
-            return ca.fmax(0, self.value - (self.limit - self.margin)) / self.scale
-        return ca.fmax(0, (self.limit + self.margin) - self.value) / self.scale
+            return _positive_part(self.value - (self.limit - self.margin)) / self.scale
+        return _positive_part((self.limit + self.margin) - self.value) / self.scale
+
+    def expr(self) -> ca.SX:
+        """The scaled violation the solver drives to zero (built once per residual: a child
+        node's model holds its parent's residuals)."""
+        return self._expr
 
     def violation(self, value: float) -> float:
         """How far a numeric value is from meeting the condition (0 when met), in its unit."""
@@ -103,6 +118,10 @@ class Model:
     steps: list[str] = field(default_factory=list)
     named: dict[str, ca.SX] = field(default_factory=dict)
     dead: int | None = None        # index of a constant residual that fails (see ``add``)
+    # Constraint uses left to build (``search.extend(defer_robot=True)``): the robot's pose
+    # and what follows it, built by ``search.complete`` once the design holds.
+    pending: list = field(default_factory=list)
+    design_stage: "Model | None" = None    # this model before ``search.complete``
 
     def child(self) -> "Model":
         return Model(self.problem, list(self.vars), list(self.syms), dict(self.poses),
@@ -110,6 +129,14 @@ class Model:
                      dict(self.quantities), list(self.contacts), dict(self.reports),
                      list(self.constraint_keys), list(self.constraint_uses), self.stage_split,
                      list(self.steps), dict(self.named))
+
+    @property
+    def nonlinear_placement(self) -> bool:
+        """Whether some placed object's pose is not affine in the variables (a free pose, a
+        yaw, a plank across an edge): the node cannot be a linear program."""
+        return any(p.kind in ("free", "across") or (p.kind in ("on_ground", "on")
+                                                     and p.turn is None)
+                   for p in self.placements.values())
 
     def design_only(self) -> "Model":
         """This model cut before its node's late constraints (the robot's pose, the stroke's
@@ -211,6 +238,120 @@ class Model:
                 and self.placements[pl.support].kind != "fixed":
             out.append(pl.support)
         return out
+
+    def place_across(self, name: str, bottom: str, tip: str, edge, at_W: np.ndarray,
+                     facing) -> bool:
+        """Rest plank ``name`` on its face ``bottom`` across the top ``edge`` (a Feature) of an
+        object already on the ground, square to the face ``facing`` (of a fixed object), with
+        its opposite face through the point ``at_W`` near its ``tip`` end: a lever under a
+        load's lift point. Returns False (placing nothing) where the geometry below does not
+        apply; the caller then places the object free.
+
+        Coordinates in which the contacts hold by construction (ENGINEERING.md measured this
+        kind of parametrisation ~5x faster than free poses with contact residuals, and the
+        search's restarts then start on the contact manifold instead of anywhere): with h the
+        facing face's horizontal outward normal, the fulcrum edge lies across h, level, at a
+        distance ``contact`` along h from the point; the plank lies in the vertical plane
+        through the point, touching the edge with its bottom face and the point with its top
+        face, which fixes its slope; ``bite`` is the point's distance from the tip end. The
+        fulcrum's own ground coordinates (u, v, yaw) become functions of ``contact`` in every
+        expression already built. Lateral offsets are fixed at the centre (the plank's centre
+        line through the point, crossing the edge at its middle): the lever's statics do not
+        depend on them (every force lies in that vertical plane and every moment is about an
+        axis across it), and each lateral condition is best met centred."""
+        prob = self.problem
+        f_name = edge.obj
+        pl_f = self.placements.get(f_name)
+        body = prob.object(name).body
+        fb = prob.object(f_name).body
+        load = prob.object(facing.obj)
+        if pl_f is None or pl_f.kind != "on_ground" or pl_f.turn is not None or not load.fixed:
+            return False
+        face = load.body.faces[facing.name]
+        n_W = load.R_WO @ face.normal_O
+        if abs(n_W[2]) > 1e-9 or body.shape != "box":
+            return False
+        h = np.array([n_W[0], n_W[1], 0.0]) / np.hypot(n_W[0], n_W[1])
+        e = np.cross([0.0, 0.0, 1.0], h)
+        # The fulcrum at yaw 0 on its base face, its base face centre at the origin.
+        Ra = R_align(fb.faces[pl_f.face].normal_O, np.array([0.0, 0.0, -1.0]))
+        ed = fb.edges[edge.name]
+        c_face = fb.faces[pl_f.face].center_O
+        p0, p1 = Ra @ (ed.p0_O - c_face), Ra @ (ed.p1_O - c_face)
+        scale = float(max(fb.extents_m))
+        if abs(p0[2] - p1[2]) > 1e-9 * scale:
+            return False
+        z_e = float(p0[2])
+        e1 = (p1 - p0) / np.linalg.norm(p1 - p0)
+        A = np.asarray(at_W, float)
+        dz = z_e - float(A[2])
+        # The fulcrum's body goes where the plank's underside rises away from the edge: towards
+        # the robot (+h) when the edge stands above the point, else towards the load.
+        side = 1.0 if dz >= 0 else -1.0
+        yaw = float(np.arctan2(e[1], e[0]) - np.arctan2(e1[1], e1[0]))
+        G = Ra @ (fb.com_O - c_face) - p0
+        if h @ (Rz(yaw) @ G) * side < -1e-9 * scale:
+            yaw += np.pi
+        yaw = float(np.arctan2(np.sin(yaw), np.cos(yaw)))
+        Rf = Rz(yaw)
+        e_edge = Rf @ e1
+        # The plank's section: thickness t across its bottom face, length L.
+        n_bot, n_tip = body.faces[bottom].normal_O, body.faces[tip].normal_O
+        t = float(body.extents_m[int(np.argmax(np.abs(n_bot)))])
+        L = float(body.extents_m[body.long_axis])
+        if abs(abs(n_tip[body.long_axis]) - 1) > 1e-9:
+            return False
+        depth = load.slot.depth_m if load.slot is not None else 0.02
+        plane_gap = float(h @ (A - (load.R_WO @ face.center_O + load.p_WO)))
+        x_c = self.new_var(f"{name}.contact", max(0.0, -plane_gap) + t, L)
+        b = self.new_var(f"{name}.bite", 0.0, depth)
+        hz = (ca.DM(h), ca.DM([0.0, 0.0, 1.0]))
+        # The underside's inward normal m (in the h-z plane) makes the edge line's distance
+        # from the point equal to t, on the side where the plank lies above the edge.
+        rho = ca.sqrt(x_c ** 2 + dz ** 2)
+        beta = ca.atan2(-dz, -x_c) - ca.acos(ca.fmin(t / rho, 1.0))
+        m_h, m_z = ca.cos(beta), ca.sin(beta)
+        d_W = m_z * hz[0] - m_h * hz[1]                  # tip -> effort end
+        m_W = m_h * hz[0] + m_z * hz[1]                  # bottom face -> top face
+        C = ca.DM(A) + x_c * hz[0] + dz * hz[1]          # where the edge crosses the plane
+        # The fulcrum: its edge's middle at C.
+        p0_W = C - (ed.length_m / 2) * ca.DM(e_edge)
+        uv = p0_W - ca.DM(Rf @ p0)
+        self.reparametrize(self.var_indices(f_name), [uv[0], uv[1], ca.SX(yaw)])
+        # The plank: tip face outward along -d, bottom face outward along -m.
+        B = np.column_stack([n_tip, n_bot, np.cross(n_tip, n_bot)])
+        R = ca.horzcat(-d_W, -m_W, ca.cross(d_W, m_W)) @ ca.DM(B.T)
+        p = ca.DM(A) + (L / 2 - b) * d_W - (t / 2) * m_W
+        self.poses[name] = (R, p)
+        self.placements[name] = Placement("across", bottom, f_name, None, None)
+        return True
+
+    def var_indices(self, name: str) -> list[int]:
+        """The variables of an object's placement (named ``name.*``), by index."""
+        return [i for i, v in enumerate(self.vars) if v.name.split(".")[0] == name]
+
+    def reparametrize(self, idx: list[int], new: list) -> None:
+        """Replace the variables at ``idx`` by expressions ``new`` (of other variables) in
+        everything built so far, and drop them."""
+        o = ca.vertcat(*[self.syms[i] for i in idx])
+        nw = ca.vertcat(*[ca.SX(v) for v in new])
+        sub = lambda e: ca.substitute(e, o, nw) if isinstance(e, ca.SX) else e  # noqa: E731
+        self.residuals = [dataclasses.replace(r, value=sub(r.value)) for r in self.residuals]
+        self.poses = {k: (sub(R), sub(p)) for k, (R, p) in self.poses.items()}
+        self.points = {k: sub(v) for k, v in self.points.items()}
+        self.quantities = {k: sub(v) for k, v in self.quantities.items()}
+        self.contacts = [{**c, "point": sub(c["point"])} for c in self.contacts]
+        self.reports = {k: {kk: sub(v) for kk, v in rep.items()} for k, rep in
+                        self.reports.items()}
+        self.named = {k: sub(v) for k, v in self.named.items()}
+        keep = [i for i in range(len(self.syms)) if i not in set(idx)]
+        self.vars = [self.vars[i] for i in keep]
+        self.syms = [self.syms[i] for i in keep]
+        for i, r in enumerate(self.residuals):
+            v = r.value
+            if self.dead is None and (not isinstance(v, ca.SX) or v.is_constant()) and \
+                    r.violation(float(ca.DM(v))) > TOL.check_slack:
+                self.dead = i
 
     def place_free(self, name: str) -> None:
         """A free pose: position and a quaternion normalised inside R(q); one residual fixes the

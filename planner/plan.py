@@ -76,7 +76,8 @@ def design_block(problem: Problem, model, x, path) -> dict:
                  "point": _num(model, x, c["point"]).tolist()} for c in model.contacts]
     constraints = [{"template": u["template"], "label": u["label"],
                     "args": {k: json_arg(v) for k, v in u["args"].items()}}
-                   for u in model.constraint_uses if not TEMPLATES[u["template"]].PRUNE]
+                   for u in model.constraint_uses if not (TEMPLATES[u["template"]].PRUNE
+                                                          or TEMPLATES[u["template"]].SEARCH_ONLY)]
     return {"roles": roles,
             "actions": [{"name": ga.action.name, "args": ga.args} for ga in path],
             "objects": objects, "contacts": contacts, "constraints": constraints}
@@ -188,6 +189,7 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
     plan["stats"] = {"time_s": time_s, "nodes_expanded": s.nodes_expanded, "solves": s.solves,
                      "restarts": s.restarts, "cache_hits": s.cache_hits,
                      "lp_solves": s.lp_solves, "constant_fails": s.constant_fails,
+                     "bound_refutations": s.bounds,
                      "margin_target": result.margin_target,
                      "restart_seeds": s.restart_seeds}
     plan["explanation"] = None if result.status is Status.SOLVED else explanation(result)
@@ -213,8 +215,8 @@ def explanation(result: SearchResult) -> dict:
     for a in tried:
         binding[a.constraint] = binding.get(a.constraint, 0) + 1
     summary = {
-        Status.INFEASIBLE: "every role assignment was tried and none met its constraints",
-        Status.INCOMPLETE: "the search stopped before trying every role assignment",
+        Status.INFEASIBLE: "every role assignment was tried and each is proven to fail",
+        Status.INCOMPLETE: "no design found, and no proof that there is none",
         Status.TIMEOUT: "the time budget ran out before a design was found",
     }[result.status]
     if result.reason:
@@ -229,7 +231,8 @@ def _attempt(a) -> dict:
     return {"roles": a.roles, "path": list(a.path), "failed_action": a.action,
             "constraint": a.constraint, "message": a.message,
             "best_residual": a.residual if np.isfinite(a.residual) else None, "seed": a.seed,
-            "skipped_by_cache": a.cached, "design_ok": a.design_ok}
+            "skipped_by_cache": a.cached, "design_ok": a.design_ok,
+            "proof": {"certificate": a.proof, "lm_runs": a.restarts}}
 
 
 ROUND_OFF = 1e-9

@@ -9,6 +9,7 @@ MINPACK when r and J come from one CasADi Function evaluated once per x, which i
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 import zlib
@@ -17,6 +18,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 from scipy.optimize import least_squares, linprog
+from scipy.stats import qmc
 
 from .lm import levenberg_marquardt
 from .model import Model, Residual
@@ -53,17 +55,32 @@ class SolveResult:
     feasible: bool
     x: np.ndarray | None           # the best point found (feasible or not)
     E: float                       # its total squared scaled violation
-    restarts: int                  # restarts run
-    seed: int | None               # the seed of the start that produced x
+    restarts: int                  # LM runs
+    seed: int | None               # the seed of the candidates that produced x
     seeds: list[int] = field(default_factory=list)
-    worst: Worst | None = None
+    worst: Worst | None = None     # set at once for the LP and constants; else see diagnose()
     timed_out: bool = False
     refusal: str | None = None      # why the re-check refused the last design that met r(x)=0
     method: str = "lm"              # lm | lp (solve_linear) | constant (a constant failed)
+    # What proves the node infeasible, when something does: "constant" (a condition decided
+    # by the discrete choices fails), "lp" (HiGHS: the linear program has no solution). None
+    # when its restarts merely failed, or the re-check refused what they found: evidence,
+    # not proof.
+    certificate: str | None = None
+    alternatives: list = field(default_factory=list)   # other designs found (``collect``)
+    _diagnosis: object = field(default=None, repr=False)
+
+    def diagnose(self) -> Worst | None:
+        """The condition the node cannot meet, computed on demand (a search that ends with a
+        design never asks): see ``_Diagnosis``."""
+        if self.worst is None and self._diagnosis is not None:
+            self.worst = self._diagnosis()
+            self._diagnosis = None
+        return self.worst
 
 
-# LM evaluations allowed per variable: converging restarts of the lever examples needed under
-# 10 per variable; the rest are stalled runs better spent on a new start.
+# LM evaluations allowed per variable: converging runs of the lever examples need under 10
+# per variable; the rest are stalled runs better spent on another start.
 MAX_EVALS_PER_VAR = 30
 # LM results are snapped to a grid of this fraction of each variable's range. scipy's MINPACK
 # (C, self-contained) returns results that differ in the last bits with the process's heap
@@ -74,36 +91,53 @@ MAX_EVALS_PER_VAR = 30
 # straddle a grid line, and every later step (E, the re-check, FCL) is deterministic in x.
 SNAP_FRACTION = 1e-7
 # A design that meets its constraints but fails the independent re-check earns its node
-# REFUSED_EXTRA more restarts, up to REFUSED_RESTARTS_FACTOR times its own restarts on top of
-# them: the whole stroke and the robot following it are checked only there (see README).
+# REFUSED_EXTRA more LM runs, up to REFUSED_RESTARTS_FACTOR times its own on top of them: the
+# whole stroke and the robot following it are checked only there (see README).
 REFUSED_EXTRA = 3
 REFUSED_RESTARTS_FACTOR = 3
 # Weight of the parent's constraints in a failed node's diagnosis solve.
 DIAGNOSIS_WEIGHT = 100.0
+# Candidate starts scored per LM run: LM runs from the best of them (lowest E), so a restart
+# starts where the constraints are nearly met rather than anywhere in the box. Scoring costs
+# one batched CasADi call (a few ns per operation and point); an LM run costs hundreds of
+# single calls plus Python per iteration.
+CANDIDATES_PER_VAR = 96
+MIN_CANDIDATES = 512            # a power of two (Sobol); a small box is still sampled densely
+MAX_CANDIDATES = 4096
+# Two starts closer than this (in units of each variable's range, max norm) are one basin:
+# the next start is the best candidate at least this far from every start already run.
+MIN_START_SEPARATION = 0.05
 
 
 class _Compiled:
     """r(x) and J(x) from one CasADi Function call, cached per x (scipy asks for them apart).
     Evaluated through ``Function.buffer()`` into preallocated numpy arrays, which avoids the
-    per-call DM conversions (half the time of a plain call in ENGINEERING.md's measurement)."""
+    per-call DM conversions (half the time of a plain call in ENGINEERING.md's measurement).
+    ``batch`` scores many points with one call of the residuals mapped over them."""
 
-    def __init__(self, model: Model, weights: np.ndarray | None = None):
+    def __init__(self, model: Model, params: list[ca.SX] | None = None):
+        """``params``: symbols the residuals depend on besides the model's variables, held at
+        values set with ``set_params`` (a part of a node solved with the rest held)."""
         x = model.x
+        p = ca.vertcat(*params) if params else ca.SX(0, 1)
         r = ca.vertcat(*[res.expr() for res in model.residuals])
-        if weights is not None:
-            r = r * ca.DM(weights)
         self.n, self.m = x.numel(), r.numel()
         span = np.array([v.hi - v.lo for v in model.vars], dtype=float)
         # A power-of-two grid ~SNAP_FRACTION of each variable's range (see ``_lm``).
         self.grid = np.exp2(np.floor(np.log2(np.maximum(span, 1e-6) * SNAP_FRACTION)))
-        self.f = ca.Function("rj", [x], [r, ca.densify(ca.jacobian(r, x))])
-        self.values = ca.Function("values", [x], [ca.vertcat(*[res.value for res in
-                                                               model.residuals])])
+        self.f = ca.Function("rj", [x, p], [r, ca.densify(ca.jacobian(r, x))])
+        self._r = ca.Function("r", [x, p], [r])
+        self._maps: dict[int, ca.Function] = {}
+        self._values = ca.Function("values", [x, p], [ca.vertcat(*[res.value for res in
+                                                                   model.residuals])])
+        self.w = np.ones(self.m)
         self._xbuf = np.zeros(self.n)
+        self._pbuf = np.zeros(p.numel())
         self._rbuf = np.zeros(self.m)
         self._Jbuf = np.zeros(self.m * self.n)          # column-major, as CasADi stores it
         self._buf, self._run = self.f.buffer()
         self._buf.set_arg(0, memoryview(self._xbuf))
+        self._buf.set_arg(1, memoryview(self._pbuf))
         self._buf.set_res(0, memoryview(self._rbuf))
         self._buf.set_res(1, memoryview(self._Jbuf))
         self._x = None
@@ -112,13 +146,30 @@ class _Compiled:
         self._r_out = np.zeros(self.m + pad)
         self._J_out = np.zeros((self.m + pad, self.n))
 
+    def set_params(self, values) -> None:
+        self._pbuf[:] = values
+        self._x = None
+
+    def values(self, x):
+        return self._values(x, self._pbuf)
+
+    def weighted(self, w: np.ndarray) -> "_Compiled":
+        """The same residuals, each multiplied by its weight (the diagnosis solves): the
+        CasADi Function is shared, the weights are applied to its numbers."""
+        out = object.__new__(_Compiled)
+        out.__dict__.update(self.__dict__)
+        out.w = np.asarray(w, float)
+        out._x = None
+        out._r_out, out._J_out = self._r_out.copy(), self._J_out.copy()
+        return out
+
     def _eval(self, x):
         if self._x is None or not np.array_equal(x, self._x):
             self._xbuf[:] = x
             self._run()
             self._x = x.copy()
-            self._r_out[: self.m] = self._rbuf
-            self._J_out[: self.m] = self._Jbuf.reshape(self.n, self.m).T
+            self._r_out[: self.m] = self._rbuf * self.w
+            self._J_out[: self.m] = self._Jbuf.reshape(self.n, self.m).T * self.w[:, None]
             self.calls += 1
 
     def r(self, x):
@@ -128,6 +179,54 @@ class _Compiled:
     def J(self, x):
         self._eval(x)
         return self._J_out.copy()
+
+    def batch_E(self, X: np.ndarray) -> np.ndarray:
+        """E (sum of squared residuals) at each row of X (k, n); inf where not finite."""
+        k = len(X)
+        if k not in self._maps:
+            self._maps[k] = self._r.map(k, [False, True], [False])   # params shared
+        R = np.array(self._maps[k](X.T, self._pbuf)).reshape(self.m, k) * self.w[:, None]
+        with np.errstate(over="ignore", invalid="ignore"):
+            E = np.sum(R * R, axis=0)
+        E[~np.isfinite(E)] = np.inf
+        return E
+
+
+# How far inside its limit the robust pass of a design (``robust_model``) aims each
+# inequality: lengths (m), and forces as a fraction of their scale (the force limit's tenth).
+ROBUST_MARGIN_M = 0.005
+ROBUST_MARGIN_SCALE = 0.2
+
+
+def push_inside(model: Model, x: np.ndarray, tol: Tolerances = TOL) -> np.ndarray:
+    """A design moved inside its conditions where it can be, from one on their edge: one LM
+    run on the model with every inequality's margin raised to ROBUST_MARGIN_M (lengths) or
+    ROBUST_MARGIN_SCALE of its scale (other units), whose least-squares compromise is kept if
+    it still meets the model's own conditions. The conditions the design stage samples (the
+    stroke's every sixth step) then hold between the samples too, where the re-check looks
+    (measured: most of the 100 kg example's refusals were a centre of pressure a few
+    millimetres out between samples)."""
+    robust = getattr(model, "_robust", None)
+    if robust is None:
+        robust = model.child()
+        robust.residuals = [dataclasses.replace(
+            r, margin=max(r.margin, ROBUST_MARGIN_M if r.unit == "m"
+                          else ROBUST_MARGIN_SCALE * r.scale)) if r.op != "==" else r
+            for r in model.residuals]
+        model._robust = robust
+    x_r, _ = _lm(compiled(robust), x)
+    r = compiled(model).r(x_r)
+    return x_r if np.all(np.isfinite(r)) and math.fsum(r * r) <= tol.feasible_E else x
+
+
+def compiled(model: Model) -> _Compiled:
+    """The model's compiled residuals, built once per model (a node solved in stages, or
+    tried with several designs, asks again)."""
+    c = getattr(model, "_compiled", None)
+    if c is None or c.m != len(model.residuals) or c.n != len(model.vars):
+        c = _Compiled(model)
+        model._compiled = c
+    return c
 
 
 def restart_seed(problem_seed: int, node_key: str, k: int) -> int:
@@ -143,30 +242,58 @@ def sample(model: Model, seed: int) -> np.ndarray:
     return np.array([rng.uniform(v.lo, v.hi) for v in model.vars])
 
 
-# Relative sizes of the perturbations of the warm start, tried in turn.
+# Relative sizes of the perturbations of the warm start in the candidate pool.
 LOCAL_SCALES = (0.02, 0.05, 0.1, 0.2, 0.4)
 
 
-def start_point(model: Model, seed: int, x_warm: np.ndarray | None, k: int) -> np.ndarray:
-    """Restart k: with a warm start, every other restart perturbs it by a growing fraction of
-    each variable's range (the parent's design is often nearly right: a local search around it
-    finds a child far more often than a start anywhere); the others sample the whole box, which
-    keeps the search from depending on the parent's particular solution."""
-    if x_warm is None or k % 2 == 0:
-        return sample(model, seed)
+def candidates(model: Model, seed: int, warm: dict[str, float] | None, count: int
+               ) -> np.ndarray:
+    """``count`` candidate starts (rows), drawn with one seeded generator: half spread over
+    the variables' sampling box (a scrambled Sobol sequence: a thin feasible region is hit
+    as often by every seed, where independent uniform draws leave gaps); with a warm start
+    (the parent's solution, by variable name), the warm point itself, a quarter with the
+    parent's values and the new variables drawn (the parent's design is often nearly
+    right), and a quarter with the parent's values perturbed by a growing fraction of each
+    range (which keeps the search from depending on the parent's particular solution)."""
     rng = np.random.default_rng(seed)
-    span = np.array([v.hi - v.lo for v in model.vars])
-    scale = LOCAL_SCALES[min(k // 2, len(LOCAL_SCALES) - 1)]
-    return x_warm + rng.normal(0.0, 1.0, len(span)) * scale * span
+    lo = np.array([v.lo for v in model.vars])
+    hi = np.array([v.hi for v in model.vars])
+    n = len(lo)
+    m = int(np.ceil(np.log2(max(count, 2))))
+    spread = qmc.Sobol(n, scramble=True, seed=rng).random_base2(m)[:count]
+    X = lo + spread * (hi - lo)
+    if warm:
+        known = np.array([v.name in warm for v in model.vars])
+        x_w = np.array([warm.get(v.name, 0.0) for v in model.vars])
+        quarter = count // 4
+        cond = X[count // 2: count // 2 + quarter]
+        cond[:, known] = x_w[known]
+        pert = X[count // 2 + quarter:]
+        scale = np.array(LOCAL_SCALES)[rng.integers(0, len(LOCAL_SCALES), len(pert))]
+        pert[:, known] = x_w[known] + rng.normal(0.0, 1.0, (len(pert), known.sum())) * \
+            scale[:, None] * (hi - lo)[known]
+        if known.all():
+            X[-1] = x_w
+    return X
 
 
 def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
-               warm: np.ndarray | None = None, deadline: float | None = None,
+               warm: dict[str, float] | None = None, deadline: float | None = None,
                tol: Tolerances = TOL, accept=None, inherited: int = 0,
-               finite_differences: bool = False, linear: bool = True) -> SolveResult:
-    """Try the warm start (parent's solution extended with samples) and then ``restarts``
-    seeded random starts; stop at the first whose E <= tol.feasible_E and which ``accept``
-    (the final design's independent re-check, at goal nodes) does not refuse.
+               finite_differences: bool = False, linear: bool = True,
+               scored: bool = True, by_parts: bool = False, parts_only: bool = False,
+               collect: int = 1, hint: dict[str, float] | None = None) -> SolveResult:
+    """LM runs from the best of many scored candidate starts (``candidates``), at most
+    ``1 + restarts`` of them; stop at the first whose E <= tol.feasible_E and which
+    ``accept`` (the final design's independent re-check, at goal nodes) does not refuse.
+    ``warm`` maps variable names to the parent's solution. Without ``scored`` (the naive
+    baseline) the starts are the seed's plain restarts: the warm start, then uniform samples.
+    With ``by_parts``, the variables ``warm`` does not give are first solved in independent
+    groups with the warm ones held (``_solve_parts``: the robot's two poses, each alone),
+    and the whole from what they give; with ``parts_only`` too, nothing else is tried.
+    ``collect`` > 1 keeps going after the first design, up to that many distinct ones
+    (``SolveResult.alternatives``), within the same LM runs. ``hint`` (by name) seeds the
+    parts' starts with an earlier solution of theirs (a design being polished).
 
     First, the cheap part: a residual that is a constant (a height fixed by the discrete
     choices) and fails makes the node infeasible with no solve. With ``linear``, a node whose
@@ -174,81 +301,216 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     if model.dead is not None:
         r = model.residuals[model.dead]
         return SolveResult(False, None, np.inf, 0, None, worst=Worst(r, float(ca.DM(r.value))),
-                           method="constant")
+                           method="constant", certificate="constant")
     form = affine_form(model)
     if form.failed_constant is not None:
         i = form.failed_constant
         return SolveResult(False, None, np.inf, 0, None, worst=Worst(
-            model.residuals[i], float(form.c[i])), method="constant")
+            model.residuals[i], float(form.c[i])), method="constant", certificate="constant")
     if linear and form.A is not None:
         return solve_linear(model, form, accept, inherited, tol)
-    comp = _Compiled(model)
-    starts: list[tuple[int | None, np.ndarray | None]] = []
-    x_warm = None
-    if warm is not None:
-        # The warm start's new variables are sampled too: its seed says from what.
-        warm_seed = restart_seed(problem_seed, node_key, -1)
-        x_warm = sample(model, warm_seed)
-        x_warm[: len(warm)] = warm
-        starts.append((warm_seed, x_warm))
-    seeds = [restart_seed(problem_seed, node_key, k) for k in range(restarts)]
-    starts += [(s, None) for s in seeds]
+    comp = compiled(model)
     best = SolveResult(False, None, np.inf, 0, None)
-    used: list[int] = []
-    k = 0
-    while k < len(starts):
-        seed, x0 = starts[k]
+    if not comp.n:
+        return _no_variables(model, comp, best, accept, tol)
+    pool_seed = restart_seed(problem_seed, node_key, -1)
+    best.seeds = [pool_seed]
+    x_p = None
+    if by_parts and warm:
+        # The groups' solutions first (also when a group failed: its best point is still a
+        # start near the rest's solution).
+        x_p = _solve_parts(model, warm, problem_seed, node_key, restarts, deadline, tol,
+                           hint)
+        if parts_only:
+            if x_p is not None:
+                x_p = np.round(x_p / comp.grid) * comp.grid
+                r = comp.r(x_p)
+                best.x, best.E = x_p, math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf
+                if best.E <= tol.feasible_E:
+                    verdict = True if accept is None else accept(x_p)
+                    best.feasible = bool(verdict)
+                    best.refusal = None if verdict else getattr(verdict, "reason", None)
+            return best
+    if scored:
+        count = min(MAX_CANDIDATES, max(MIN_CANDIDATES, CANDIDATES_PER_VAR * comp.n))
+        X = candidates(model, pool_seed, warm, count)
+        order = list(np.argsort(comp.batch_E(X), kind="stable"))
+    else:
+        X = np.array([sample(model, restart_seed(problem_seed, node_key, k))
+                      for k in range(1 + restarts * (1 + REFUSED_RESTARTS_FACTOR))])
+        if warm:
+            X[0] = [warm.get(v.name, X[0, i]) for i, v in enumerate(model.vars)]
+        order = list(range(len(X)))
+    if x_p is not None:
+        X = np.vstack([x_p, X])
+        order = [0] + [i + 1 for i in order]
+    span = np.array([max(v.hi - v.lo, 1e-12) for v in model.vars])
+    # A node of few variables has its box covered by the scored candidates: LM from the best
+    # few distinct ones decides it as well as from many (2 + 2n runs; all of them for the
+    # unscored baseline).
+    budget = 1 + restarts if not scored else min(1 + restarts, 2 + 2 * comp.n)
+    used: list[np.ndarray] = []
+    found: list[tuple[np.ndarray, float]] = []
+    while order and best.restarts < budget:
         if deadline is not None and time.monotonic() > deadline:
             best.timed_out = True
             break
-        if x0 is None:
-            x0 = start_point(model, seed, x_warm, k)
-            used.append(seed)
-        x, E = _lm(comp, x0, finite_differences)
+        i = order.pop(0)
+        if scored and any(np.max(np.abs(X[i] - u) / span) < MIN_START_SEPARATION for u in used):
+            continue
+        used.append(X[i])
+        x, E = _lm(comp, X[i], finite_differences)
         best.restarts += 1
         if E < best.E:
-            best.x, best.E, best.seed = x, E, seed
+            best.x, best.E, best.seed = x, E, pool_seed
         if E <= tol.feasible_E:
+            if any(np.max(np.abs(x - y) / span) < MIN_START_SEPARATION for y, _ in found):
+                continue
             verdict = True if accept is None else accept(x)
             if verdict:
-                best.feasible, best.x, best.E, best.seed = True, x, E, seed
-                break
+                found.append((x, E))
+                if len(found) >= collect:
+                    break
+                continue
             # The constraints hold but the re-check (the stroke, FCL) refused: that check
-            # gets restarts of its own.
+            # gets LM runs of its own.
             best.refusal = getattr(verdict, "reason", None) or best.refusal
-            if len(starts) < (1 + REFUSED_RESTARTS_FACTOR) * (restarts + 1):
-                extra = len(starts) - (1 if warm is not None else 0)
-                starts += [(restart_seed(problem_seed, node_key, extra + i), None)
-                           for i in range(REFUSED_EXTRA)]
-        k += 1
-    best.seeds = used
-    if best.feasible or best.x is None:
+            budget = min(budget + REFUSED_EXTRA, (1 + REFUSED_RESTARTS_FACTOR) * (1 + restarts))
+    if found:
+        best.feasible, (best.x, best.E) = True, found[0]
+        best.alternatives = [x for x, _ in found[1:]]
         return best
-    best.worst = worst_condition(model, comp, best.x)
-    if warm is not None and inherited:
-        # Say what the new action cannot meet while what its parent met still holds: the
-        # least-squares compromise of the restarts above bends the parent's geometry instead.
-        # A joint's range is held too: a robot can fall short of torque, never of a range.
+    if best.x is None:
+        return best
+    x0 = X[0] if warm else best.x
+    best._diagnosis = _Diagnosis(model, comp, best.x, x0 if warm and inherited else None,
+                                 inherited)
+    return best
+
+
+def _solve_parts(model: Model, warm: dict[str, float], problem_seed: int, node_key: str,
+                 restarts: int, deadline, tol, hint: dict[str, float] | None = None
+                 ) -> np.ndarray | None:
+    """The variables ``warm`` does not give, with those it gives held, split into groups no
+    residual joins (the Jacobian's sparsity), each solved on its own: a small problem each
+    instead of one large one (the push node's two robot poses are 6 variables and ~160
+    residuals apiece against 15 and ~600 together). Returns the whole point (a group that
+    found no solution gives its best), or None if there is nothing to split."""
+    names = [v.name for v in model.vars]
+    x = np.array([warm.get(n, 0.0) for n in names])
+    held = [i for i, n in enumerate(names) if n in warm]
+    parts = _parts(model, tuple(n in warm for n in names))
+    if parts is None:
+        return None
+    for g, (idx, part) in enumerate(parts):
+        comp = compiled(part)
+        comp.set_params(x[held])
+        part_hint = {v.name: hint[v.name] for v in part.vars if v.name in hint} if hint \
+            else None
+        sol = solve_node(part, f"{node_key} ; part {g}", problem_seed, restarts,
+                         warm=part_hint or None, deadline=deadline, tol=tol, linear=False)
+        if sol.x is not None:
+            x[idx] = sol.x
+    return x
+
+
+def _parts(model: Model, known: tuple[bool, ...]):
+    """The groups of ``_solve_parts`` for the variables not ``known``, built once per model:
+    [(variable indices, a Model of the group's variables and residuals whose compiled form
+    takes the known variables as parameters)]."""
+    cache = model.__dict__.setdefault("_parts_cache", {})
+    if known in cache:
+        return cache[known]
+    free = [i for i, k in enumerate(known) if not k]
+    held = [i for i, k in enumerate(known) if k]
+    if not free or not held:
+        cache[known] = None
+        return None
+    r = ca.vertcat(*[res.value for res in model.residuals])
+    xf = ca.vertcat(*[model.syms[i] for i in free])
+    rows, cols = ca.jacobian_sparsity(r, xf).get_triplet()
+    # Union-find over the free variables, joined by every residual that uses two of them.
+    parent = list(range(len(free)))
+
+    def root(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+    by_row: dict[int, list[int]] = {}
+    for i, j in zip(rows, cols):
+        by_row.setdefault(i, []).append(j)
+    for js in by_row.values():
+        for j in js[1:]:
+            parent[root(j)] = root(js[0])
+    groups: dict[int, list[int]] = {}
+    for j in range(len(free)):
+        groups.setdefault(root(j), []).append(j)
+    params = [model.syms[i] for i in held]
+    out = []
+    for g, js in sorted(groups.items()):
+        idx = [free[j] for j in js]
+        part = Model(model.problem)
+        part.vars = [model.vars[i] for i in idx]
+        part.syms = [model.syms[i] for i in idx]
+        part.residuals = [model.residuals[i] for i in sorted(by_row)
+                          if root(by_row[i][0]) == g]
+        part._compiled = _Compiled(part, params)
+        out.append((idx, part))
+    cache[known] = out
+    return out
+
+
+def _no_variables(model, comp, best, accept, tol) -> SolveResult:
+    """A node with every variable fixed by its choices: its residuals are numbers."""
+    x = np.zeros(0)
+    r = comp.r(x)
+    best.x, best.E, best.restarts = x, float(np.sum(r * r)), 0
+    if best.E <= tol.feasible_E:
+        verdict = True if accept is None else accept(x)
+        if verdict:
+            best.feasible = True
+            return best
+        best.refusal = getattr(verdict, "reason", None)
+    best.worst = worst_condition(model, comp, x)
+    return best
+
+
+class _Diagnosis:
+    """What a failed node cannot meet: the condition farthest from met at its best point, or,
+    with the parent's conditions held (``inherited`` of them, weighted DIAGNOSIS_WEIGHT), what
+    the new action's conditions cannot meet while the parent's design holds: the least-squares
+    compromise of the restarts bends the parent's geometry instead. Run only when asked (an
+    explanation is written), never on a search that finds a design."""
+
+    def __init__(self, model, comp, x_best, x_warm, inherited):
+        self.model, self.comp, self.x_best = model, comp, x_best
+        self.x_warm, self.inherited = x_warm, inherited
+
+    def __call__(self) -> Worst | None:
+        model, comp = self.model, self.comp
+        best = worst_condition(model, comp, self.x_best)
+        if self.x_warm is None:
+            return best
         w = np.ones(comp.m)
-        w[:inherited] = DIAGNOSIS_WEIGHT
+        w[: self.inherited] = DIAGNOSIS_WEIGHT
+        # A joint's range is held too: a robot can fall short of torque, never of a range.
         w[[i for i, r in enumerate(model.residuals) if r.hard]] = DIAGNOSIS_WEIGHT
         caps = [i for i, r in enumerate(model.residuals) if r.capacity]
-        x0 = starts[0][1]
+        x0 = self.x_warm
         if caps:
             # Is it what the robot can give, or where it can be? Without its capacity limits
             # (torques): if the rest can be met, hold all of it and bend only the torques.
             w0 = w.copy()
             w0[caps] = 0.0
-            x1, E1 = _lm(_Compiled(model, w0), x0)
-            if E1 <= tol.feasible_E:
+            x1, E1 = _lm(comp.weighted(w0), x0)
+            if E1 <= TOL.feasible_E:
                 w = np.full(comp.m, DIAGNOSIS_WEIGHT)
                 w[caps] = 1.0
                 x0 = x1
-        x, E = _lm(_Compiled(model, w), x0)
+        x, E = _lm(comp.weighted(w), x0)
         worst = worst_condition(model, comp, x) if np.isfinite(E) else None
-        if worst is not None and np.isfinite(worst.value):
-            best.worst = worst
-    return best
+        return worst if worst is not None and np.isfinite(worst.value) else best
 
 
 def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
@@ -265,7 +527,8 @@ def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
             x = x0
     else:
         x = levenberg_marquardt(lambda z: (comp.r(z), comp.J(z)), x0,
-                                max_evals=MAX_EVALS_PER_VAR * (comp.n + 1))
+                                max_evals=MAX_EVALS_PER_VAR * (comp.n + 1),
+                                target=TOL.feasible_E)
     x = np.round(x / comp.grid) * comp.grid
     r = comp.r(x)
     E = math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf   # exact, order-independent
@@ -293,6 +556,9 @@ class AffineForm:
 
 
 def affine_form(model: Model) -> AffineForm:
+    if model.nonlinear_placement:
+        # Not affine, whatever the templates; a failing constant was caught by Model.add.
+        return AffineForm(None, np.zeros(0), None)
     x = model.x
     n = x.numel()
     if not model.residuals:
@@ -380,6 +646,7 @@ def solve_linear(model: Model, form: AffineForm, accept=None, inherited: int = 0
     if lp.status != 2:          # not a proof either way (iteration limit, numerics)
         raise ArithmeticError(f"HiGHS could not decide the node's LP: {lp.message}")
     out.x, out.worst = _elastic(A, c, res, bounds, eq, ineq, inherited)
+    out.certificate = "lp"
     return out
 
 

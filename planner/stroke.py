@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .lm import levenberg_marquardt
-from .mechanics import LeverInput, face_inward_distances, lever_statics
+from .mechanics import LeverInput, face_inward_distances, lever_statics, support_reaction
 
 # Steps of the load's tilt from lift-off to tip-over; reach is re-solved every REACH_EVERY.
 STEPS = 48
@@ -32,6 +32,9 @@ REACH_EVERY = 6
 IK_GRID = 2.0 ** -24
 # The stroke pose search aims this far under each nominal torque (the check allows 1.0).
 TORQUE_AIM = 0.97
+# A step's pose search whose cost (residuals in mm, see ``_ik_function``) ends above this is
+# tried again from the braked push posture.
+IK_RETRY_COST = 1e-6
 
 
 def rot(e: np.ndarray, a: float) -> np.ndarray:
@@ -208,8 +211,48 @@ def run(s: Setup, reach=None) -> dict:
     return out
 
 
+def samples(s: Setup, k: int) -> list[dict]:
+    """The states at which ``constraints.lever.StrokeStatics`` holds its conditions, in
+    numpy: every (STEPS // k)-th step of the stroke, each contact taken with the turn nearest
+    0 rather than continued from the step before. Per sample: whether the lever reaches the
+    load, its lowest corner, its deepest corner into the slot, the statics' moment arms and
+    hand force and, for the fulcrum, how far friction and the centre of pressure are from
+    failing (positive: failing)."""
+    q = s.q
+    theta_star = tip_over_angle(q.P, q.e_P, q.c_M)
+    e_C = q.e_C * np.sign(np.cross(q.e_C, q.A - q.C)[2])
+    q = LeverInput(**{**q.__dict__, "e_C": e_C})
+    s = Setup(**{**s.__dict__, "q": q})
+    every = max(1, STEPS // k)
+    out = []
+    for step in range(every, STEPS + 1, every):
+        theta = theta_star * step / STEPS
+        c = _contact(s, theta, 0.0)
+        if c is None:
+            out.append({"theta": theta, "reaches": False})
+            continue
+        phi, A, n, _ = c
+        R = rot(e_C, phi)
+        pose = lambda X: q.C + (np.atleast_2d(X) - q.C) @ R.T            # noqa: E731
+        corners = pose(s.corners_W)
+        RP = rot(q.e_P, theta)
+        st = lever_statics(LeverInput(**{**q.__dict__, "A": A, "n": n, "G_L": pose(q.G_L)[0],
+                                         "c_M": q.P + RP @ (q.c_M - q.P), "H": pose(q.H)[0]}))
+        F_g, cx, cy, horiz = support_reaction(st["R"], q.C, s.G_f, s.m_f, q.g)
+        cop_O = s.fulcrum_R.T @ (np.array([cx, cy, 0.0]) - s.fulcrum_p)
+        out.append({
+            "theta": theta, "reaches": True, "lowest_m": float(corners[:, 2].min()),
+            "deepest_m": (float(_depth(s, theta, corners).max()) if s.slot is not None
+                          else None),
+            "tau_push": float(st["tau_push"]), "tau_hand": float(st["tau_hand"]),
+            "hand_force_N": float(st["hand_force"]),
+            "fulcrum_friction_excess_N": float(st["R_t"] - q.mu_fulcrum * st["R_n"]),
+            "fulcrum_cop_inside_m": float(min(face_inward_distances(s.fulcrum_base, cop_O))),
+            "ground_friction_excess_N": float(horiz + s.mu_ground * F_g[2])})
+    return out
+
+
 def _fulcrum_stays(s: Setup, R_on_lever, worst) -> None:
-    from .mechanics import support_reaction
     F, cx, cy, horiz = support_reaction(R_on_lever, s.q.C, s.G_f, s.m_f, s.q.g)
     cop_O = s.fulcrum_R.T @ (np.array([cx, cy, 0.0]) - s.fulcrum_p)
     worst["cop"] = min(worst["cop"], float(min(face_inward_distances(s.fulcrum_base, cop_O))))
@@ -239,6 +282,8 @@ def robot_reach(plan: dict):
     state = {"z": np.array([base0[0], base0[1]] + ([lean0] if balancing else []) + list(q0),
                            float)}
     nb = 2 + balancing
+    braked = np.array([False] * nb + [j.braked for j in chain.joints])
+    z0_posture = state["z"].copy()
 
     def config(z):
         return (z[0], z[1], yaw), (z[2] if balancing else 0.0), np.asarray(z[nb:], float)
@@ -249,6 +294,14 @@ def robot_reach(plan: dict):
             r, J = f_ik(z, par)
             return np.asarray(r).ravel(), np.asarray(J)
         z = levenberg_marquardt(rj, state["z"], max_evals=400)
+        if np.sum(rj(z)[0] ** 2) > IK_RETRY_COST:
+            # Continued from the step before, the free arm can wander into a local minimum
+            # (the lean at its limit, the hand short by millimetres): try again with the arm
+            # back in its braked push posture, from which the planner's own end-of-stroke
+            # pose was found, and keep the better.
+            z1 = levenberg_marquardt(rj, np.where(braked, z0_posture, z), max_evals=400)
+            if np.sum(rj(z1)[0] ** 2) < np.sum(rj(z)[0] ** 2):
+                z = z1
         state["z"] = np.round(z / IK_GRID) * IK_GRID
         b, lean, q = config(state["z"])
         p = hand_point(chain, b, lean, q)

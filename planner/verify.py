@@ -386,6 +386,42 @@ def _lever_stroke(sc, a, label):
                   e["inside_m"], ">=", 0.0, t.contact_m)]
 
 
+def _stroke_statics(sc, a, label):
+    from .stroke import samples
+    setup, _, _ = lever_setup(sc, a)
+    t = sc.tol
+    fmax = float(a["max_force"])
+    slack = t.check_slack * fmax
+    st = samples(setup, int(a["samples"]))
+    out = [Check(f"{label}: lever reaches the load at every sample", float(all(
+        x["reaches"] for x in st)), "==", 1.0, 0.0)]
+    st = [x for x in st if x["reaches"]]
+    if not st:
+        return out
+    pushed = [x for x in st if x["hand_force_N"] > 0]
+    worst = lambda key, f=max, xs=st: f(x[key] for x in xs) if xs else None  # noqa: E731
+    out += [Check(f"{label}: lowest lever corner at the samples (m)", worst("lowest_m", min),
+                  ">=", 0.0, t.penetration_m),
+            Check(f"{label}: tip force's arm about the pivot at the samples (m, least)",
+                  worst("tau_push", min), ">=", 0.0, t.check_slack),
+            Check(f"{label}: push's arm about the fulcrum at the samples (m, least)",
+                  worst("tau_hand", min), ">=", 0.0, t.check_slack),
+            Check(f"{label}: hand force at the samples (N, peak)", worst("hand_force_N"), "<=",
+                  fmax, slack)]
+    if setup.slot is not None:
+        out.append(Check(f"{label}: deepest lever corner in the slot at the samples (m)",
+                         worst("deepest_m"), "<=", setup.slot.depth_m, t.penetration_m))
+    if pushed:
+        out += [Check(f"{label}: fulcrum friction beyond what it has, while pushing (N)",
+                      worst("fulcrum_friction_excess_N", xs=pushed), "<=", 0.0, slack),
+                Check(f"{label}: fulcrum centre of pressure inside its base, while pushing "
+                      f"(m)", worst("fulcrum_cop_inside_m", min, pushed), ">=", 0.0,
+                      t.check_slack),
+                Check(f"{label}: fulcrum ground friction beyond what it has, while pushing "
+                      f"(N)", worst("ground_friction_excess_N", xs=pushed), "<=", 0.0, slack)]
+    return out
+
+
 def _mu(sc, a, b, default):
     own = [sc.plan["scene"]["objects"][n].get("friction") for n in (a, b)]
     own = [m for m in own if m is not None]
@@ -412,7 +448,7 @@ VERIFIERS = {"com_over_face": _com_over_face, "edge_on_face": _edge_on_face,
              "min_distance": _min_distance, "above_ground": _above_ground,
              "reach_band": _reach_band, "lever_moment": _lever_moment,
              "square_to_face": _square_to_face, "clear_of": _clear_of, "in_slot": _in_slot,
-             "lever_stroke": _lever_stroke,
+             "lever_stroke": _lever_stroke, "stroke_statics": _stroke_statics,
              "reachable": lambda sc, a, label: verify_reachable(sc, a, label, Check)}
 VERIFIERS.update({name: partial(f, Check=Check) for name, f in STRUCTURE_VERIFIERS.items()})
 

@@ -80,25 +80,22 @@ def test_robot_driven_into_the_load_fails(plan100):
     assert any(": collision: robot clear" in n for n in _failed(bad))
 
 
-def test_short_plank_is_infeasible_by_reach():
-    out = solve_file(EXAMPLES / "krang_lever_short_plank_no_reach.yaml")
-    assert out.exit_code == 10
-    ex = out.plan["explanation"]
-    # Designs that work mechanically at lift-off: Krang cannot reach them, or (where it can)
-    # the whole stroke fails.
-    pushes = [a for a in ex["attempts"] if a["design_ok"] and a["failed_action"].startswith("push")]
-    assert any(a["constraint"].startswith("reachable: hand off") for a in pushes)
-    assert all(a["constraint"].startswith(("reachable: hand off", "lever_moment: stroke"))
-               for a in pushes)
+def test_short_plank_has_a_steep_design():
+    # Once "proven infeasible" by restarts that all failed: a steep lever works.
+    out = solve_file(EXAMPLES / "krang_lever_short_plank_steep.yaml")
+    assert out.exit_code == 0
+    assert out.plan["verification"]["ok"]
+    assert out.plan["mechanics"]["lever"]["angle_rad"] > 0.4
 
 
-def test_weak_arm_is_infeasible_by_torque():
+def test_weak_arm_fails_on_torque_without_a_proof():
     out = solve_file(EXAMPLES / "weak_arm_torque_bound.yaml")
     ex = out.plan["explanation"]
-    assert out.exit_code == 10
+    assert out.exit_code == 12
     assert ex["closest"]["constraint"].startswith("reachable: torque")
-    pushes = [a for a in ex["attempts"] if a["design_ok"] and a["failed_action"].startswith("push")]
-    assert pushes and all(a["constraint"].startswith("reachable: torque") for a in pushes)
+    unproven = [a for a in ex["attempts"] if a["proof"]["certificate"] is None]
+    assert unproven and all(a["proof"]["lm_runs"] > 0 for a in unproven)
+    assert any(a["proof"]["certificate"] == "bound" for a in ex["attempts"])
 
 
 def test_show_writes_a_picture(plan100, run, tmp_path):

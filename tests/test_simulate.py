@@ -92,13 +92,20 @@ def test_simulate_command_exit_codes(plans, run, tmp_path):
 
 
 def _without_stroke_domain(tmp_path):
-    """The lever domain with its stroke constraint cut out: the seed's initial-moment planner."""
+    """The lever domain with its stroke constraints cut out: the seed's initial-moment
+    planner."""
     from planner.resources import domains_dir
     text = (domains_dir() / "lever.yaml").read_text()
     start = text.index("      # The lever can finish the stroke")
     end = text.index("  - name: push")
+    text = text[:start] + "\n" + text[end:]
+    start = text.index("      # The same through the stroke")
+    end = text.index("      - reachable: {lever: $l}")
+    text = text[:start] + text[end:]
+    start = text.index("      # Where the robot's part of the stroke ends")
+    text = text[:start]
     out = tmp_path / "lever_initial_moment.yaml"
-    out.write_text(text[:start] + "\n" + text[end:])
+    out.write_text(text)
     return out
 
 
@@ -118,7 +125,7 @@ def test_the_stroke_rejects_what_the_initial_moment_accepts(tmp_path):
     assert not tilt["ok"] and "reaches the ground" in tilt["name"]   # ... the stroke is not
     # With the stroke in the design the problem has no design, and the explanation says why.
     out = solve_file(LOW)
-    assert out.exit_code == 10
+    assert out.exit_code == 10              # proven: every node refused by a certificate
     ex = out.plan["explanation"]
-    assert ex["closest"]["constraint"].startswith("lever_stroke")
-    assert any(k.startswith("lever_stroke") for k in ex["binding_constraints"])
+    assert all(a["proof"]["certificate"] for a in ex["attempts"])
+    assert ex["binding_constraints"].get("lever_stroke: bound", 0) >= 4

@@ -49,6 +49,9 @@ class Template:
                               # into the plan nor re-checked
     LATE = False              # solved after the node's other constraints when staged, so that
                               # a failure says it was this one (the stroke's end state)
+    SEARCH_ONLY = False       # a condition the search imposes so that it finds designs the
+                              # re-check accepts, where the re-check checks the real thing
+                              # itself: not written into the plan nor re-checked
 
     @classmethod
     def optional(cls, arg: str) -> bool:
@@ -71,6 +74,13 @@ class Template:
     def build(cls, model, args: dict, label: str) -> None:
         raise NotImplementedError
 
+    @classmethod
+    def certify(cls, model, args: dict) -> str | None:
+        """A proof that no point of ``model`` (a node whose constraints include this use)
+        meets this template's conditions, as a message; None when there is none. Templates
+        whose conditions reduce to few enough dimensions give one (``lever_moment``)."""
+        return None
+
 
 def json_arg(v):
     if isinstance(v, (Feature, PointRef)):
@@ -85,14 +95,15 @@ def json_arg(v):
 from .contact import EdgeOnFace, FaceOnFace, PointOnFace, SquareToFace          # noqa: E402
 from .clearance import AboveGround, ClearOf, InSlot, MinDistance   # noqa: E402
 from .stability import ComOverFace                                  # noqa: E402
-from .lever import LeverMoment, LeverStroke                        # noqa: E402
+from .lever import LeverMoment, LeverStroke, StrokeStatics         # noqa: E402
 from .reach import ReachBand                                        # noqa: E402
-from .robot import Reachable                                        # noqa: E402
+from .robot import Reachable, ReachableAlongStroke, StrokeEndInReach  # noqa: E402
 from .structure import ColumnReach, LevelBridge, PlankLength, RaisedRamp, RampPlank, \
     SlopedBridge, StackStable, StairColumn, StairFoot, StairStep, SupportHeight  # noqa: E402
 
 TEMPLATES: dict[str, type[Template]] = {t.NAME: t for t in (
     FaceOnFace, EdgeOnFace, PointOnFace, ComOverFace, MinDistance, AboveGround, LeverMoment,
-    ReachBand, SquareToFace, Reachable, ClearOf, InSlot, LeverStroke, StackStable, ColumnReach,
-    StairStep, StairFoot, StairColumn, PlankLength, LevelBridge, SlopedBridge,
+    StrokeStatics, ReachBand, SquareToFace, Reachable, ReachableAlongStroke, StrokeEndInReach,
+    ClearOf, InSlot,
+    LeverStroke, StackStable, ColumnReach, StairStep, StairFoot, StairColumn, PlankLength, LevelBridge, SlopedBridge,
     RampPlank, SupportHeight, RaisedRamp)}

@@ -12,31 +12,15 @@ import casadi as ca
 import numpy as np
 
 from ..geometry import norm
-from ..mechanics import LeverInput, face_inward_distances, lever_statics, support_reaction
+from ..lever_bound import certify as certify_lift_off
+from ..lever_bound import certify_stroke
+from ..mechanics import LeverInput, contact_friction, face_inward_distances, lever_statics, \
+    load_pivot, support_reaction
 from ..model import Residual, length_residual
+from ..stroke import STEPS, rot, tip_over_angle
 from ..tolerances import TOL
 from .clearance import tip_top_corners
 from . import Template
-
-
-def load_pivot(load, A_W: np.ndarray):
-    """The load's pivot: the edge of its ground face farthest from the lift point, as a point
-    and a unit axis oriented so that a positive rotation about it lifts A (world frame)."""
-    body = load.body
-    down = min(body.faces.values(), key=lambda f: float((load.R_WO @ f.normal_O)[2]))
-    V = down.vertices_O @ load.R_WO.T + load.p_WO
-    best = None
-    for a, b in zip(V, np.roll(V, -1, axis=0)):
-        e = (b - a) / np.linalg.norm(b - a)
-        off = (A_W - a) - ((A_W - a) @ e) * e
-        off[2] = 0.0
-        dist = float(np.linalg.norm(off))
-        if best is None or dist > best[0]:
-            best = (dist, a, e)
-    _, P, e_P = best
-    if np.cross(e_P, A_W - P)[2] < 0:
-        e_P = -e_P
-    return P, e_P
 
 
 def lever_geometry(model, bottom, edge_f, lift):
@@ -60,12 +44,6 @@ def lever_geometry(model, bottom, edge_f, lift):
     return top, n, A, P, e_P, C, e_C
 
 
-def contact_friction(problem, a: str, b: str, default: float) -> float:
-    """Coulomb coefficient of a contact: the smaller of the two objects' own, else the world's."""
-    own = [problem.object(n).friction for n in (a, b) if problem.object(n).friction is not None]
-    return min(own) if own else default
-
-
 class LeverMoment(Template):
     NAME = "lever_moment"
     ARGS = {"lever_face": "face", "tip": "face", "edge": "edge", "load": "object",
@@ -76,6 +54,10 @@ class LeverMoment(Template):
     @classmethod
     def label(cls, args):
         return f"lever_moment[{args['lever_face'].obj}]"
+
+    @classmethod
+    def certify(cls, model, args):
+        return certify_lift_off(model, args)
 
     @classmethod
     def build(cls, model, args, label):
@@ -91,9 +73,10 @@ class LeverMoment(Template):
         d = -(R_L @ ca.DM(Lb.faces[tip.name].normal_O))            # tip -> effort end
         length = float(Lb.extents_m[Lb.long_axis])
         offset_min = float(args.get("min_hand_offset", 0.05))
-        # Sampled near the effort end, where a push has the most leverage; the constraint allows
-        # anywhere on the effort half.
-        s_h = model.new_var(f"{lever.name}.hand_offset", offset_min, offset_min + 0.05 * length)
+        # Sampled over the whole effort half, which the constraint allows: near the end a push
+        # has the most leverage, nearer the fulcrum the hand travels less and stays higher
+        # (where the robot can still follow it at the end of the stroke).
+        s_h = model.new_var(f"{lever.name}.hand_offset", offset_min, length / 2)
         H = model.point_W(lever.name, top.center_O) + d * (length / 2 - s_h)
         model.points[("hand", lever.name)] = H
         u = ca.DM(np.asarray(args.get("push", (0.0, 0.0, -1.0)), float))
@@ -198,8 +181,11 @@ class LeverStroke(Template):
         return f"lever_stroke[{args['lever_face'].obj}]"
 
     @classmethod
+    def certify(cls, model, args):
+        return certify_stroke(model, args)
+
+    @classmethod
     def build(cls, model, args, label):
-        from ..stroke import rot, tip_over_angle
         prob = model.problem
         bottom, tip, edge_f = args["lever_face"], args["tip"], args["edge"]
         lever, load = prob.object(bottom.obj), prob.object(args["load"])
@@ -245,3 +231,283 @@ class LeverStroke(Template):
                 model.point_W(lever.name, v))[2], ">=", float(args.get("clearance", 0.02)),
                 TOL.margin_m))
         model.reports["stroke_design"] = {"lever_turn_rad": phi}
+
+
+
+# The load tilts at which ``stroke_statics`` holds the stroke's conditions: every
+# (stroke.STEPS // STROKE_SAMPLES)-th step of the re-check's stroke, the tip-over included, so
+# that each sample is a step the re-check computes too.
+STROKE_SAMPLES = 8
+# A candidate contact whose condition fails gets this turn (rad): never the smallest.
+_NO_TURN = 10.0
+
+
+def stroke_contact(g: dict, theta_in: dict, slot, half, force_ceiling=0.0):
+    """CasADi: where the lever touches the load at one load tilt (``stroke._contact``, each
+    turn the root nearest 0): the lever turned about the fulcrum edge by the smallest angle
+    at which it meets the load again, with its top face on the lift point or, in a slot, a
+    tip corner on the tilted ceiling. ``g`` holds the design's geometry (world frame: the
+    contact line C, e_C oriented so that a positive turn lifts the tip, the top normal n, the
+    lift point A0, the tip face's normal and centre, its top corners), ``theta_in`` the
+    load's state at the tilt (the lift point A, the ceiling's normal ``up``, the load's pose
+    R1, p1). With ``force_ceiling`` (1) the contact is the ceiling's, whichever is smaller.
+    Returns (rotation, contact point, contact normal, how far from any contact: <= 0 when
+    there is one, 1 where the contact is on the ceiling, and the ceiling's turn less the
+    front edge's: it changes sign where the ceiling takes over)."""
+    C, e_C, n = g["C"], g["e_C"], g["n"]
+    A = theta_in["A"]
+    # Top face on the lift point, valid while the point is on the lever (not past its tip).
+    phi_e, miss_e = _turn_to(e_C, n, A - C, ca.dot(n, g["A0"] - C))
+    R_e = _rot_sx(e_C, phi_e)
+    bite = ca.dot(R_e @ g["tip_n"], A - (C + R_e @ (g["tip_c"] - C)))
+    ok_e = ca.logic_and(ca.logic_and(miss_e <= 0, bite <= 1e-9), ca.logic_not(force_ceiling))
+    cands = [(ca.if_else(ok_e, phi_e, _NO_TURN), A, R_e @ n, miss_e)]
+    phi_c_least = ca.SX(_NO_TURN)
+    if slot is not None:
+        up, R1, p1 = theta_in["up"], theta_in["R1"], theta_in["p1"]
+        for X in g["tip_top"]:
+            phi_c, miss_c = _turn_to(e_C, X - C, up, ca.dot(up, A - C))
+            Y = C + _rot_sx(e_C, phi_c) @ (X - C)
+            depth = half[slot.axis] - slot.sign * (R1.T @ (Y - p1))[slot.axis]
+            # Forced to the ceiling at an interpolated switch, the corner's depth is the one
+            # just at the switch, not yet a condition.
+            inside = ca.logic_and(depth >= 0, depth <= slot.depth_m)
+            ok_c = ca.logic_and(miss_c <= 0, ca.logic_or(inside, force_ceiling))
+            cands.append((ca.if_else(ok_c, phi_c, _NO_TURN), Y, up, miss_c))
+            phi_c_least = ca.fmin(phi_c_least, ca.if_else(miss_c <= 0, phi_c, _NO_TURN))
+    phi, point, normal, miss = cands[0]
+    ceiling = ca.SX(0.0)
+    for c in cands[1:]:
+        first = c[0] < phi
+        phi = ca.if_else(first, c[0], phi)
+        point = ca.if_else(first, c[1], point)
+        normal = ca.if_else(first, c[2], normal)
+        miss = ca.if_else(first, c[3], miss)
+        ceiling = ca.if_else(first, 1.0, ceiling)
+    # No valid candidate at all: the lever cannot reach the load (how far: the best miss,
+    # and at least a millimetre, so the condition reads as failed).
+    none = phi >= _NO_TURN
+    least = cands[0][3]
+    for c in cands[1:]:
+        least = ca.fmin(least, c[3])
+    reach = ca.if_else(none, ca.fmax(least, 1e-3), miss)
+    phi = ca.if_else(none, 0.0, phi)
+    return (_rot_sx(e_C, phi), point, normal, reach, ca.if_else(none, 0.0, ceiling),
+            phi_c_least - ca.if_else(miss_e <= 0, phi_e, -_NO_TURN))
+
+
+# The per-sample conditions of ``stroke_statics``, in order (names for the residuals).
+_SAMPLE_ROWS = ("reach", "corners", "walls", "tau_push", "tau_hand", "hand_force",
+                "friction", "cop", "ground", "hand_point", "ceiling", "switch_gap")
+
+
+def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges):
+    """The stroke's conditions at one tilt as a CasADi Function of the design's geometry and
+    the load's state, built once per (load, lever, fulcrum) and called for every sample of
+    every node that uses them: written out symbolically per node, the 8 samples cost ~80 ms
+    of Python each (most of a lever node's model-building time, measured); called, they
+    are expanded by CasADi in microseconds. Inputs: the design's geometry (see
+    ``stroke_contact``, plus the lever's pose R_L, p_L, the hand point H, the push u, the
+    fulcrum's pose R_f, p_f and its base face as inward-normal rows N, offsets o), and the
+    load's state at the tilt (A, up, R1, p1, RP, the load's centre of mass c_M there)."""
+    sx = ca.SX.sym
+    Lb, slot = lever.body, load.slot
+    ins = {"C": sx("C", 3), "e_C": sx("e_C", 3), "n": sx("n", 3), "A0": sx("A0", 3),
+           "tip_n": sx("tip_n", 3), "tip_c": sx("tip_c", 3), "X1": sx("X1", 3),
+           "X2": sx("X2", 3), "R_L": sx("R_L", 3, 3), "p_L": sx("p_L", 3), "H": sx("H", 3),
+           "u": sx("u", 3), "R_f": sx("R_f", 3, 3), "p_f": sx("p_f", 3),
+           "N": sx("N", n_edges, 3), "o": sx("o", n_edges), "A": sx("A", 3),
+           "up": sx("up", 3), "R1": sx("R1", 3, 3), "p1": sx("p1", 3), "c_M": sx("c_M", 3),
+           "P": sx("P", 3), "e_P": sx("e_P", 3), "force_ceiling": sx("force_ceiling")}
+    g = dict(ins, tip_top=[ins["X1"], ins["X2"]])
+    half = load.body.extents_m / 2
+    R, A, n_c, reach, ceiling, gap = stroke_contact(g, ins, slot, half, ins["force_ceiling"])
+    C = ins["C"]
+    moved = lambda X: C + R @ (X - C)                           # noqa: E731
+    corners = [moved(ins["R_L"] @ ca.DM(v) + ins["p_L"]) for v in Lb.mesh.convex_hull.vertices]
+    heights = ca.vertcat(*[Y[2] for Y in corners])
+    if slot is not None:
+        walls = ca.vertcat(*[half[slot.axis] - slot.sign * (ins["R1"].T @ (Y - ins["p1"]))[
+            slot.axis] for Y in corners])
+    else:
+        walls = ca.SX(0, 1)
+    G_L = ins["R_L"] @ ca.DM(Lb.com_O) + ins["p_L"]
+    H_k = moved(ins["H"])
+    q = LeverInput(A=A, n=n_c, P=ins["P"], e_P=ins["e_P"], c_M=ins["c_M"], m_M=load.mass_kg,
+                   C=C, e_C=ins["e_C"], G_L=moved(G_L), m_L=lever.mass_kg, H=H_k, u=ins["u"],
+                   mu_tip=mu_tip, mu_fulcrum=mu_f, g=g_acc, eps=TOL.norm_eps)
+    s = lever_statics(q)
+    F = s["hand_force"]
+    pushing = F > 0
+    # Where the robot no longer pushes the condition is off: a value well inside it.
+    when = lambda v, idle: ca.if_else(pushing, v, idle)         # noqa: E731
+    G_f = ins["R_f"] @ ca.DM(fulc.body.com_O) + ins["p_f"]
+    Fg, cop_x, cop_y, horiz = support_reaction(s["R"], C, G_f, fulc.mass_kg, g_acc)
+    cop_O = ins["R_f"].T @ (ca.vertcat(cop_x, cop_y, 0) - ins["p_f"])
+    cop = ca.mtimes(ins["N"], cop_O) - ins["o"]
+    outs = [reach, heights, walls, s["tau_push"], s["tau_hand"], F,
+            when(s["R_t"] - mu_f * s["R_n"], -fmax),
+            ca.vertcat(*[when(cop[i], 1.0) for i in range(n_edges)]),
+            when(horiz + mu_g * Fg[2], -fmax), H_k, ceiling, gap]
+    names = list(ins)
+    return ca.Function("stroke_sample", [ins[k] for k in names], outs, names,
+                       list(_SAMPLE_ROWS)), names
+
+
+_SAMPLE_FUNCTIONS: dict[tuple, tuple] = {}
+
+
+class StrokeStatics(Template):
+    """The lever's statics at STROKE_SAMPLES tilts of the load up to its tip-over, as design
+    constraints: at each, the lever turned about the fulcrum edge until it meets the load
+    (``stroke_contact``) still reaches it, stays out of the ground and out of the slot's back
+    wall, the push still turns the load, the hand force stays within the limit, and, where
+    the robot still pushes (hand force > 0), the lever does not slide on the fulcrum and the
+    fulcrum neither tips nor slides. ``stroke.run`` re-checks every step of the stroke; these
+    are the conditions at a subset of its steps, so that the search finds designs that pass
+    it instead of meeting the lift-off conditions and failing the re-check (measured: most
+    refusals of the lever examples' designs were mid-stroke)."""
+    NAME = "stroke_statics"
+    LATE = True
+    ARGS = dict(LeverMoment.ARGS, samples="number")
+    OPTIONAL = dict(LeverMoment.OPTIONAL, samples=STROKE_SAMPLES)
+
+    @classmethod
+    def label(cls, args):
+        return f"stroke_statics[{args['lever_face'].obj}]"
+
+    @classmethod
+    def build(cls, model, args, label):
+        prob = model.problem
+        bottom, tip, edge_f = args["lever_face"], args["tip"], args["edge"]
+        lever, fulc = prob.object(bottom.obj), prob.object(edge_f.obj)
+        load = prob.object(args["load"])
+        Lb = lever.body
+        top, n, A0, P, e_P, C, e_C = lever_geometry(model, bottom, edge_f, args["lift"])
+        e_C = e_C * ca.sign(ca.dot(ca.cross(e_C, ca.DM(A0) - C), ca.DM([0.0, 0.0, 1.0])))
+        c_M = load.R_WO @ load.body.com_O + load.p_WO
+        theta_star = tip_over_angle(P, e_P, c_M)
+        g = prob.world.gravity_mps2
+        mu = float(args["friction"])
+        mu_tip = contact_friction(prob, lever.name, load.name, mu)
+        mu_f = contact_friction(prob, lever.name, fulc.name, mu)
+        mu_g = fulc.friction if fulc.friction is not None else mu
+        fmax = float(args["max_force"])
+        k = int(args.get("samples", STROKE_SAMPLES))
+        every = max(1, STEPS // k)
+        n_edges = max(len(f.vertices_O) for f in fulc.body.faces.values())
+        fkey = (id(load), id(lever.body), id(fulc.body), lever.mass_kg, fulc.mass_kg,
+                mu_tip, mu_f, mu_g, g, fmax, n_edges)
+        if fkey not in _SAMPLE_FUNCTIONS:
+            # Holding the objects keeps their ids from being reused by others.
+            _SAMPLE_FUNCTIONS[fkey] = (_sample_function(load, lever, fulc, mu_tip, mu_f, mu_g,
+                                                        g, fmax, n_edges), load, lever, fulc)
+        (fn, names), *_ = _SAMPLE_FUNCTIONS[fkey]
+        R_L, p_L = model.pose(lever.name)
+        R_f, p_f = model.pose(fulc.name)
+        tipf = Lb.faces[tip.name]
+        X1, X2 = tip_top_corners(Lb, tip.name, top.name)[:2]
+        base = fulc.body.faces[model.placements[fulc.name].face]
+        Vb = base.vertices_O
+        E = np.roll(Vb, -1, axis=0) - Vb
+        Nb = np.cross(base.normal_O, E) / np.linalg.norm(E, axis=1)[:, None]
+        ob = np.einsum("ij,ij->i", Nb, Vb)
+        pad = n_edges - len(ob)               # a base with fewer edges repeats its last one
+        Nb, ob = np.vstack([Nb] + [Nb[-1:]] * pad), np.concatenate([ob] + [ob[-1:]] * pad)
+        design = {"C": C, "e_C": e_C, "n": n, "A0": ca.DM(A0),
+                  "tip_n": R_L @ ca.DM(tipf.normal_O), "tip_c": R_L @ ca.DM(tipf.center_O) + p_L,
+                  "X1": R_L @ ca.DM(X1) + p_L, "X2": R_L @ ca.DM(X2) + p_L, "R_L": R_L,
+                  "p_L": p_L, "H": model.points[("hand", lever.name)],
+                  "u": model.quantities[("push", lever.name)], "R_f": R_f, "p_f": p_f,
+                  "N": ca.DM(Nb), "o": ca.DM(ob), "P": ca.DM(P), "e_P": ca.DM(e_P)}
+        force = lambda what, v, op, lim, polish=False: Residual(  # noqa: E731
+            label, what, v, op, lim, "N", TOL.force_scale * fmax, TOL.margin_force_rel * fmax,
+            polish)
+        length = lambda what, v, op, lim, margin=TOL.margin_m: length_residual(  # noqa: E731
+            label, what, v, op, lim, margin)
+        add = model.add
+        slot = load.slot
+        # Where the robot's part ends: where the hand force, interpolated between the samples,
+        # first reaches zero (the re-check's robot pushes only while it is positive), or at the
+        # tip-over if it never does.
+        def state_at(theta):
+            """The load turned about its pivot by ``theta`` (a number or an SX)."""
+            if isinstance(theta, ca.SX):
+                RP, Pd = _rot_sx(ca.DM(e_P), theta), ca.DM(P)
+            else:
+                RP, Pd = ca.DM(rot(e_P, theta)), ca.DM(P)
+            R1 = RP @ ca.DM(load.R_WO)
+            return {"A": Pd + RP @ ca.DM(A0 - P), "up": R1[:, 2], "R1": R1,
+                    "p1": Pd + RP @ ca.DM(load.p_WO - P), "c_M": Pd + RP @ ca.DM(c_M - P)}
+
+        def sample(state, force_ceiling=0.0):
+            state = dict(state, force_ceiling=force_ceiling)
+            return dict(zip(_SAMPLE_ROWS, fn(*[design[k] if k in design else state[k]
+                                               for k in names])))
+
+        def conditions(o, at):
+            add(length(f"lever reaches the load {at}", o["reach"], "<=", 0.0, 0.0))
+            for i in range(o["corners"].numel()):
+                add(length(f"lever corner {i} height {at}", o["corners"][i], ">=", 0.0))
+                if slot is not None:
+                    add(length(f"lever corner {i} short of the slot's back wall {at}",
+                               o["walls"][i], "<=", slot.depth_m))
+            add(length(f"lever arm of the tip force about the pivot {at}", o["tau_push"], ">=",
+                       0.0))
+            add(length(f"lever arm of the push about the fulcrum {at}", o["tau_hand"], ">=",
+                       0.0))
+            add(force(f"hand force {at}", o["hand_force"], "<=", fmax, polish=True))
+            add(force(f"fulcrum friction needed beyond mu={mu_f:g} {at} (lever slides)",
+                      o["friction"], "<=", 0.0))
+            for i in range(len(base.vertices_O)):
+                add(length(f"fulcrum centre of pressure inside its base, edge {i} {at}",
+                           o["cop"][i], ">=", 0.0))
+            add(force(f"fulcrum ground friction needed beyond mu={mu_g:g} {at} (fulcrum "
+                      f"slides)", o["ground"], "<=", 0.0))
+
+        H_end, F_end, done, prev = None, None, None, None
+        thetas, gaps = [0.0], [sample(state_at(0.0))["switch_gap"]]
+        for step in range(every, STEPS + 1, every):
+            theta = theta_star * step / STEPS
+            o = sample(state_at(theta))
+            thetas.append(theta)
+            gaps.append(o["switch_gap"])
+            conditions(o, f"at {np.degrees(theta):.1f}° of tilt")
+            F = o["hand_force"]
+            H_k = o["hand_point"]
+            if prev is None:
+                H_end, F_end, done = H_k, ca.fmax(F, 0.0), F <= 0
+            else:
+                H_p, F_p = prev
+                t = F_p / ca.fmax(F_p - F, 1e-9)
+                cross = ca.logic_and(ca.logic_not(done), F <= 0)
+                H_end = ca.if_else(cross, H_p + t * (H_k - H_p), ca.if_else(done, H_end, H_k))
+                F_end = ca.if_else(ca.logic_or(done, cross), F_end * ca.logic_not(cross),
+                                   ca.fmax(F, 0.0))
+                done = ca.logic_or(done, F <= 0)
+            prev = (H_k, F)
+        if slot is not None:
+            # Where the slot's ceiling takes over from its front edge the contact jumps, and
+            # with it the forces (measured: a hand force 95 -> 183 N and a fulcrum's centre of
+            # pressure 5 mm out of its base between two samples). The conditions hold right
+            # after the switch too: at the tilt where the ceiling's turn and the front edge's
+            # cross (interpolated between the samples that bracket it), on the ceiling. That
+            # tilt moves smoothly with the design, and no step of the re-check after it has
+            # the ceiling's contact with larger forces (they fall after the jump).
+            theta_s, found = ca.SX(theta_star), ca.SX(0.0)
+            for a in range(len(gaps) - 1):
+                g0, g1 = gaps[a], gaps[a + 1]
+                hit = ca.logic_and(ca.logic_and(g0 > 0, g1 <= 0), ca.logic_not(found))
+                t = g0 / ca.fmax(g0 - g1, 1e-12)
+                theta_s = ca.if_else(hit, thetas[a] + t * (thetas[a + 1] - thetas[a]), theta_s)
+                found = ca.logic_or(found, hit)
+            pick = state_at(theta_s)
+            model.reports["stroke_switch"] = {"tilt_rad": theta_s, "found": found,
+                                              "gaps": ca.vertcat(*gaps)}
+            o = sample(pick, force_ceiling=found)
+            conditions(o, "where the slot's ceiling takes over")
+            # The robot must push through that jump too (``reachable_along_stroke``).
+            model.points[("hand_switch", lever.name)] = o["hand_point"]
+            model.quantities[("hand_force_switch", lever.name)] = ca.fmax(o["hand_force"], 0.0)
+        model.points[("hand_end", lever.name)] = H_end
+        model.quantities[("hand_force_end", lever.name)] = F_end
