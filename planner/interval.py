@@ -4,8 +4,9 @@ infeasibility (``certify``) is built from.
 An ``Interval`` holds lower and upper bounds as numpy arrays (one entry per box); every
 operation returns bounds that contain every value the exact operation takes over the inputs'
 ranges. Rounding: numpy's +, -, *, / and sqrt are correctly rounded (within half an ulp) and
-libm's sin, cos, acos, atan2 within one or two ulps, so each result is widened by
-``np.nextafter`` twice (two ulps) outward; a NaN bound becomes an infinite one (no claim).
+libm's sin, cos, acos, atan2 within one or two ulps, so each result is widened outward by
+WIDEN of its magnitude (2^-50: four ulps, of which the widening's own rounding takes half
+one) plus the smallest subnormal; a NaN bound becomes an infinite one (no claim).
 
 Why our own: the interval libraries for Python (mpmath.iv, pyinterval) work on one scalar at
 a time; a branch-and-bound over thousands of boxes needs the vectorised form.
@@ -17,13 +18,19 @@ import numpy as np
 PI = np.pi
 
 
+WIDEN = 2.0 ** -50
+TINY = 5e-324
+
+
 def _down(x):
-    x = np.nextafter(np.nextafter(x, -np.inf), -np.inf)
+    with np.errstate(invalid="ignore"):
+        x = x - np.abs(x) * WIDEN - TINY
     return np.where(np.isnan(x), -np.inf, x)
 
 
 def _up(x):
-    x = np.nextafter(np.nextafter(x, np.inf), np.inf)
+    with np.errstate(invalid="ignore"):
+        x = x + np.abs(x) * WIDEN + TINY
     return np.where(np.isnan(x), np.inf, x)
 
 

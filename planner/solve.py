@@ -334,7 +334,10 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     if scored:
         count = min(MAX_CANDIDATES, max(MIN_CANDIDATES, CANDIDATES_PER_VAR * comp.n))
         X = candidates(model, pool_seed, warm, count)
-        order = list(np.argsort(comp.batch_E(X), kind="stable"))
+        E = comp.batch_E(X)
+        if comp.n <= REFINE_MAX_VARS:
+            X, E = _refine(model, comp, X, E, pool_seed)
+        order = list(np.argsort(E, kind="stable"))
     else:
         X = np.array([sample(model, restart_seed(problem_seed, node_key, k))
                       for k in range(1 + restarts * (1 + REFUSED_RESTARTS_FACTOR))])
@@ -459,6 +462,28 @@ def _parts(model: Model, known: tuple[bool, ...]):
         out.append((idx, part))
     cache[known] = out
     return out
+
+
+# A node of at most this many variables gets its candidates refined (``_refine``).
+REFINE_MAX_VARS = 4
+REFINE_SPREADS = (0.1, 0.03, 0.01)
+REFINE_KEEP = 24
+
+
+def _refine(model: Model, comp: _Compiled, X: np.ndarray, E: np.ndarray, seed: int):
+    """More candidates around the best ones, in rounds of shrinking spread (10 %, 3 %, 1 %
+    of each range), all scored: a node of few variables whose conditions meet only in a thin
+    region (a lever whose stroke, robot and fulcrum all bind) has few candidates in it, and
+    LM from the nearest ones finds the nearer local minimum of the violation instead."""
+    rng = np.random.default_rng([seed, 1])
+    span = np.array([v.hi - v.lo for v in model.vars])
+    for spread in REFINE_SPREADS:
+        best = X[np.argsort(E, kind="stable")[:REFINE_KEEP]]
+        per = len(X) // (2 * REFINE_KEEP) or 1
+        new = np.repeat(best, per, axis=0) + rng.normal(0.0, 1.0, (len(best) * per,
+                                                                  len(span))) * spread * span
+        X, E = np.vstack([X, new]), np.concatenate([E, comp.batch_E(new)])
+    return X, E
 
 
 def _no_variables(model, comp, best, accept, tol) -> SolveResult:

@@ -162,8 +162,12 @@ def pose_for_push(model, args, label, H, F, name: str, report: str,
         c = chain.home.get(j.name, (j.lower + j.upper) / 2)
         v = model.new_var(f"{name}.{j.name}", max(j.lower, c - 0.3), min(j.upper, c + 0.3))
         q.append(v)
-        add(Residual(label, f"joint {j.name}", v, ">=", j.lower, "rad", 0.1, hard=True))
-        add(Residual(label, f"joint {j.name}", v, "<=", j.upper, "rad", 0.1, hard=True))
+        # Aimed inside by a margin, as every inequality: the re-check allows no more than
+        # round-off past a joint's range (a waist 5e-5 rad under its limit was refused).
+        add(Residual(label, f"joint {j.name}", v, ">=", j.lower, "rad", 0.1, TOL.margin_ratio,
+                     hard=True))
+        add(Residual(label, f"joint {j.name}", v, "<=", j.upper, "rad", 0.1, TOL.margin_ratio,
+                     hard=True))
     p_hand, J = _hand_and_jacobian(chain)(ca.vertcat(*base), lean, ca.vertcat(*q))
     for i, axis in enumerate("xyz"):
         add(length_residual(label, f"hand off the push point ({axis})", p_hand[i] - H[i],
