@@ -94,9 +94,9 @@ actions:
           lift: lift_point(load)
           max_force: goal.max_hand_force
           friction: world.friction
-      # Search devices (not written into the plan): the stroke's end no lower than the
-      # robot can reach, balanced, with no push; and the robot's pose there.
-      - stroke_end_in_reach: {lever: $l}
+      # Search devices (not written into the plan): the hand within the heights the robot
+      # can reach, balanced, with no push (the stroke's end, the lift-off).
+      - hand_in_reach: {lever: $l}
       - reachable: {lever: $l}
       # Where the robot's part of the stroke ends and where the push jumps (a search device:
       # the re-check follows the whole stroke with the robot).

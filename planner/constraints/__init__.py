@@ -97,13 +97,13 @@ from .clearance import AboveGround, ClearOf, InSlot, MinDistance   # noqa: E402
 from .stability import ComOverFace                                  # noqa: E402
 from .lever import LeverMoment, LeverStroke, StrokeStatics         # noqa: E402
 from .reach import ReachBand                                        # noqa: E402
-from .robot import Reachable, ReachableAlongStroke, StrokeEndInReach  # noqa: E402
+from .robot import Reachable, ReachableAlongStroke, HandInReach  # noqa: E402
 from .structure import ColumnReach, LevelBridge, PlankLength, RaisedRamp, RampPlank, \
     SlopedBridge, StackStable, StairColumn, StairFoot, StairStep, SupportHeight  # noqa: E402
 
 TEMPLATES: dict[str, type[Template]] = {t.NAME: t for t in (
     FaceOnFace, EdgeOnFace, PointOnFace, ComOverFace, MinDistance, AboveGround, LeverMoment,
-    StrokeStatics, ReachBand, SquareToFace, Reachable, ReachableAlongStroke, StrokeEndInReach,
+    StrokeStatics, ReachBand, SquareToFace, Reachable, ReachableAlongStroke, HandInReach,
     ClearOf, InSlot,
     LeverStroke, StackStable, ColumnReach, StairStep, StairFoot, StairColumn, PlankLength, LevelBridge, SlopedBridge,
     RampPlank, SupportHeight, RaisedRamp)}

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..model import Residual, length_residual
 from ..robots.kinematics import centre_of_mass, hand_point, spheres
-from ..robots.reach import lowest_hand_m
+from ..robots.reach import hand_height_range, highest_hand
 from ..tolerances import TOL
 from . import Template
 
@@ -98,18 +98,19 @@ class ReachableAlongStroke(Template):
                           "robot_" + where, clear_of_lever=False)
 
 
-class StrokeEndInReach(Template):
+class HandInReach(Template):
     """The hand point where the robot's part of the stroke ends (``stroke_statics``) no lower
-    than the robot can bring its hand, balanced, with no push (``robots.reach``). A search
-    device, in the design stage before the robot's pose is solved: designs whose stroke
-    ends out of the robot's reach are skipped there instead of failing the pose."""
-    NAME = "stroke_end_in_reach"
+    than the robot can bring its hand, and at lift-off no higher, balanced, with no push
+    (``robots.reach``). A search device, in the design stage before the robot's pose is
+    solved: designs whose hand is out of the robot's reach are skipped there instead of
+    failing the pose."""
+    NAME = "hand_in_reach"
     SEARCH_ONLY = True
     ARGS = {"lever": "object"}
 
     @classmethod
     def label(cls, args):
-        return f"stroke_end_in_reach[{args['lever']}]"
+        return f"hand_in_reach[{args['lever']}]"
 
     @classmethod
     def build(cls, model, args, label):
@@ -120,8 +121,20 @@ class StrokeEndInReach(Template):
         H = model.points[("hand_end", lever)]
         F = model.quantities[("hand_force_end", lever)]
         z = ca.if_else(F <= 0, H[2], H[2] + 1.0)    # a stroke pushed to the end: no bound
-        model.add(length_residual(label, "hand height where the push ends", z, ">=",
-                                  lowest_hand_m(chain), TOL.margin_m))
+        low, _ = hand_height_range(chain)
+        model.add(length_residual(label, "hand height where the push ends", z, ">=", low,
+                                  TOL.margin_m))
+        forces, heights = highest_hand(chain)
+        if np.all(np.isfinite(heights)):
+            # Piecewise linear in the lift-off push, as tabulated.
+            F0 = ca.fmin(ca.fmax(model.quantities[("hand_force", lever)], forces[0]),
+                         forces[-1])
+            top = ca.SX(heights[0])
+            for (fa, ha), (fb, hb) in zip(zip(forces, heights), zip(forces[1:], heights[1:])):
+                top = ca.if_else(F0 > fa, ha + (hb - ha) * (F0 - fa) / (fb - fa), top)
+            model.add(length_residual(label, "hand height at lift-off below the highest "
+                                      "reach", model.points[("hand", lever)][2] - top, "<=",
+                                      0.0, TOL.margin_m))
 
 
 def pose_for_push(model, args, label, H, F, name: str, report: str,

@@ -1,10 +1,11 @@
-"""How low a robot can bring its hand: the lowest hand height of its push stance, balanced,
-with no push (the end of a stroke, where the load goes on by itself).
+"""How low and how high a robot can bring its hand: the extreme hand heights of its push
+stance, balanced, with no push.
 
-The solver keeps a lever's hand point at the end of its stroke above this height
-(``constraints.robot.StrokeEndInReach``), so that the search finds designs whose stroke the
-robot can follow to the end rather than ones it loses in the last centimetres (the most
-common refusal of the re-check once the stroke's statics were design constraints).
+The solver keeps a lever's hand point at the end of its stroke above the lowest
+(``constraints.robot.HandInReach``), so that the search finds designs whose stroke the robot
+can follow to the end rather than ones it loses in the last centimetres (the most common
+refusal of the re-check once the stroke's statics were design constraints), and at lift-off
+below the highest (designs whose hand the robot could never lift its hand to).
 """
 from __future__ import annotations
 
@@ -17,20 +18,46 @@ from .kinematics import centre_of_mass, hand_point, spheres
 from .model import Chain
 
 # Starts of the local minimisations: a grid over the free joints' ranges (per joint), lean 0.
-GRID = 4
-MAX_STARTS = 32
+GRID = 3
+MAX_STARTS = 16
 
-_CACHE: dict[int, tuple[Chain, float]] = {}
+_CACHE: dict[int, tuple[Chain, tuple[float, float]]] = {}
 
 
-def lowest_hand_m(chain: Chain) -> float:
-    """The lowest hand height (m) over the chain's free joints and lean within their limits,
+# Push forces (N) at which ``highest_hand`` is tabulated.
+FORCES = (0.0, 50.0, 100.0, 200.0, 300.0, 500.0, 1000.0)
+
+
+def highest_hand(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
+    """The highest hand height (m) while pushing down with each force of FORCES: the push's
+    reaction lifts the hand, which a balancing base meets by leaning its mass forward, and
+    leaning lowers the hand. (FORCES, heights), for interpolation."""
+    key = (id(chain), "high")
+    if key not in _CACHE:
+        heights, start = [], None
+        for f in FORCES:
+            # Each force from the optimum at the force before (the stance moves little).
+            h, start = _extreme(chain, -1.0, f, start)
+            heights.append(-h)
+        _CACHE[key] = (chain, (np.array(FORCES), np.array(heights)))
+    return _CACHE[key][1]
+
+
+def hand_height_range(chain: Chain) -> tuple[float, float]:
+    """The lowest and highest hand heights (m) over the chain's free joints and lean within their limits,
     balanced (its centre of mass over the wheel axis) when the base balances, every link that
     does not touch the ground above it; braked joints at their posture. A local search from
     a grid of starts (SLSQP): deterministic, and a search device, not a bound."""
     key = id(chain)
     if key in _CACHE:
         return _CACHE[key][1]
+    _CACHE[key] = (chain, (_extreme(chain, 1.0)[0], -_extreme(chain, -1.0)[0]))
+    return _CACHE[key][1]
+
+
+def _extreme(chain: Chain, sign: float, force: float = 0.0, start=None):
+    """min of sign * hand height (see ``hand_height_range``), pushing down with ``force``,
+    and where (None if nowhere); from ``start`` alone when given."""
     free = [i for i, j in enumerate(chain.joints) if not j.braked]
     balancing = chain.base.kind == "balancing"
     ml = chain.base.max_lean_rad if balancing else 0.0
@@ -41,9 +68,13 @@ def lowest_hand_m(chain: Chain) -> float:
         q[i] = z[1 + k]
     base = (ca.SX(0.0), ca.SX(0.0), ca.SX(0.0))
     height = hand_point(chain, base, z[0], q)[2]
-    balance = centre_of_mass(chain, base, z[0], q)[0]
+    # Balance about the wheel axis (the base facing +x): the body's weight at its centre of
+    # mass against the push's reaction, straight up, at the hand.
+    balance = chain.mass_kg * 9.81 * centre_of_mass(chain, base, z[0], q)[0] - \
+        force * hand_point(chain, base, z[0], q)[0]
     clear = ca.vertcat(*[c[2] - r for link, c, r in spheres(chain, base, z[0], q)
                          if not link.touches_ground])
+    height = sign * height
     f = ca.Function("lowest", [z], [height, ca.gradient(height, z), balance,
                                     ca.gradient(balance, z), clear, ca.jacobian(clear, z)])
     ev = lambda x, k: np.array(f(x)[k]).squeeze()            # noqa: E731
@@ -61,16 +92,19 @@ def lowest_hand_m(chain: Chain) -> float:
             if free else np.zeros((1, 0))
     else:                       # a grid would be GRID^n: a fixed space-filling set instead
         starts = lo + qmc.Sobol(len(free), scramble=True, seed=0).random(MAX_STARTS) * (hi - lo)
-    best = np.inf
-    for z0 in starts:
-        res = minimize(lambda x: float(ev(x, 0)), np.concatenate([[0.0], z0]),
+    best, where = np.inf, None
+    for z0 in ([start] if start is not None else
+               [np.concatenate([[0.0], z]) for z in starts]):
+        res = minimize(lambda x: float(ev(x, 0)), z0,
                        jac=lambda x: np.atleast_1d(ev(x, 1)), method="SLSQP", bounds=bounds,
                        constraints=cons)
         x = res.x
         if res.success and np.all(np.atleast_1d(ev(x, 4)) >= -1e-6) and \
-                (not balancing or abs(float(ev(x, 2))) < 1e-6):
-            best = min(best, float(res.fun))
-    if not np.isfinite(best):
-        best = 0.0          # no stance found: no bound (the robot's own pose decides)
-    _CACHE[key] = (chain, best)
-    return best
+                (not balancing or abs(float(ev(x, 2))) < 1e-4):
+            if res.fun < best:
+                best, where = float(res.fun), x
+    if where is None and start is not None:
+        return _extreme(chain, sign, force)
+    if not np.isfinite(best):       # no stance found: no bound (the robot's pose decides)
+        best = 0.0 if sign > 0 else -np.inf
+    return best, where
