@@ -333,3 +333,21 @@ def end_state(s: Setup) -> dict:
         inside = min(d, s.slot.depth_m - d)
     return {"reaches": True, "lowest_m": float(corners[:, 2].min()), "inside_m": inside,
             "hand_z_m": float((q.C + R @ (q.H - q.C))[2])}
+
+
+def lever_turns(s: Setup, thetas) -> tuple[np.ndarray, list[dict | None]]:
+    """The lever's pose along a stroke, for drawing it (``planner.viewer``): at each load
+    tilt of ``thetas`` (ascending from 0, as ``run`` steps them; a plan's
+    ``mechanics.stroke.samples``), the lever's turn about the fulcrum edge by the contact
+    ``run`` follows. Returns the edge's unit axis through ``s.q.C``, oriented so that a
+    positive turn lifts the tip, and per tilt ``{"turn_rad", "contact_W", "kind"}`` (kind
+    ``edge`` or ``ceiling``), or None where the lever does not touch the load."""
+    e_C = s.q.e_C * np.sign(np.cross(s.q.e_C, s.q.A - s.q.C)[2])
+    s = Setup(**{**s.__dict__, "q": LeverInput(**{**s.q.__dict__, "e_C": e_C})})
+    phi, out = 0.0, []
+    for theta in thetas:
+        c = _contact(s, float(theta), phi)
+        if c is not None:
+            phi = c[0]
+        out.append(None if c is None else {"turn_rad": c[0], "contact_W": c[1], "kind": c[3]})
+    return e_C, out

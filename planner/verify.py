@@ -100,6 +100,12 @@ class _Scene:
         return float(min(face_inward_distances(self.face(feat), self.to_O(feat[0], p_W))))
 
 
+def plan_scene(plan: dict) -> _Scene:
+    """The re-check's scene of a plan (bodies rebuilt from its numbers, their poses, the
+    loads' slots), for readers outside this module: ``planner.viewer`` draws it."""
+    return _Scene(plan)
+
+
 def _point(sc: _Scene, ref: dict) -> np.ndarray:
     if ref["kind"] == "hand":
         return np.array(sc.plan["mechanics"]["hand_point"])
