@@ -117,16 +117,20 @@ def _run(ctx, problem_path: str, seed, timeout):
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True),
               help="Wall-clock budget for the whole run (s).")
 @click.option("--png", type=click.Path(dir_okay=False), help="Also draw the design here.")
+@click.option("--glb", type=click.Path(dir_okay=False),
+              help="Also write the design's scene here as glTF binary.")
 @_verbosity
 @click.pass_context
 @_guard
-def solve_cmd(ctx, problem, output, seed, timeout, png):
+def solve_cmd(ctx, problem, output, seed, timeout, png, glb):
     """Plan one design; the plan JSON goes to stdout or -o."""
     outcome = _run(ctx, problem, seed, timeout)
     text = dumps(outcome.plan)
     if png and outcome.status is Status.SOLVED:
         from planner.render import render
         render(outcome.plan, Path(png))
+    if glb and outcome.status is Status.SOLVED:
+        _write_glb(outcome.plan, glb)
     if output:
         Path(output).write_text(text)
     else:
@@ -234,19 +238,72 @@ def check_cmd(ctx, plan):
 @click.option("--png", type=click.Path(dir_okay=False), help="Write the picture here.")
 @click.option("--forces", type=click.Path(dir_okay=False),
               help="Write the executor steps' forces against the robot's limits here.")
+@click.option("--glb", type=click.Path(dir_okay=False),
+              help="Write the scene (objects, robot links) here as glTF binary.")
 @_guard
-def show_cmd(plan, png, forces):
-    """Draw a plan: side and top views, robot, contacts and the push; or its forces."""
+def show_cmd(plan, png, forces, glb):
+    """Draw a plan: side and top views, robot, contacts and the push; or its forces; or
+    export its scene as glTF."""
     from planner.render import render, render_forces
-    if not png and not forces:
-        raise click.UsageError("give --png and/or --forces")
-    data = read_plan(Path(plan))
-    if data["status"] != "solved":
-        raise BadInput(f"{plan}: status {data['status']}: no design to draw")
+    if not png and not forces and not glb:
+        raise click.UsageError("give --png, --forces and/or --glb")
+    data = _solved_plan(plan, "draw")
     if png:
         click.echo(f"wrote {render(data, Path(png))}")
     if forces:
         click.echo(f"wrote {render_forces(data, Path(forces))}")
+    if glb:
+        click.echo(f"wrote {_write_glb(data, glb)}")
+
+
+def _solved_plan(plan: str, what: str) -> dict:
+    """A solved plan read from ``plan``, its mesh files present (bad input otherwise)."""
+    from planner.verify import mesh_files_exist
+    data = read_plan(Path(plan))
+    if data["status"] != "solved":
+        raise BadInput(f"{plan}: status {data['status']}: no design to {what}")
+    missing = mesh_files_exist(data)
+    if missing:
+        raise BadInput(f"{plan}: mesh file not found: {missing[0]}")
+    return data
+
+
+def _write_glb(plan: dict, out: str) -> Path:
+    from planner.viewer.glb import write_glb
+    from planner.viewer.scene import describe
+    return write_glb(describe(plan), Path(out))
+
+
+@main.command("view")
+@click.argument("plan", type=click.Path(dir_okay=False))
+@click.option("--port", type=click.IntRange(0, 65535), default=8765, show_default=True,
+              help="Serve on this port of 127.0.0.1 (0: any free port).")
+@click.option("--html", type=click.Path(dir_okay=False),
+              help="Write the viewer as one self-contained file here instead of serving it.")
+@_guard
+def view_cmd(plan, port, html):
+    """An interactive 3-D view of a plan in the browser, offline: the design, the robot, the
+    push; sliders through the lever's stroke and the executor's steps."""
+    from planner.viewer.page import page_html
+    from planner.viewer.scene import describe
+    from planner.viewer.server import serve
+    page = page_html(describe(_solved_plan(plan, "view")))
+    if html:
+        Path(html).write_text(page, encoding="utf-8")
+        click.echo(f"wrote {html}")
+        return
+    try:
+        server = serve(page, port)
+    except OSError as exc:
+        raise BadInput(f"--port {port}: {exc.strerror or exc}; give another (0: any free "
+                       "port)") from None
+    click.echo(f"smplan view: open {server.url} (Ctrl-C stops)")
+    try:
+        server.serve_forever()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.server_close()
 
 
 @main.command("simulate")
