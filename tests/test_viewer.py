@@ -310,7 +310,8 @@ def _open(browser, url: str):
     page.on("request", lambda r: page.requests.append(r.url))
     page.on("pageerror", lambda e: page.errors.append(str(e)))
     page.goto(url)
-    page.wait_for_function("() => window.smplanScene !== undefined", timeout=BROWSER_WAIT_MS)
+    page.wait_for_function("() => window.smplanScene !== undefined && (smplanScene.ready || "
+                           "smplanScene.error !== undefined)", timeout=BROWSER_WAIT_MS)
     assert page.evaluate("smplanScene.ready"), page.evaluate("smplanScene.error")
     assert not page.errors, page.errors
     return page

@@ -3,10 +3,11 @@ numbers as ``smplan check`` rebuilds them (``verify.plan_scene``), never by re-p
 
 ``describe(plan)`` returns a JSON-ready dict (format ``smplan/view@1``):
 
-- ``objects``: every object of the plan's scene, ``{name, role, state, color, opacity,
-  vertices (n, 3) in its own frame O, faces (m, 3), pose}``; ``state`` is ``fixed``,
-  ``placed`` (the design uses it) or ``unused`` (left where it lies); a load with a slot is
-  the box minus its notch. A pose is ``[x, y, z, qw, qx, qy, qz]`` (``poses``).
+- ``objects``: every object of the plan's scene that has a pose, ``{name, role, state,
+  color, opacity, vertices (n, 3) in its own frame O, faces (m, 3), pose}``; ``state`` is
+  ``fixed``, ``placed`` (the design uses it) or ``unused`` (left where it lies); a load with
+  a slot is the box minus its notch. A pose is ``[x, y, z, qw, qx, qy, qz]`` (``poses``).
+  ``not_drawn``: the unused objects the problem gave no pose (nowhere to draw them).
 - ``marks``: the design's ``contacts`` (points), ``edges`` it rests on (the fulcrum edge),
   and ``points``: the load's centre of mass and pivot (lever designs).
 - ``push``: the hand point, direction and force at lift-off, and the force limit.
@@ -98,29 +99,27 @@ def _objects(plan: dict, sc) -> list[dict]:
 
 
 def _marks(plan: dict, sc) -> dict:
-    contacts, edges = [], []
+    role_of = {v: k for k, v in plan["design"]["roles"].items()}
+    contacts, edges, points = [], [], []
     for c in plan["design"]["contacts"]:
         contacts.append({"label": f"{c['a']} {c['a_feature']} / {c['b']} {c['b_feature']}",
                          "p": rounded(c["point"])})
-        for obj, feat in ((c["b"], c["b_feature"]), (c["a"], c["a_feature"])):
-            if feat.startswith("edge ") and obj in sc.bodies and obj in sc.poses:
+        for obj, feat in ((c["a"], c["a_feature"]), (c["b"], c["b_feature"])):
+            if feat.startswith("edge ") and obj in sc.poses:      # an edge something rests on
                 e = sc.bodies[obj].edges[feat[len("edge "):]]
-                role = {v: k for k, v in plan["design"]["roles"].items()}.get(obj)
-                edges.append({"label": f"{'fulcrum' if role == 'fulcrum' else obj} edge "
-                                       f"{e.name}",
-                              "a": rounded(sc.W1(obj, e.p0_O)), "b": rounded(sc.W1(obj, e.p1_O)),
-                              "color": EDGE_COLOR})
-    points = []
+                who = "fulcrum" if role_of.get(obj) == "fulcrum" else obj
+                edges.append({"label": f"{who} edge {e.name}", "a": rounded(sc.W1(obj, e.p0_O)),
+                              "b": rounded(sc.W1(obj, e.p1_O)), "color": EDGE_COLOR})
     mech = plan.get("mechanics")
     load = plan["design"]["roles"].get("load")
-    if mech and load in sc.bodies:
-        points.append({"kind": "com", "label": f"{load} centre of mass",
-                       "p": rounded(sc.W1(load, sc.bodies[load].com_O))})
+    if mech and load in sc.poses:
         P, e = np.asarray(mech["pivot_point"]), np.asarray(mech["pivot_axis"])
         half = float(np.abs(sc.poses[load][0].T @ e) @ sc.bodies[load].extents_m) / 2
-        points.append({"kind": "pivot", "label": f"{load} pivot", "p": rounded(P)})
-        edges.append({"label": "pivot edge", "a": rounded(P - half * e), "b": rounded(P + half * e),
-                      "color": ROLE_COLORS["load"]})
+        points += [{"kind": "com", "label": f"{load} centre of mass",
+                    "p": rounded(sc.W1(load, sc.bodies[load].com_O))},
+                   {"kind": "pivot", "label": f"{load} pivot", "p": rounded(P)}]
+        edges.append({"label": "pivot edge", "a": rounded(P - half * e),
+                      "b": rounded(P + half * e), "color": ROLE_COLORS["load"]})
     return {"contacts": contacts, "edges": edges, "points": points}
 
 
@@ -133,7 +132,12 @@ def _push(plan: dict) -> dict | None:
             "peak_force_N": (m.get("stroke") or {}).get("peak_hand_force_N")}
 
 
-def _caption(plan: dict, kind: str) -> list[str]:
+def _not_drawn(plan: dict, objects: list[dict]) -> list[str]:
+    drawn = {o["name"] for o in objects}
+    return [n for n in plan["scene"]["objects"] if n not in drawn]
+
+
+def _caption(plan: dict, kind: str, not_drawn: list[str]) -> list[str]:
     roles = ", ".join(f"{k}: {v}" for k, v in plan["design"]["roles"].items())
     lines = [f"{plan['problem']['name']} ({kind}) - {plan['status']}" + (f" - {roles}" if roles
                                                                         else "")]
@@ -157,6 +161,8 @@ def _caption(plan: dict, kind: str) -> list[str]:
     rb = plan.get("robot") or {}
     if rb.get("joints"):
         lines.append(f"robot {rb['name']} in its push pose (links as the planner's capsules)")
+    if not_drawn:
+        lines.append("not drawn (unused, no pose given): " + ", ".join(not_drawn))
     return lines
 
 
@@ -183,9 +189,10 @@ def describe(plan: dict) -> dict:
     stroke = stroke_frames(plan, sc)
     push = _push(plan)
     extra = [push["point"]] if push else []
+    not_drawn = _not_drawn(plan, objects)
     return {"format": FORMAT, "name": plan["problem"]["name"], "kind": kind,
-            "caption": _caption(plan, kind), "roles": plan["design"]["roles"],
-            "objects": objects, "marks": _marks(plan, sc), "push": push, "robot": robot,
+            "caption": _caption(plan, kind, not_drawn), "roles": plan["design"]["roles"],
+            "objects": objects, "not_drawn": not_drawn, "marks": _marks(plan, sc), "push": push, "robot": robot,
             "overlays": overlays(plan, sc), "stroke": stroke,
             "steps": step_frames(plan, sc, stroke),
             "bounds": _bounds(objects, robot, extra)}

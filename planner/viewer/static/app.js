@@ -390,7 +390,7 @@ function tiltOf(name) {
 }
 const loadName = D.stroke ? D.stroke.load : D.roles.load;
 window.smplanScene = {
-  ready: true,
+  ready: false,                             // true once the first frame is drawn
   name: D.name,
   kind: D.kind,
   objects: D.objects.map((o) => o.name),
@@ -418,5 +418,6 @@ window.smplanScene = {
   background: "#" + new THREE.Color(BACKGROUND).getHexString(),
 };
 apply();
+window.smplanScene.ready = true;
 $("status").textContent = "";
 document.body.dataset.ready = "1";
