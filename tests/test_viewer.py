@@ -159,6 +159,16 @@ def test_executor_frames_go_from_where_objects_lie_to_their_places(plans, scenes
     for name, pose in placed.items():
         assert np.allclose(built["poses"][name][:3], pose["position"], atol=1e-6)
     assert {f["step"] for f in frames} == set(range(len(plan["executor"]) + 1))
+    # An overturn turns the block about its pivot edge on the ground onto the next face.
+    sc = plan_scene(plan)
+    for s in (s for s in plan["executor"] if s["primitive"] == "reorient"):
+        turning = [f["poses"][s["object"]] for f in frames if f["step"] == s["step"]]
+        body = sc.bodies[s["object"]]
+        for pose in turning:
+            R, p = from_pose7(pose)
+            assert (body.vertices_O @ R.T + p)[:, 2].min() == pytest.approx(0.0, abs=1e-6)
+        R, _ = from_pose7(turning[-1])
+        assert R @ body.faces[s["to_base_face"]].normal_O == pytest.approx([0, 0, -1], abs=1e-6)
     push = [f for f in frames if f["stroke"] is not None]
     assert push[-1]["stroke"] == len(d["stroke"]["frames"]) - 1
 

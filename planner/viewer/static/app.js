@@ -275,7 +275,6 @@ function apply() {
     setPose(o.group, sf && sf.poses[name] ? sf.poses[name] : o.rest);
   }
   marks.visible = markLabels.visible = vehicleGroup.visible = built;
-  robot.visible = true;
   let pushPoint = D.push ? D.push.point : null;
   state.force = D.push ? D.push.force_N : 0;
   const fr = built && strokeFrames.length ? strokeFrames[state.stroke] : null;
@@ -312,8 +311,9 @@ function readouts() {
     $("stroke-readout").textContent =
       `step ${state.stroke} of ${strokeFrames.length - 1}: load tilted ${deg(fr.tilt_rad)}° of ` +
       `${deg(D.stroke.tilt_needed_rad)}°, lever turned ${deg(fr.turn_rad)}° about the fulcrum ` +
-      `edge, hand force ${fr.pushing ? fr.hand_force_N.toFixed(0) + " N" : "none (the load goes on by itself)"}` +
-      ` of ${D.stroke.max_force_N.toFixed(0)} N`;
+      "edge, " + (fr.pushing ? `hand force ${fr.hand_force_N.toFixed(0)} N of ` +
+                               `${D.stroke.max_force_N.toFixed(0)} N`
+                             : "no push needed: the load goes on by itself");
   }
   if (stepFrames.length) {
     const sf = stepFrames[state.step];
