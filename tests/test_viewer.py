@@ -280,7 +280,7 @@ def test_server_serves_the_page_and_refuses_a_taken_port(plans, scenes, run):
         thread.join()
 
 
-# --- in a real browser ------------------------------------------------------------------------------
+# --- in a real browser --------------------------------------------------------------------
 
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
                   "--no-first-run", "--disable-background-networking",

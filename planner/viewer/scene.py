@@ -192,7 +192,8 @@ def describe(plan: dict) -> dict:
     not_drawn = _not_drawn(plan, objects)
     return {"format": FORMAT, "name": plan["problem"]["name"], "kind": kind,
             "caption": _caption(plan, kind, not_drawn), "roles": plan["design"]["roles"],
-            "objects": objects, "not_drawn": not_drawn, "marks": _marks(plan, sc), "push": push, "robot": robot,
+            "objects": objects, "not_drawn": not_drawn, "marks": _marks(plan, sc),
+            "push": push, "robot": robot,
             "overlays": overlays(plan, sc), "stroke": stroke,
             "steps": step_frames(plan, sc, stroke),
             "bounds": _bounds(objects, robot, extra)}
