@@ -1,0 +1,402 @@
+"""Fitting one cluster: an upright box, or a prism or a cylinder where one fits better.
+
+Objects lie on a face (the ground's or another object's), so every fit is upright: a yaw, a
+footprint and a height. The box starts as the minimum-area rectangle of the footprint (the
+minimum-volume box of an upright object), then is refined on the points: each point is given to
+the nearest face that a camera could see, each face's plane is re-estimated from its points (a
+trimmed mean: depth noise is zero-mean), the yaw from the side faces' directions; five rounds.
+A prism (on its base, ridge up) or a cylinder (lying or standing) is tried from the box and
+kept when its points sit clearly closer to it.
+
+A depth camera sees two or three faces of a box. An extent is only a **lower bound** when no
+seen face spans it and its two end faces are not both seen (a wall's thickness), or when the
+object runs off the edge of an image (the scan's field of view cuts it). The matcher completes
+such extents from the catalog.
+
+Frames: G is the levelled scene frame (z up, ground at z = 0); a fit's object frame O is the
+smplan convention for its shape (centre of the bounding box; a box's x axis is the footprint
+axis nearest the scene's x, its yaw in (-45°, 45°]).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.spatial import ConvexHull, QhullError
+
+from . import sdf
+
+FACES = ("+x", "-x", "+y", "-y", "+z")
+MIN_FACE_POINTS = 25
+ROUNDS = 5
+ON_GROUND_M = 0.05          # a cluster whose lowest points are this low rests on the ground
+BETTER = 0.7                # a prism or cylinder must cut the box's RMS distance by this factor
+REFINE_POINTS = 1500
+
+
+@dataclass(frozen=True)
+class Fit:
+    shape: str                        # box | prism | cylinder
+    size: tuple[float, ...]           # smplan's size of that shape, in O
+    R_GO: np.ndarray
+    p_GO: np.ndarray
+    lower_bound: tuple[bool, ...]     # per size entry: only a lower bound
+    seen: tuple[str, ...]             # box faces (in the box frame) with points on them
+    n_points: int
+    rms_m: float                      # points to the fitted surface (the nearest 95 %)
+    outliers: float                   # share of points far from the surface
+    box: "BoxFit" = field(repr=False)
+    alternatives: dict = field(default_factory=dict)   # shape -> rms_m of the others tried
+
+
+@dataclass(frozen=True)
+class BoxFit:
+    centre_xy: np.ndarray
+    yaw: float
+    half: np.ndarray                  # (2,) half extents along the box's x, y
+    z0: float
+    z1: float
+    on_ground: bool
+    seen: tuple[str, ...]
+    lower: tuple[bool, bool, bool]
+
+    @property
+    def size(self) -> np.ndarray:
+        return np.array([2 * self.half[0], 2 * self.half[1], self.z1 - self.z0])
+
+    @property
+    def R(self) -> np.ndarray:
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+    @property
+    def centre(self) -> np.ndarray:
+        return np.array([*self.centre_xy, (self.z0 + self.z1) / 2])
+
+
+def fit_cluster(pts: np.ndarray, scan: np.ndarray, eyes: np.ndarray, border: np.ndarray,
+                sigma_m: float, rng: np.random.Generator) -> Fit:
+    """pts (n, 3) in G; scan (n,): which scan each point is from; eyes (k, 3): each scan's
+    camera position in G (nan: unknown); border (n,): points at their image's edge; sigma_m:
+    the depth noise at the cluster's range (0: unknown)."""
+    box = fit_box(pts, scan, eyes, border, sigma_m)
+    sub = pts if len(pts) <= REFINE_POINTS else pts[rng.choice(len(pts), REFINE_POINTS,
+                                                               replace=False)]
+    scale = max(sigma_m, 0.002)
+    box_rms = _rms(sdf.box(_local(sub, box.R, box.centre), box.size))
+    tried = {"box": box_rms}
+    best = None
+    for cand in _candidates(box):
+        rms0 = _rms(cand.distance(sub))
+        if rms0 < box_rms and (best is None or rms0 < best[1]):
+            best = (cand, rms0)
+    if best is not None and box_rms > 1.5 * scale:
+        cand = best[0].refined(sub, scale)
+        rms = _rms(cand.distance(sub))
+        tried[cand.shape] = rms
+        if rms < BETTER * box_rms:
+            return _finish(cand, pts, box, tried, scale)
+    return _finish(_BoxModel(box), pts, box, tried, scale)
+
+
+def fit_box(pts: np.ndarray, scan: np.ndarray, eyes_all: np.ndarray, border: np.ndarray,
+            sigma_m: float = 0.0) -> BoxFit:
+    xy, z = pts[:, :2], pts[:, 2]
+    eyes = eyes_all[np.unique(scan)]
+    eyes = eyes[np.isfinite(eyes).all(axis=1)]
+    yaw, centre, half = _min_area_rect(xy)
+    z_lo = float(np.quantile(z, 0.01))
+    on_ground = z_lo < ON_GROUND_M
+    z0 = 0.0 if on_ground else z_lo
+    top = float(np.quantile(z, 0.995))
+    n_min = max(MIN_FACE_POINTS, int(0.01 * len(pts)))
+    counts = np.zeros(5, int)
+    for _ in range(ROUNDS):
+        R2 = _R2(yaw)
+        q = (xy - centre) @ R2                       # box-frame x, y
+        offs = np.array([half[0], -half[0], half[1], -half[1], top])
+        coord = np.column_stack([q[:, 0], q[:, 0], q[:, 1], q[:, 1], z])
+        allowed = _facing(eyes, R2, centre, half, z0, top)
+        dist = np.abs(coord - offs)
+        dist[:, ~allowed] = np.inf
+        face = np.argmin(dist, axis=1)
+        new = offs.copy()
+        counts = np.bincount(face, minlength=5)
+        on_face = np.zeros(len(pts), bool)
+        for f in range(5):
+            if counts[f] >= n_min:
+                new[f], inl = _trimmed_mean(coord[face == f, f])
+                on_face[np.flatnonzero(face == f)[inl]] = True
+        for f in range(5):
+            if counts[f] < n_min:
+                # Not seen: the extreme of the points on the faces that span this extent
+                # (a top face runs to its far edges), not of every point (ground noise).
+                span = on_face & (face // 2 != f // 2) if f < 4 else on_face
+                c = coord[span if span.sum() >= n_min else slice(None), f]
+                sign = 1.0 if f in (0, 2, 4) else -1.0
+                new[f] = sign * _far_edge(sign * c, _sigma_along(f, R2, eyes, centre, sigma_m))
+        yaw += _yaw_correction(q, face, counts, n_min)
+        top = new[4]
+        shift = R2 @ np.array([(new[0] + new[1]) / 2, (new[2] + new[3]) / 2])
+        centre = centre + shift
+        half = np.array([(new[0] - new[1]) / 2, (new[2] - new[3]) / 2])
+    loop_yaw = yaw
+    yaw, half = _canonical(yaw, half)
+    seen = _seen_names(counts >= n_min, loop_yaw, yaw)
+    box = BoxFit(centre, yaw, half, z0, top, on_ground, seen, (False, False, False))
+    return BoxFit(centre, yaw, half, z0, top, on_ground, seen,
+                  _lower_bounds(box, pts, scan, border))
+
+
+def _far_edge(c: np.ndarray, sigma: float) -> float:
+    """Where a face's points end along c, the points blurred by noise of deviation sigma
+    along c: past the true edge of a uniform density rho lie rho * sigma / sqrt(2 pi) points."""
+    q20, q80 = np.quantile(c, [0.2, 0.8])
+    rho = 0.6 * len(c) / max(q80 - q20, 1e-6)
+    beyond = rho * sigma / np.sqrt(2 * np.pi)
+    k = int(np.clip(round(beyond), 0, len(c) - 1))
+    return float(np.sort(c)[len(c) - 1 - k])
+
+
+def _sigma_along(f: int, R2: np.ndarray, eyes: np.ndarray, centre: np.ndarray,
+                 sigma_m: float) -> float:
+    """The depth noise's deviation along face f's normal, from the cameras' view directions."""
+    if sigma_m <= 0 or len(eyes) == 0:
+        return 0.0
+    axis = np.array([*R2[:, f // 2], 0.0]) if f < 4 else np.array([0.0, 0.0, 1.0])
+    view = np.array([*centre, 0.0]) - eyes
+    view /= np.linalg.norm(view, axis=1, keepdims=True)
+    return float(sigma_m * np.min(np.abs(view @ axis)))
+
+
+def _R2(yaw: float) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s], [s, c]])
+
+
+def _min_area_rect(xy: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """Yaw, centre and half extents of the smallest rectangle around the points."""
+    try:
+        hull = xy[ConvexHull(xy).vertices]
+    except (QhullError, ValueError):
+        hull = xy
+    edges = np.diff(np.vstack([hull, hull[:1]]), axis=0)
+    angles = np.unique(np.mod(np.arctan2(edges[:, 1], edges[:, 0]), np.pi / 2))
+    best = None
+    for a in angles:
+        q = hull @ _R2(a)
+        lo, hi = q.min(axis=0), q.max(axis=0)
+        area = float(np.prod(hi - lo))
+        if best is None or area < best[0]:
+            best = (area, a, lo, hi)
+    _, a, lo, hi = best
+    return float(a), _R2(a) @ ((lo + hi) / 2), (hi - lo) / 2
+
+
+def _facing(eyes: np.ndarray, R2: np.ndarray, centre, half, z0: float, top: float) -> np.ndarray:
+    """Which of the faces +x -x +y -y +z some camera looks at (all, with no camera known)."""
+    if len(eyes) == 0:
+        return np.ones(5, bool)
+    n = np.array([[*R2[:, 0], 0], [*-R2[:, 0], 0], [*R2[:, 1], 0], [*-R2[:, 1], 0], [0, 0, 1]])
+    zc = (z0 + top) / 2
+    c = np.array([[*(centre + R2[:, 0] * half[0]), zc], [*(centre - R2[:, 0] * half[0]), zc],
+                  [*(centre + R2[:, 1] * half[1]), zc], [*(centre - R2[:, 1] * half[1]), zc],
+                  [*centre, top]])
+    look = np.einsum("fk,efk->ef", n, eyes[:, None, :] - c[None])
+    return (look > 0).any(axis=0)
+
+
+def _trimmed_mean(c: np.ndarray) -> tuple[float, np.ndarray]:
+    """The mean of the values within 3 robust deviations of their median, and which."""
+    med = float(np.median(c))
+    mad = 1.4826 * float(np.median(np.abs(c - med))) + 1e-6
+    keep = np.abs(c - med) < 3 * mad
+    return (float(c[keep].mean()) if keep.any() else med), keep
+
+
+def _yaw_correction(q: np.ndarray, face: np.ndarray, counts: np.ndarray, n_min: int) -> float:
+    """The weighted mean angle of the side faces' point lines against the box's axes."""
+    num = den = 0.0
+    for f in range(4):
+        if counts[f] < n_min:
+            continue
+        p = q[face == f]
+        along = 1 if f < 2 else 0                    # +-x faces run along y, +-y along x
+        spread = np.ptp(p[:, along])
+        if spread < 0.05:
+            continue
+        d = p - p.mean(axis=0)
+        cov = d.T @ d
+        w, v = np.linalg.eigh(cov)
+        t = v[:, 1]
+        ang = np.arctan2(t[1], t[0]) - (np.pi / 2 if along == 1 else 0.0)
+        ang = (ang + np.pi / 2) % np.pi - np.pi / 2    # a line: modulo pi
+        if abs(ang) > np.pi / 8:
+            continue
+        weight = len(p) * spread ** 2
+        num += weight * ang
+        den += weight
+    return num / den if den else 0.0
+
+
+def _canonical(yaw: float, half: np.ndarray) -> tuple[float, np.ndarray]:
+    """The same rectangle with its yaw in (-45°, 45°]."""
+    while yaw > np.pi / 4:
+        yaw -= np.pi / 2
+        half = half[::-1].copy()
+    while yaw <= -np.pi / 4:
+        yaw += np.pi / 2
+        half = half[::-1].copy()
+    return float(yaw), half
+
+
+_SIDE_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+
+
+def _seen_names(seen: np.ndarray, yaw_from: float, yaw_to: float) -> tuple[str, ...]:
+    """Names in the final box frame of the faces seen in the fitting loop's frame."""
+    out = []
+    for f in range(4):
+        if seen[f]:
+            n = _R2(yaw_to).T @ _R2(yaw_from) @ _SIDE_NORMALS[f]
+            k = int(np.argmax(np.abs(n)))
+            out.append(("+" if n[k] > 0 else "-") + "xy"[k])
+    if seen[4]:
+        out.append("+z")
+    return tuple(sorted(out))
+
+
+def _lower_bounds(box: BoxFit, pts: np.ndarray, scan: np.ndarray,
+                  border: np.ndarray) -> tuple[bool, bool, bool]:
+    """Per box axis: is the extent only a lower bound? (See the module's docstring.)"""
+    seen = set(box.seen)
+    spans = {0: {"+y", "-y", "+z"}, 1: {"+x", "-x", "+z"}, 2: {"+x", "-x", "+y", "-y"}}
+    lower = []
+    q = _local(pts, box.R, box.centre)
+    for k, ax in enumerate("xyz"):
+        both = {f"+{ax}", f"-{ax}"} <= seen
+        low = not (both or (spans[k] & seen)) if k < 2 else not box.on_ground
+        if k == 2 and box.on_ground:
+            low = low or _cut(q[:, 2], scan, border, box.z1 - box.z0, top_only=True)
+        elif k < 2:
+            low = low or _cut(q[:, k], scan, border, 2 * box.half[k])
+        lower.append(bool(low))
+    return tuple(lower)
+
+
+def _cut(c: np.ndarray, scan: np.ndarray, border: np.ndarray, extent: float,
+         top_only: bool = False) -> bool:
+    """Does the object run out of view at an end of this extent: image-edge points there, and
+    no scan that sees that end away from its image's edge?"""
+    if border.sum() < 10:
+        return False
+    near = 0.03 + 0.02 * extent
+    ends = [c > c.max() - near] + ([] if top_only else [c < c.min() + near])
+    for end in ends:
+        cut = False
+        for s in np.unique(scan[end]):
+            here = end & (scan == s)
+            n_border = int(np.sum(here & border))
+            enough = max(10, 0.05 * here.sum())
+            if here.sum() >= 10 and n_border < enough:
+                cut = False
+                break
+            cut = cut or n_border >= enough
+        if cut:
+            return True
+    return False
+
+
+def _local(p: np.ndarray, R: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    return (p - centre) @ R
+
+
+def _rms(d: np.ndarray) -> float:
+    """RMS of the nearest 95 % of the distances: a few stray points do not decide a shape."""
+    a = np.sort(np.abs(d))[: max(1, int(0.95 * len(d)))]
+    return float(np.sqrt(np.mean(a ** 2)))
+
+
+# --- shape models tried from the box -----------------------------------------------------------
+
+@dataclass
+class _Model:
+    shape: str
+    yaw: float
+    centre_xy: np.ndarray
+    dims: np.ndarray            # the shape's size
+    z0: float
+    axis: int                   # prism ridge / lying cylinder axis: 0 = box x, 1 = box y; 2 = up
+
+    def frame(self) -> tuple[np.ndarray, np.ndarray]:
+        """R_GO, p_GO in smplan's frame for the shape."""
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        u, v, up = np.array([c, s, 0.0]), np.array([-s, c, 0.0]), np.array([0.0, 0.0, 1.0])
+        if self.shape == "prism":       # triangle in x-z, extruded along y (the ridge)
+            R = np.column_stack([-v, u, up]) if self.axis == 0 else np.column_stack([u, v, up])
+        elif self.shape == "cylinder" and self.axis < 2:      # axis z_O horizontal
+            R = np.column_stack([v, up, u]) if self.axis == 0 else np.column_stack([-u, up, v])
+        else:
+            R = np.column_stack([u, v, up])
+        return R, np.array([*self.centre_xy, self.z0 + self.height / 2])
+
+    @property
+    def height(self) -> float:
+        if self.shape == "prism":
+            return float(self.dims[1])
+        if self.shape == "cylinder":
+            return float(self.dims[0] if self.axis < 2 else self.dims[1])
+        return float(self.dims[2])
+
+    def distance(self, pts: np.ndarray) -> np.ndarray:
+        R, p = self.frame()
+        q = _local(pts, R, p)
+        if self.shape == "prism":
+            return sdf.prism(q, self.dims)
+        if self.shape == "cylinder":
+            return sdf.cylinder(q, self.dims)
+        return sdf.box(q, self.dims)
+
+    def refined(self, pts: np.ndarray, scale: float) -> "_Model":
+        """Least squares on the signed distances (soft-L1 at the noise scale)."""
+        x0 = np.array([*self.centre_xy, self.yaw, *self.dims])
+
+        def resid(x):
+            m = _Model(self.shape, x[2], x[:2], np.maximum(x[3:], 1e-3), self.z0, self.axis)
+            return m.distance(pts)
+        sol = least_squares(resid, x0, loss="soft_l1", f_scale=scale, max_nfev=60,
+                            x_scale=np.r_[0.05, 0.05, 0.05, np.maximum(self.dims, 0.05)])
+        x = sol.x
+        return _Model(self.shape, float(x[2]), x[:2], np.maximum(x[3:], 1e-3), self.z0, self.axis)
+
+
+class _BoxModel(_Model):
+    def __init__(self, box: BoxFit):
+        super().__init__("box", box.yaw, box.centre_xy, box.size, box.z0, 2)
+
+
+def _candidates(box: BoxFit) -> list[_Model]:
+    a, b, h = box.size
+    c, y, z0 = box.centre_xy, box.yaw, box.z0
+    return [_Model("prism", y, c, np.array([b, h, a]), z0, 0),
+            _Model("prism", y, c, np.array([a, h, b]), z0, 1),
+            _Model("cylinder", y, c, np.array([(b + h) / 2, a]), z0, 0),
+            _Model("cylinder", y, c, np.array([(a + h) / 2, b]), z0, 1),
+            _Model("cylinder", y, c, np.array([(a + b) / 2, h]), z0, 2)]
+
+
+def _finish(m: _Model, pts: np.ndarray, box: BoxFit, tried: dict, scale: float) -> Fit:
+    R, p = m.frame()
+    d = np.abs(m.distance(pts))
+    far = float(np.mean(d > max(3 * scale, 0.02)))
+    if m.shape == "box":
+        lower = box.lower
+    elif m.shape == "prism":            # base, height, length: the box's extents they came from
+        lower = ((box.lower[1], box.lower[2], box.lower[0]) if m.axis == 0
+                 else (box.lower[0], box.lower[2], box.lower[1]))
+    else:
+        lower = ((box.lower[1] or box.lower[2], box.lower[m.axis]) if m.axis < 2
+                 else (box.lower[0] or box.lower[1], box.lower[2]))
+    return Fit(m.shape, tuple(float(v) for v in m.dims), R, p, lower, box.seen, len(pts),
+               _rms(d), far, box, {k: v for k, v in tried.items() if k != m.shape})
