@@ -397,6 +397,50 @@ class _Bar:
             click.echo("", err=True)
 
 
+@main.command("scene")
+@click.argument("scans", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
+              help="Write the problem file here (default: stdout).")
+@click.option("--domain", type=click.Choice(["lever", "stairs", "ramp", "bridge"]),
+              default="lever", show_default=True, help="The problem's domain.")
+@click.option("--goal", "goals", multiple=True, metavar="KEY=VALUE",
+              help="A goal key (dotted for nested: reach.at.x=2.0; the value is YAML).")
+@click.option("--camera", "cameras", multiple=True, metavar="POSE",
+              help="Camera pose of each scan in order: x,y,z,roll,pitch,yaw or x,y,z,qw,qx,qy,qz "
+                   "(default: a PCD's VIEWPOINT, else the points are in the world frame).")
+@click.option("--catalog", "catalogs", multiple=True, type=click.Path(exists=False),
+              help="More object entries (a file or a folder of them) to match against.")
+@click.option("--density", type=click.FloatRange(min=0, min_open=True),
+              help="kg/m^3 for objects no catalog entry matches (else they are left out).")
+@click.option("--fixed", "fixed", multiple=True, metavar="NAME",
+              help="This object cannot move (besides unknown objects of 0.15 m^3 or more).")
+@click.option("--set", "sets", multiple=True, metavar="NAME.KEY=VALUE",
+              help="What no scan shows: mass, lift, lift_depth, friction, fixed, or a new name.")
+@click.option("--robot", help="The problem's robot (a built-in name or a path).")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Seed of the RANSAC and mesh sampling, and of the problem.")
+@click.option("--png", type=click.Path(dir_okay=False),
+              help="Also draw the points with the fitted objects here.")
+@_verbosity
+@click.pass_context
+@_guard
+def scene_cmd(ctx, scans, output, domain, goals, cameras, catalogs, density, fixed, sets, robot,
+              seed, png):
+    """A depth scan (point cloud or mesh, in metres; several with their camera poses) -> a
+    problem file: ground plane, objects found, fitted and matched to the catalog."""
+    from planner.scan import command
+    if cameras and len(cameras) != len(scans):
+        raise click.UsageError(f"give one --camera per scan ({len(scans)}), or none")
+    result = command.run([Path(s) for s in scans], cameras, domain, goals, catalogs, density,
+                         fixed, sets, robot, seed, Path(output) if output else None,
+                         Path(png) if png else None, " ".join(["smplan", "scene", *sys.argv[2:]])
+                         if sys.argv[1:2] == ["scene"] else "")
+    if not output:
+        click.echo(result.text, nl=False)
+    if not ctx.obj.get("quiet"):
+        click.echo(result.summary, err=True)
+
+
 @main.command("list")
 def list_cmd():
     """Built-in domains, objects and robots."""

@@ -122,14 +122,17 @@ def _check_metres(pts: np.ndarray, name: str, camera: bool) -> None:
 
 def _on_border(pts_C: np.ndarray) -> np.ndarray:
     """Points near the edge of their camera's field of view (optical frame: z forward). The
-    field of view is taken from the scan itself: the extreme image-plane slopes it holds."""
+    field of view is taken from the scan itself, symmetric about the optical axis (the principal
+    point at the image's centre): the largest image-plane slope along x and along y. So a top
+    edge with no return (a sky, a far wall) is not mistaken for the image's edge."""
     z = pts_C[:, 2]
     ok = z > 1e-6
     out = np.zeros(len(pts_C), bool)
     if ok.sum() < 100:
         return out
     sx, sy = pts_C[ok, 0] / z[ok], pts_C[ok, 1] / z[ok]
-    lo_x, hi_x, lo_y, hi_y = sx.min(), sx.max(), sy.min(), sy.max()
+    hi_x, hi_y = np.abs(sx).max(), np.abs(sy).max()
+    lo_x, lo_y = -hi_x, -hi_y
     # The slope of one pixel: the field of view over the image's width, estimated from the
     # number of points (a 4:3 image with n pixels has sqrt(4n/3) columns).
     px = (hi_x - lo_x) / max(np.sqrt(4 * ok.sum() / 3), 1.0)

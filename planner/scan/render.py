@@ -102,3 +102,22 @@ def render_world(problem: Problem, X_WC: np.ndarray, rng: np.random.Generator,
     """The same, as world-frame points (n, 3)."""
     r = render(problem, X_WC, rng, camera, noise)
     return transform(X_WC, r.points_C)
+
+
+# Where a robot's head camera (1.7-1.8 m up) stands to see each example's objects whole, every
+# one within ~3.5 m (the depth noise grows with range squared: 2 cm at 4 m hides a plank).
+VIEWS = {
+    "krang_lever_50kg": (((0.0, 0.4, 1.7), (0.0, -1.8, 0.0)), ((0.6, -1.6, 1.8), (1.5, 0.5, 0.3))),
+    "krang_lever_100kg": (((0.0, 0.4, 1.7), (0.0, -1.8, 0.0)),
+                          ((0.6, -1.6, 1.8), (1.5, 0.5, 0.3))),
+    "stairs_two_step_window": (((0.8, -0.9, 1.7), (0.8, 1.5, 0.15)),),
+    "ramp_platform": (((0.0, 0.6, 1.7), (0.0, 2.6, 0.0)), ((0.0, 0.0, 1.7), (2.5, 0.0, 0.3))),
+}
+
+
+def voxel_thin(points: np.ndarray, voxel_m: float) -> np.ndarray:
+    """One point per voxel (the first), to make small files of a dense scan."""
+    if voxel_m <= 0:
+        return points
+    _, first = np.unique(np.floor(points / voxel_m).astype(np.int64), axis=0, return_index=True)
+    return points[np.sort(first)]
