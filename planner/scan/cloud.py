@@ -156,7 +156,7 @@ def read_pcd(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     while "DATA" not in header:
         end = raw.find(b"\n", pos)
         if end < 0:
-            raise ScanError("PCD header has no DATA line", file=name, line=line_no + 1)
+            raise ScanError("PCD header has no DATA line", file=name, line=max(line_no, 1))
         line_no += 1
         text = raw[pos:end].decode("ascii", "replace").strip()
         pos = end + 1
@@ -244,6 +244,8 @@ def lzf_decompress(src: bytes, out_len: int) -> bytes:
             ctrl = src[i]
             i += 1
             if ctrl < 32:
+                if i + ctrl + 1 > len(src) or o + ctrl + 1 > out_len:
+                    raise IndexError
                 out[o:o + ctrl + 1] = src[i:i + ctrl + 1]
                 i += ctrl + 1
                 o += ctrl + 1
@@ -257,6 +259,8 @@ def lzf_decompress(src: bytes, out_len: int) -> bytes:
             length += 2
             if ref < 0:
                 raise ValueError("back-reference before the start")
+            if o + length > out_len:
+                raise ValueError("LZF stream gives more bytes than the header says")
             for k in range(length):         # may overlap its own output: byte by byte
                 out[o + k] = out[ref + k]
             o += length

@@ -33,6 +33,8 @@ ROUNDS = 5
 ON_GROUND_M = 0.05          # a cluster whose lowest points are this low rests on the ground
 BETTER = 0.7                # a prism or cylinder must cut the box's RMS distance by this factor
 REFINE_POINTS = 1500
+THIN_M = 0.02               # two opposite faces closer than this are one surface
+GRID = 4                    # a seen face's points cover half the cells of this grid on it
 
 
 @dataclass(frozen=True)
@@ -46,6 +48,7 @@ class Fit:
     n_points: int
     rms_m: float                      # points to the fitted surface (the nearest 95 %)
     outliers: float                   # share of points far from the surface
+    hollow: float                     # share of a seen top's cells with no point on them
     box: "BoxFit" = field(repr=False)
     alternatives: dict = field(default_factory=dict)   # shape -> rms_m of the others tried
 
@@ -60,6 +63,7 @@ class BoxFit:
     on_ground: bool
     seen: tuple[str, ...]
     lower: tuple[bool, bool, bool]
+    raw: tuple = ()                   # the first guess: yaw, centre, half extents, top
 
     @property
     def size(self) -> np.ndarray:
@@ -89,9 +93,9 @@ def fit_cluster(pts: np.ndarray, scan: np.ndarray, eyes: np.ndarray, border: np.
     best = None
     for cand in _candidates(box):
         rms0 = _rms(cand.distance(sub))
-        if rms0 < box_rms and (best is None or rms0 < best[1]):
+        if best is None or rms0 < best[1]:
             best = (cand, rms0)
-    if best is not None and box_rms > 1.5 * scale:
+    if box_rms > 1.5 * scale:
         cand = best[0].refined(sub, scale)
         rms = _rms(cand.distance(sub))
         tried[cand.shape] = rms
@@ -106,6 +110,7 @@ def fit_box(pts: np.ndarray, scan: np.ndarray, eyes_all: np.ndarray, border: np.
     eyes = eyes_all[np.unique(scan)]
     eyes = eyes[np.isfinite(eyes).all(axis=1)]
     yaw, centre, half = _min_area_rect(xy)
+    raw = (yaw, centre.copy(), half.copy())
     z_lo = float(np.quantile(z, 0.01))
     on_ground = z_lo < ON_GROUND_M
     z0 = 0.0 if on_ground else z_lo
@@ -123,6 +128,7 @@ def fit_box(pts: np.ndarray, scan: np.ndarray, eyes_all: np.ndarray, border: np.
         face = np.argmin(dist, axis=1)
         new = offs.copy()
         counts = np.bincount(face, minlength=5)
+        counts[~_spread(q, z, face, half, z0, top)] = 0
         on_face = np.zeros(len(pts), bool)
         for f in range(5):
             if counts[f] >= n_min:
@@ -135,7 +141,7 @@ def fit_box(pts: np.ndarray, scan: np.ndarray, eyes_all: np.ndarray, border: np.
                 span = on_face & (face // 2 != f // 2) if f < 4 else on_face
                 c = coord[span if span.sum() >= n_min else slice(None), f]
                 sign = 1.0 if f in (0, 2, 4) else -1.0
-                new[f] = sign * _far_edge(sign * c, _sigma_along(f, R2, eyes, centre, sigma_m))
+                new[f] = sign * _far_edge(sign * c, _sigma_along(f, R2, eyes, centre, half, sigma_m))
         yaw += _yaw_correction(q, face, counts, n_min)
         top = new[4]
         shift = R2 @ np.array([(new[0] + new[1]) / 2, (new[2] + new[3]) / 2])
@@ -145,8 +151,32 @@ def fit_box(pts: np.ndarray, scan: np.ndarray, eyes_all: np.ndarray, border: np.
     yaw, half = _canonical(yaw, half)
     seen = _seen_names(counts >= n_min, loop_yaw, yaw)
     box = BoxFit(centre, yaw, half, z0, top, on_ground, seen, (False, False, False))
+    raw_yaw, raw_half = _canonical(raw[0], raw[2])
     return BoxFit(centre, yaw, half, z0, top, on_ground, seen,
-                  _lower_bounds(box, pts, scan, border))
+                  _lower_bounds(box, pts, scan, border),
+                  (raw_yaw, raw[1], raw_half, float(np.quantile(z, 0.995))))
+
+
+def _spread(q: np.ndarray, z: np.ndarray, face: np.ndarray, half: np.ndarray,
+            z0: float, top: float) -> np.ndarray:
+    """Which faces' points cover the face: at least half the cells of a 4 x 4 grid on it. The
+    strips along the edges of its neighbours that noise put nearer this face cover an L."""
+    ok = np.zeros(5, bool)
+    for f in range(5):
+        sel = face == f
+        if sel.sum() < 2 * GRID ** 2 // 2:
+            continue
+        if f < 4:
+            k = 1 if f < 2 else 0
+            u = (q[sel, k] + half[k]) / max(2 * half[k], 1e-6)
+            v = (z[sel] - z0) / max(top - z0, 1e-6)
+        else:
+            u = (q[sel, 0] + half[0]) / max(2 * half[0], 1e-6)
+            v = (q[sel, 1] + half[1]) / max(2 * half[1], 1e-6)
+        cell = np.clip((u * GRID).astype(int), 0, GRID - 1) * GRID + np.clip(
+            (v * GRID).astype(int), 0, GRID - 1)
+        ok[f] = np.sum(np.bincount(cell, minlength=GRID ** 2) >= 2) >= GRID ** 2 // 2
+    return ok
 
 
 def _far_edge(c: np.ndarray, sigma: float) -> float:
@@ -159,13 +189,17 @@ def _far_edge(c: np.ndarray, sigma: float) -> float:
     return float(np.sort(c)[len(c) - 1 - k])
 
 
-def _sigma_along(f: int, R2: np.ndarray, eyes: np.ndarray, centre: np.ndarray,
+def _sigma_along(f: int, R2: np.ndarray, eyes: np.ndarray, centre: np.ndarray, half,
                  sigma_m: float) -> float:
-    """The depth noise's deviation along face f's normal, from the cameras' view directions."""
+    """The depth noise's deviation along face f's normal at that face, from the directions
+    the cameras look at it (the noise runs along the rays)."""
     if sigma_m <= 0 or len(eyes) == 0:
         return 0.0
     axis = np.array([*R2[:, f // 2], 0.0]) if f < 4 else np.array([0.0, 0.0, 1.0])
-    view = np.array([*centre, 0.0]) - eyes
+    at = np.array([*centre, 0.0])
+    if f < 4:
+        at += axis * half[f // 2] * (1 if f % 2 == 0 else -1)
+    view = at - eyes
     view /= np.linalg.norm(view, axis=1, keepdims=True)
     return float(sigma_m * np.min(np.abs(view @ axis)))
 
@@ -275,7 +309,8 @@ def _lower_bounds(box: BoxFit, pts: np.ndarray, scan: np.ndarray,
     lower = []
     q = _local(pts, box.R, box.centre)
     for k, ax in enumerate("xyz"):
-        both = {f"+{ax}", f"-{ax}"} <= seen
+        # Both end faces seen, but closer than the noise: one surface seen from one side.
+        both = {f"+{ax}", f"-{ax}"} <= seen and (k == 2 or 2 * box.half[k] > THIN_M)
         low = not (both or (spans[k] & seen)) if k < 2 else not box.on_ground
         if k == 2 and box.on_ground:
             low = low or _cut(q[:, 2], scan, border, box.z1 - box.z0, top_only=True)
@@ -377,8 +412,11 @@ class _BoxModel(_Model):
 
 
 def _candidates(box: BoxFit) -> list[_Model]:
-    a, b, h = box.size
-    c, y, z0 = box.centre_xy, box.yaw, box.z0
+    """Prisms and cylinders started from the points' own extents (the refined box has fitted
+    its side planes into a prism's slopes or a cylinder's curve)."""
+    y, c, half, top = box.raw
+    a, b, h = 2 * half[0], 2 * half[1], top - box.z0
+    z0 = box.z0
     return [_Model("prism", y, c, np.array([b, h, a]), z0, 0),
             _Model("prism", y, c, np.array([a, h, b]), z0, 1),
             _Model("cylinder", y, c, np.array([(b + h) / 2, a]), z0, 0),
@@ -399,4 +437,18 @@ def _finish(m: _Model, pts: np.ndarray, box: BoxFit, tried: dict, scale: float) 
         lower = ((box.lower[1] or box.lower[2], box.lower[m.axis]) if m.axis < 2
                  else (box.lower[0] or box.lower[1], box.lower[2]))
     return Fit(m.shape, tuple(float(v) for v in m.dims), R, p, lower, box.seen, len(pts),
-               _rms(d), far, box, {k: v for k, v in tried.items() if k != m.shape})
+               _rms(d), far, _hollow(box, pts) if m.shape == "box" else 0.0, box,
+               {k: v for k, v in tried.items() if k != m.shape})
+
+
+def _hollow(box: BoxFit, pts: np.ndarray) -> float:
+    """The share of an 8 x 8 grid on a seen top with no point: two boxes in an L fit one box
+    whose top misses a corner (a merged cluster the side faces may not show)."""
+    if "+z" not in box.seen:
+        return 0.0
+    h = box.z1 - box.z0
+    q = _local(pts[pts[:, 2] > box.z1 - max(0.02, 0.1 * h)], box.R, box.centre)
+    n = 8
+    u = np.clip(((q[:, 0] / (2 * box.half[0]) + 0.5) * n).astype(int), 0, n - 1)
+    v = np.clip(((q[:, 1] / (2 * box.half[1]) + 0.5) * n).astype(int), 0, n - 1)
+    return float(np.mean(np.bincount(u * n + v, minlength=n * n) == 0))

@@ -33,6 +33,7 @@ class SceneSettings:
     fixed_side_m: float = 1.0           # nor one with two sides this long (a wall, a platform)
     fixed: tuple[str, ...] = ()         # names the user declares fixed
     max_outliers: float = 0.2           # a cluster with more points off its fit is not one object
+    max_hollow: float = 0.2             # nor one whose box's seen top is this empty
 
 
 @dataclass(frozen=True)
@@ -107,10 +108,13 @@ def recognise(paths: list[Path], cameras: list, entries: list[Entry], seed: int 
         r = float(np.median(ranges[ii])) if known_range[ii].all() else 0.0
         fit = fit_cluster(P[ii], cloud.scan_of[ii], eyes_G, cloud.on_border[ii],
                           ground.sigma_per_m2 * r ** 2, rng)
-        if fit.outliers > settings.max_outliers:
+        if fit.outliers > settings.max_outliers or fit.hollow > settings.max_hollow:
+            why = (f"{100 * fit.outliers:.0f} % of its points lie off its best fit"
+                   if fit.outliers > settings.max_outliers else
+                   f"{100 * fit.hollow:.0f} % of its top is empty")
             raise ScanError(
-                f"a cluster of {fit.n_points} points is not one object ({100 * fit.outliers:.0f} "
-                f"% of its points lie off its best fit): objects touching, or closer than "
+                f"a cluster of {fit.n_points} points is not one object ({why}): "
+                f"objects touching, or closer than "
                 f"{100 * settings.cluster.gap_m:.0f} cm, merge into one cluster. Its fit: "
                 + describe_fit(fit) + "; move them apart or scan from another side", file=name)
         fits.append((fit, ii))

@@ -203,7 +203,11 @@ def _flow(v) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
-        return repr(v)
+        # Fixed notation: PyYAML (YAML 1.1) reads "9e-05" as a string, not a number.
+        if abs(v) < 5e-7:
+            return "0.0"
+        t = f"{v:.6f}".rstrip("0")
+        return t + "0" if t.endswith(".") else t
     if isinstance(v, (int, str)) or v is None:
         return yaml.safe_dump(v, default_flow_style=True).strip().removesuffix("...").strip()
     return str(v)
