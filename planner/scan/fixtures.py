@@ -19,11 +19,13 @@ USER_OBJECTS = {
     "plank_1_7": "shape: box\nsize: [1.7, 0.089, 0.038]\nmass: 10\n",
     "plank_2_5": "shape: box\nsize: [2.5, 0.089, 0.038]\nmass: 10\n",
 }
+# The 100 kg lever's load as a known object (the seed's planner knows its load's mesh).
+LOAD_100KG = {"load_100kg": "shape: box\nsize: [0.4, 0.5, 0.9]\nmass: 100\n"}
 
 
-def write_user_catalog(folder: Path) -> Path:
+def write_user_catalog(folder: Path, extra: dict | None = None) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
-    for name, body in USER_OBJECTS.items():
+    for name, body in {**USER_OBJECTS, **(extra or {})}.items():
         (folder / f"{name}.yaml").write_text(f"smplan_object: 1\nname: {name}\n{body}")
     return folder
 

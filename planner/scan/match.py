@@ -7,8 +7,9 @@ longest side is at least ``STOCK_RATIO`` times the next, like ``lumber_2x4`` —
 alone; its length is the fit's (the seed's "a lever is at least 2 m in one dimension").
 Known objects (every size matched) go before stock; then the smaller error.
 
-The match takes the entry's sizes; where the fit only saw part of the object (a hidden face, an
-image edge) the object is completed away from the cameras, keeping the faces that were seen.
+The match takes the entry's sizes and keeps the faces that were seen: along an axis with one end
+face seen, the other end is put at the entry's size from it; where the fit saw neither end (an
+image edge cut it) the object is completed away from the cameras.
 Mesh entries are not matched (a fit has no mesh to compare).
 """
 from __future__ import annotations
@@ -149,8 +150,13 @@ def _place(fit: Fit, e: Entry, perm: tuple[int, ...], err: float, runner, eyes_G
         for i in range(3):
             grow = size[perm[i]] - fs[i]
             axis = fit.R_GO[:, i]
+            plus, minus = (f"{sg}{'xyz'[i]}" in fit.seen for sg in "+-")
             if i == 2:
                 p[2] = fit.box.z0 + size[perm[2]] / 2
+            elif plus != minus:
+                # One end face seen: its plane (a mean over its points) is the best-known
+                # number along this axis; the catalog's size puts the other end.
+                p = p + (1.0 if minus else -1.0) * axis * grow / 2
             elif fit.lower_bound[i] and grow > 0:
                 away = 1.0
                 if len(eyes):
