@@ -128,7 +128,7 @@ def fit_box(pts: np.ndarray, scan: np.ndarray, eyes_all: np.ndarray, border: np.
         face = np.argmin(dist, axis=1)
         new = offs.copy()
         counts = np.bincount(face, minlength=5)
-        counts[~_spread(q, z, face, half, z0, top)] = 0
+        counts[~_spread(q, z, face, half, z_lo, top)] = 0
         on_face = np.zeros(len(pts), bool)
         for f in range(5):
             if counts[f] >= n_min:
@@ -142,7 +142,7 @@ def fit_box(pts: np.ndarray, scan: np.ndarray, eyes_all: np.ndarray, border: np.
                 c = coord[span if span.sum() >= n_min else slice(None), f]
                 sign = 1.0 if f in (0, 2, 4) else -1.0
                 new[f] = sign * _far_edge(sign * c, _sigma_along(f, R2, eyes, centre, half, sigma_m))
-        yaw += _yaw_correction(q, face, counts, n_min)
+        yaw += _yaw_correction(q, face, counts, n_min, half)
         top = new[4]
         shift = R2 @ np.array([(new[0] + new[1]) / 2, (new[2] + new[3]) / 2])
         centre = centre + shift
@@ -159,8 +159,9 @@ def fit_box(pts: np.ndarray, scan: np.ndarray, eyes_all: np.ndarray, border: np.
 
 def _spread(q: np.ndarray, z: np.ndarray, face: np.ndarray, half: np.ndarray,
             z0: float, top: float) -> np.ndarray:
-    """Which faces' points cover the face: at least half the cells of a 4 x 4 grid on it. The
-    strips along the edges of its neighbours that noise put nearer this face cover an L."""
+    """Which faces' points cover the face: at least half the cells of a 4 x 4 grid on it (a
+    side face from the lowest point seen, the top of the ground's noise band). The strips along
+    the edges of its neighbours that noise put nearer this face cover an L."""
     ok = np.zeros(5, bool)
     for f in range(5):
         sel = face == f
@@ -249,8 +250,10 @@ def _trimmed_mean(c: np.ndarray) -> tuple[float, np.ndarray]:
     return (float(c[keep].mean()) if keep.any() else med), keep
 
 
-def _yaw_correction(q: np.ndarray, face: np.ndarray, counts: np.ndarray, n_min: int) -> float:
-    """The weighted mean angle of the side faces' point lines against the box's axes."""
+def _yaw_correction(q: np.ndarray, face: np.ndarray, counts: np.ndarray, n_min: int,
+                    half: np.ndarray) -> float:
+    """The weighted mean angle of the side faces' point lines against the box's axes; with no
+    side face seen, the principal axis of an elongated top (a plank seen from above)."""
     num = den = 0.0
     for f in range(4):
         if counts[f] < n_min:
@@ -271,7 +274,15 @@ def _yaw_correction(q: np.ndarray, face: np.ndarray, counts: np.ndarray, n_min: 
         weight = len(p) * spread ** 2
         num += weight * ang
         den += weight
-    return num / den if den else 0.0
+    if den:
+        return num / den
+    top = q[face == 4]
+    if counts[4] < n_min or max(half) < 3 * min(half):
+        return 0.0
+    d = top - top.mean(axis=0)
+    t = np.linalg.eigh(d.T @ d)[1][:, 1]
+    ang = np.arctan2(t[1], t[0]) - (0.0 if half[0] >= half[1] else np.pi / 2)
+    return float((ang + np.pi / 2) % np.pi - np.pi / 2)
 
 
 def _canonical(yaw: float, half: np.ndarray) -> tuple[float, np.ndarray]:
