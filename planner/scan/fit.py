@@ -80,11 +80,12 @@ class BoxFit:
 
 
 def fit_cluster(pts: np.ndarray, scan: np.ndarray, eyes: np.ndarray, border: np.ndarray,
-                sigma_m: float, rng: np.random.Generator) -> Fit:
+                sigma_m: float, rng: np.random.Generator, noise_k: float = 0.0) -> Fit:
     """pts (n, 3) in G; scan (n,): which scan each point is from; eyes (k, 3): each scan's
     camera position in G (nan: unknown); border (n,): points at their image's edge; sigma_m:
-    the depth noise at the cluster's range (0: unknown)."""
-    box = fit_box(pts, scan, eyes, border, sigma_m)
+    the depth noise at the cluster's range (0: unknown); noise_k: the depth camera's noise
+    model, sigma = noise_k * range^2 (0: unknown)."""
+    box = fit_box(pts, scan, eyes, border, sigma_m, noise_k)
     sub = pts if len(pts) <= REFINE_POINTS else pts[rng.choice(len(pts), REFINE_POINTS,
                                                                replace=False)]
     scale = max(sigma_m, 0.002)
@@ -105,7 +106,7 @@ def fit_cluster(pts: np.ndarray, scan: np.ndarray, eyes: np.ndarray, border: np.
 
 
 def fit_box(pts: np.ndarray, scan: np.ndarray, eyes_all: np.ndarray, border: np.ndarray,
-            sigma_m: float = 0.0) -> BoxFit:
+            sigma_m: float = 0.0, noise_k: float = 0.0) -> BoxFit:
     xy, z = pts[:, :2], pts[:, 2]
     eyes = eyes_all[np.unique(scan)]
     eyes = eyes[np.isfinite(eyes).all(axis=1)]
@@ -141,7 +142,8 @@ def fit_box(pts: np.ndarray, scan: np.ndarray, eyes_all: np.ndarray, border: np.
                 span = on_face & (face // 2 != f // 2) if f < 4 else on_face
                 c = coord[span if span.sum() >= n_min else slice(None), f]
                 sign = 1.0 if f in (0, 2, 4) else -1.0
-                new[f] = sign * _far_edge(sign * c, _sigma_along(f, R2, eyes, centre, half, sigma_m))
+                new[f] = sign * _far_edge(sign * c, _sigma_along(f, R2, eyes, centre, half, top,
+                                                                 sigma_m, noise_k))
         yaw += _yaw_correction(q, face, counts, n_min, half)
         top = new[4]
         shift = R2 @ np.array([(new[0] + new[1]) / 2, (new[2] + new[3]) / 2])
@@ -191,18 +193,20 @@ def _far_edge(c: np.ndarray, sigma: float) -> float:
 
 
 def _sigma_along(f: int, R2: np.ndarray, eyes: np.ndarray, centre: np.ndarray, half,
-                 sigma_m: float) -> float:
-    """The depth noise's deviation along face f's normal at that face, from the directions
-    the cameras look at it (the noise runs along the rays)."""
-    if sigma_m <= 0 or len(eyes) == 0:
+                 top: float, sigma_m: float, noise_k: float) -> float:
+    """The depth noise's deviation along face f's normal at that face's edge on the top, from
+    the nearest camera: the noise runs along its rays and grows with its range squared."""
+    if (sigma_m <= 0 and noise_k <= 0) or len(eyes) == 0:
         return 0.0
     axis = np.array([*R2[:, f // 2], 0.0]) if f < 4 else np.array([0.0, 0.0, 1.0])
-    at = np.array([*centre, 0.0])
+    at = np.array([*centre, top])
     if f < 4:
         at += axis * half[f // 2] * (1 if f % 2 == 0 else -1)
     view = at - eyes
-    view /= np.linalg.norm(view, axis=1, keepdims=True)
-    return float(sigma_m * np.min(np.abs(view @ axis)))
+    rng2 = np.sum(view ** 2, axis=1)
+    near = int(np.argmin(rng2))
+    sigma = noise_k * rng2[near] if noise_k > 0 else sigma_m
+    return float(sigma * abs(view[near] @ axis) / np.sqrt(rng2[near]))
 
 
 def _R2(yaw: float) -> np.ndarray:

@@ -107,7 +107,7 @@ def recognise(paths: list[Path], cameras: list, entries: list[Entry], seed: int 
         ii = idx[g]
         r = float(np.median(ranges[ii])) if known_range[ii].all() else 0.0
         fit = fit_cluster(P[ii], cloud.scan_of[ii], eyes_G, cloud.on_border[ii],
-                          ground.sigma_per_m2 * r ** 2, rng)
+                          ground.sigma_per_m2 * r ** 2, rng, ground.sigma_per_m2)
         if fit.outliers > settings.max_outliers or fit.hollow > settings.max_hollow:
             why = (f"{100 * fit.outliers:.0f} % of its points lie off its best fit"
                    if fit.outliers > settings.max_outliers else
