@@ -41,9 +41,11 @@ def clusters(points: np.ndarray, settings: ClusterSettings = ClusterSettings()) 
     """Indices into ``points`` (n, 3) of each cluster, largest first; noise dropped."""
     if len(points) == 0:
         return []
-    key = np.floor(points / settings.voxel_m).astype(np.int64)
-    _, voxel_of, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-    voxel_of = voxel_of.ravel()
+    ijk = np.floor(points / settings.voxel_m).astype(np.int64)
+    ijk -= ijk.min(axis=0)
+    span = ijk.max(axis=0) + 1
+    key = (ijk[:, 0] * span[1] + ijk[:, 1]) * span[2] + ijk[:, 2]     # one integer a voxel
+    _, voxel_of, counts = np.unique(key, return_inverse=True, return_counts=True)
     centres = np.zeros((len(counts), 3))
     np.add.at(centres, voxel_of, points)
     centres /= counts[:, None]

@@ -26,8 +26,8 @@ class GroundSettings:
     band_m: float = 0.02            # inlier band of a candidate (the depth noise at ~3 m)
     min_share: float = 0.10         # the ground holds at least this share of the points
     max_below_share: float = 0.02   # the floor has (almost) nothing below it
-    candidates: int = 300
-    sample: int = 20_000            # candidates are scored on this many points
+    candidates: int = 200           # a floor holding half the points: 1 in 8 hits it
+    sample: int = 10_000            # candidates are scored on this many points
 
 
 @dataclass(frozen=True)
@@ -74,9 +74,11 @@ def find_ground(points_W: np.ndarray, rng: np.random.Generator, eyes_W: np.ndarr
     for _ in range(3):                                 # least squares on the inliers
         h = points_W @ nrm + off
         mask = np.abs(h) < s.band_m
-        c = points_W[mask].mean(axis=0)
-        _, _, vt = np.linalg.svd(points_W[mask] - c, full_matrices=False)
-        nrm = vt[2] * np.sign(vt[2, 2])
+        inl = points_W[mask]
+        c = inl.mean(axis=0)
+        d = inl - c
+        nrm = np.linalg.eigh(d.T @ d)[1][:, 0]        # the least-spread direction
+        nrm = nrm * np.sign(nrm[2])
         off = -float(nrm @ c)
     h = points_W @ nrm + off
     mask = np.abs(h) < s.band_m
