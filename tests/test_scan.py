@@ -139,12 +139,15 @@ def test_the_wall_is_a_lower_bound(run, tmp_path):
 @pytest.mark.parametrize("example", list(CASES))
 def test_recovered_problem_solves_like_the_original(run, tmp_path, example):
     """The test that matters: the scene from the scan, with the original goal, gives the same
-    design roles and (levers) a hand force within 10 % of the original's, at the same seed."""
+    design — roles and actions — and (levers) a hand force within 10 % of the original's, at the
+    same seed."""
     _, out, _ = recover(run, tmp_path, example)
     want = solve_file(EXAMPLES / f"{example}.yaml", seed=0)
     got = solve_file(out, seed=0)
     assert got.status.value == want.status.value == "solved"
     assert got.plan["design"]["roles"] == want.plan["design"]["roles"]
+    # The actions say who does what in a structure (stairs: which crate stands on which).
+    assert got.plan["design"]["actions"] == want.plan["design"]["actions"]
     if want.plan.get("mechanics"):
         f_want = want.plan["mechanics"]["hand_force_N"]
         f_got = got.plan["mechanics"]["hand_force_N"]

@@ -51,7 +51,7 @@ def draw(scene: Scene, out: Path, rng: np.random.Generator, title: str = "") -> 
         grd = grd if len(grd) <= n_g else rng.choice(grd, n_g, replace=False)
         keep = np.sort(np.concatenate([obj, grd]))
     cmap = plt.get_cmap("tab10")
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.6), gridspec_kw={"width_ratios": [1, 1.3]})
+    fig, axes = plt.subplots(2, 1, figsize=(9, 10.5), gridspec_kw={"height_ratios": [2.2, 1]})
     for ax, (i, j, label) in zip(axes, ((0, 1, "top (x–y)"), (0, 2, "side (x–z)"))):
         g = keep[lab[keep] == -1]
         ax.scatter(P[g, i], P[g, j], s=0.2, c="#bbbbbb", linewidths=0, rasterized=True)
@@ -62,13 +62,21 @@ def draw(scene: Scene, out: Path, rng: np.random.Generator, title: str = "") -> 
             h = _hull(_outline(f)[:, [i, j]])
             ax.plot(h[:, 0], h[:, 1], color="k", lw=1.2)
             ax.plot(h[:, 0], h[:, 1], color=col, lw=0.6)
-            tag = f.name + (" (fixed)" if f.fixed else "")
-            ax.annotate(tag, (f.p_GO[i], f.p_GO[j] + f.size[-1] * 0.0), fontsize=8,
-                        ha="center", va="bottom",
-                        xytext=(0, 6 if j == 2 else 0), textcoords="offset points")
+            if j == 1:              # names on the top view only, staggered against overlap
+                tag = f.name + (" (fixed)" if f.fixed else "")
+                ax.annotate(tag, (h[:, 0].max(), h[:, 1].max()), fontsize=7.5, ha="left",
+                            va="bottom", xytext=(2, 2 + 9 * (k % 2)), textcoords="offset points")
         for e in scene.eyes_G:
             if np.isfinite(e).all():
                 ax.plot(e[i], e[j], marker="^", color="k", ms=7)
+        corners = np.vstack([_outline(f) for f in scene.found] or [np.zeros((1, 3))])
+        lo, hi = corners.min(axis=0) - 0.6, corners.max(axis=0) + 0.6
+        eyes = scene.eyes_G[np.isfinite(scene.eyes_G).all(axis=1)]
+        if len(eyes):
+            lo, hi = np.minimum(lo, eyes.min(axis=0) - 0.3), np.maximum(hi, eyes.max(axis=0) + 0.3)
+        lo[2] = -0.1
+        ax.set_xlim(lo[i], hi[i])
+        ax.set_ylim(lo[j], hi[j])
         ax.set_aspect("equal")
         ax.set_title(label)
         ax.set_xlabel("xyz"[i] + " (m)")
