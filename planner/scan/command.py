@@ -1,7 +1,6 @@
 """``smplan scene`` as one library call: recognise, write, validate, draw."""
 from __future__ import annotations
 
-import logging
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -14,9 +13,6 @@ from .match import catalog
 from .picture import draw
 from .scene import Scene, SceneSettings, recognise
 from .writer import Request, parse_assignments, problem_text
-
-log = logging.getLogger(__name__)
-
 
 @dataclass(frozen=True)
 class Result:

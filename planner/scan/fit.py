@@ -22,10 +22,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import least_squares
 from scipy.spatial import ConvexHull, QhullError
 
 from . import sdf
+from .sdf import local as _local
+from .shapes import Shape, candidates
 
 FACES = ("+x", "-x", "+y", "-y", "+z")
 MIN_FACE_POINTS = 25
@@ -92,7 +93,7 @@ def fit_cluster(pts: np.ndarray, scan: np.ndarray, eyes: np.ndarray, border: np.
     box_rms = _rms(sdf.box(_local(sub, box.R, box.centre), box.size))
     tried = {"box": box_rms}
     best = None
-    for cand in _candidates(box):
+    for cand in candidates(*box.raw, box.z0):
         rms0 = _rms(cand.distance(sub))
         if best is None or rms0 < best[1]:
             best = (cand, rms0)
@@ -102,7 +103,8 @@ def fit_cluster(pts: np.ndarray, scan: np.ndarray, eyes: np.ndarray, border: np.
         tried[cand.shape] = rms
         if rms < BETTER * box_rms:
             return _finish(cand, pts, box, tried, scale)
-    return _finish(_BoxModel(box), pts, box, tried, scale)
+    return _finish(Shape("box", box.yaw, box.centre_xy, box.size, box.z0, 2), pts, box, tried,
+                   scale)
 
 
 def fit_box(pts: np.ndarray, scan: np.ndarray, eyes_all: np.ndarray, border: np.ndarray,
@@ -358,88 +360,13 @@ def _cut(c: np.ndarray, scan: np.ndarray, border: np.ndarray, extent: float,
     return False
 
 
-def _local(p: np.ndarray, R: np.ndarray, centre: np.ndarray) -> np.ndarray:
-    return (p - centre) @ R
-
-
 def _rms(d: np.ndarray) -> float:
     """RMS of the nearest 95 % of the distances: a few stray points do not decide a shape."""
     a = np.sort(np.abs(d))[: max(1, int(0.95 * len(d)))]
     return float(np.sqrt(np.mean(a ** 2)))
 
 
-# --- shape models tried from the box -----------------------------------------------------------
-
-@dataclass
-class _Model:
-    shape: str
-    yaw: float
-    centre_xy: np.ndarray
-    dims: np.ndarray            # the shape's size
-    z0: float
-    axis: int                   # prism ridge / lying cylinder axis: 0 = box x, 1 = box y; 2 = up
-
-    def frame(self) -> tuple[np.ndarray, np.ndarray]:
-        """R_GO, p_GO in smplan's frame for the shape."""
-        c, s = np.cos(self.yaw), np.sin(self.yaw)
-        u, v, up = np.array([c, s, 0.0]), np.array([-s, c, 0.0]), np.array([0.0, 0.0, 1.0])
-        if self.shape == "prism":       # triangle in x-z, extruded along y (the ridge)
-            R = np.column_stack([-v, u, up]) if self.axis == 0 else np.column_stack([u, v, up])
-        elif self.shape == "cylinder" and self.axis < 2:      # axis z_O horizontal
-            R = np.column_stack([v, up, u]) if self.axis == 0 else np.column_stack([-u, up, v])
-        else:
-            R = np.column_stack([u, v, up])
-        return R, np.array([*self.centre_xy, self.z0 + self.height / 2])
-
-    @property
-    def height(self) -> float:
-        if self.shape == "prism":
-            return float(self.dims[1])
-        if self.shape == "cylinder":
-            return float(self.dims[0] if self.axis < 2 else self.dims[1])
-        return float(self.dims[2])
-
-    def distance(self, pts: np.ndarray) -> np.ndarray:
-        R, p = self.frame()
-        q = _local(pts, R, p)
-        if self.shape == "prism":
-            return sdf.prism(q, self.dims)
-        if self.shape == "cylinder":
-            return sdf.cylinder(q, self.dims)
-        return sdf.box(q, self.dims)
-
-    def refined(self, pts: np.ndarray, scale: float) -> "_Model":
-        """Least squares on the signed distances (soft-L1 at the noise scale)."""
-        x0 = np.array([*self.centre_xy, self.yaw, *self.dims])
-
-        def resid(x):
-            m = _Model(self.shape, x[2], x[:2], np.maximum(x[3:], 1e-3), self.z0, self.axis)
-            return m.distance(pts)
-        sol = least_squares(resid, x0, loss="soft_l1", f_scale=scale, max_nfev=60,
-                            x_scale=np.r_[0.05, 0.05, 0.05, np.maximum(self.dims, 0.05)])
-        x = sol.x
-        return _Model(self.shape, float(x[2]), x[:2], np.maximum(x[3:], 1e-3), self.z0, self.axis)
-
-
-class _BoxModel(_Model):
-    def __init__(self, box: BoxFit):
-        super().__init__("box", box.yaw, box.centre_xy, box.size, box.z0, 2)
-
-
-def _candidates(box: BoxFit) -> list[_Model]:
-    """Prisms and cylinders started from the points' own extents (the refined box has fitted
-    its side planes into a prism's slopes or a cylinder's curve)."""
-    y, c, half, top = box.raw
-    a, b, h = 2 * half[0], 2 * half[1], top - box.z0
-    z0 = box.z0
-    return [_Model("prism", y, c, np.array([b, h, a]), z0, 0),
-            _Model("prism", y, c, np.array([a, h, b]), z0, 1),
-            _Model("cylinder", y, c, np.array([(b + h) / 2, a]), z0, 0),
-            _Model("cylinder", y, c, np.array([(a + h) / 2, b]), z0, 1),
-            _Model("cylinder", y, c, np.array([(a + b) / 2, h]), z0, 2)]
-
-
-def _finish(m: _Model, pts: np.ndarray, box: BoxFit, tried: dict, scale: float) -> Fit:
+def _finish(m: Shape, pts: np.ndarray, box: BoxFit, tried: dict, scale: float) -> Fit:
     R, p = m.frame()
     d = np.abs(m.distance(pts))
     far = float(np.mean(d > max(3 * scale, 0.02)))

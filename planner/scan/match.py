@@ -2,10 +2,10 @@
 
 A fit matches a catalog entry of its shape when every measured extent is within ``tol`` of the
 entry's (in the best assignment of the entry's axes to the fit's) and every extent that is only
-a lower bound is not larger than the entry's. A **stock** entry — a box given by its density whose
-longest side is at least ``STOCK_RATIO`` times the next, like ``lumber_2x4`` — matches on its cross-section
-alone; its length is the fit's (the seed's "a lever is at least 2 m in one dimension").
-Known objects (every size matched) go before stock; then the smaller error.
+a lower bound is not larger than the entry's. A **stock** entry — a box given by its density
+whose longest side is at least ``STOCK_RATIO`` times the next, like ``lumber_2x4`` — matches on
+its cross-section alone; its length is the fit's (the seed's "a lever is at least 2 m in one
+dimension"). Known objects (every size matched) go before stock; then the smaller error.
 
 The match takes the entry's sizes and keeps the faces that were seen: along an axis with one end
 face seen, the other end is put at the entry's size from it; where the fit saw neither end (an

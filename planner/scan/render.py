@@ -15,7 +15,7 @@ import numpy as np
 import trimesh
 
 from ..problem import Problem
-from .pose import pose, transform
+from .pose import pose
 
 
 @dataclass(frozen=True)
@@ -95,13 +95,6 @@ def render(problem: Problem, X_WC: np.ndarray, rng: np.random.Generator,
     ray, depth_noisy, tri = ray[keep], depth_noisy[keep], tri[keep]
     pts_C = d_C[ray] * (depth_noisy / d_C[ray, 2])[:, None]
     return Rendered(pts_C, owner[tri], tuple(names), X_WC)
-
-
-def render_world(problem: Problem, X_WC: np.ndarray, rng: np.random.Generator,
-                 camera: Camera = Camera(), noise: Noise = Noise()) -> np.ndarray:
-    """The same, as world-frame points (n, 3)."""
-    r = render(problem, X_WC, rng, camera, noise)
-    return transform(X_WC, r.points_C)
 
 
 # Where a robot's head camera (1.7-1.8 m up) stands to see each example's objects whole, every

@@ -9,6 +9,11 @@ from __future__ import annotations
 import numpy as np
 
 
+def local(p: np.ndarray, R: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """Points (n, 3) into the frame (R, centre): q = R^T (p - centre)."""
+    return (p - centre) @ R
+
+
 def box(q: np.ndarray, size) -> np.ndarray:
     d = np.abs(q) - np.asarray(size) / 2
     return np.linalg.norm(np.maximum(d, 0.0), axis=1) + np.minimum(d.max(axis=1), 0.0)
