@@ -32,7 +32,8 @@ def main() -> None:
             r = render(problem, X_WC, rng, Camera().scaled(0.5))
             pts = voxel_thin(r.points_C, 0.01)
             path = write_pcd(out / f"{short}_{'ab'[k]}.pcd", pts, X_WC)
-            print(f"{path.relative_to(ROOT)}: {len(pts)} points, {path.stat().st_size / 1e3:.0f} kB")
+            kb = path.stat().st_size / 1e3
+            print(f"{path.relative_to(ROOT)}: {len(pts)} points, {kb:.0f} kB")
 
 
 if __name__ == "__main__":

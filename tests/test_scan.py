@@ -175,6 +175,10 @@ def test_shipped_lever_scan_solves(run, tmp_path):
     assert (tmp_path / "lever.png").stat().st_size > 10_000
     text = out.read_text()
     assert "overturn: box_1" in text and text.count("from: cinder_block") == 2
+    load_ = load(out).by_name["box_1"]
+    # The lift point given on the real load's -x face is put on the fitted face (the slot's
+    # mouth), not left a millimetre or two off it.
+    assert load_.lift_O[0] == pytest.approx(-load_.size[0] / 2, abs=1e-4)
     got = solve_file(out, seed=0)
     assert got.status.value == "solved"
     assert got.plan["design"]["roles"]["load"] == "box_1"

@@ -200,7 +200,10 @@ def read_pcd(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
         raise ScanError(f"broken PCD data: {exc}", file=name) from None
     X = None
     if "VIEWPOINT" in header:
-        v = [float(t) for t in header["VIEWPOINT"]]
+        try:
+            v = [float(t) for t in header["VIEWPOINT"]]
+        except ValueError:
+            v = []
         if len(v) != 7:
             raise ScanError("VIEWPOINT needs 7 numbers (tx ty tz qw qx qy qz)", file=name,
                             key="VIEWPOINT")

@@ -15,6 +15,7 @@ from ..yamlio import did_you_mean
 from .cloud import ScanError
 from .scene import Found, Scene
 
+SNAP_M = 0.01           # a lift point this close to a fitted side face is put on it
 SET_KEYS = ("name", "mass", "fixed", "lift", "lift_depth", "friction")
 # The goal keys each built-in domain requires (domains/*.yaml: ``required: true``).
 REQUIRED_GOAL = {"lever": ("overturn",), "stairs": ("reach",), "ramp": ("reach",),
@@ -179,15 +180,31 @@ def _object(f: Found, name: str, kv: dict, target: str | None) -> tuple[str, lis
     if fixed:
         d["fixed"] = True
     d["pose"] = {"xyz": _round(f.p_GO), "rpy": [round(float(a), 6) + 0.0 for a in f.rpy]}
-    for k in ("lift", "lift_depth"):
-        if k in kv:
-            d[k] = kv[k]
+    if "lift" in kv:
+        d["lift"] = _on_face(kv["lift"], f, name)
+    if "lift_depth" in kv:
+        d["lift_depth"] = kv["lift_depth"]
     need = []
     if "mass" not in d and "density" not in d and "from" not in d:
         need.append(f"{name}.mass")
     if target == name and "lift" not in d:
         need.append(f"{name}.lift")
     return _flow(d), need
+
+
+def _on_face(lift, f: Found, name: str):
+    """A lift point given on a side face of the real load (its frame: x towards the world's x)
+    lies on the fitted face only within the fit's error: put it on the face when it is within
+    ``SNAP_M`` of it, so the slot under it starts at the face."""
+    if not (isinstance(lift, list) and len(lift) == 3
+            and all(isinstance(v, (int, float)) for v in lift)) or f.shape != "box":
+        return lift          # the problem loader says what is wrong with it
+    half = np.array(f.size) / 2
+    p = np.array(lift, float)
+    k = int(np.argmin([abs(half[i] - abs(p[i])) for i in (0, 1)]))
+    if 0 < abs(half[k] - abs(p[k])) <= SNAP_M:
+        p[k] = np.copysign(half[k], p[k])
+    return [round(float(v), 4) + 0.0 for v in p]
 
 
 def _round(v) -> list[float]:
