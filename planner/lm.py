@@ -18,9 +18,13 @@ import numpy as np
 
 # A run whose cost, still above its target, fell by less than this fraction over the last
 # STALL_WINDOW evaluations has stalled in a local minimum: a new start is a better use of the
-# evaluations left (measured: failing runs spent most of the lever search's time).
+# evaluations left (measured: failing runs spent most of the lever search's time). Not 1 %:
+# a run creeping along a thin feasible region (a lever design whose bite has 0.7 mm between
+# two conditions) falls by 1-10 % per window and got stopped short of it — one design node
+# of krang_lever_100kg failed 27 of 200 node seeds so, and none at 0.1 %, for ~12 % more
+# time on the node.
 STALL_WINDOW = 10
-STALL_DECREASE = 1e-2
+STALL_DECREASE = 1e-3
 
 
 def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 1e-12,
