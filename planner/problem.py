@@ -216,7 +216,7 @@ def _objects(r: Reader, folder: Path) -> list[SceneObject]:
             lift = np.array(o.vector("lift", 3))
             half = body.extents_m / 2 + 1e-9
             if np.any(np.abs(lift) > half):
-                raise o.error(f"lift point {list(lift)} lies outside the object's extents "
+                raise o.error(f"lift point {[float(v) for v in lift]} lies outside the object's extents "
                               f"±{[round(float(h), 4) for h in half]}", "lift")
         slot = None
         if o.has("lift_depth"):

@@ -195,16 +195,18 @@ def _object(f: Found, name: str, kv: dict, target: str | None) -> tuple[str, lis
 def _on_face(lift, f: Found, name: str):
     """A lift point given on a side face of the real load (its frame: x towards the world's x)
     lies on the fitted face only within the fit's error: put it on the face when it is within
-    ``SNAP_M`` of it, so the slot under it starts at the face."""
+    ``SNAP_M`` of it, so the slot under it starts at the face. The face is the one of the size
+    as written (rounded to 0.1 mm), its half kept to 0.05 mm, so that the point is on it and
+    not a rounding step outside the object."""
     if not (isinstance(lift, list) and len(lift) == 3
             and all(isinstance(v, (int, float)) for v in lift)) or f.shape != "box":
         return lift          # the problem loader says what is wrong with it
-    half = np.array(f.size) / 2
+    half = np.array(_round(f.size)) / 2
     p = np.array(lift, float)
     k = int(np.argmin([abs(half[i] - abs(p[i])) for i in (0, 1)]))
     if 0 < abs(half[k] - abs(p[k])) <= SNAP_M:
         p[k] = np.copysign(half[k], p[k])
-    return [round(float(v), 4) + 0.0 for v in p]
+    return [round(float(v), 5) + 0.0 for v in p]
 
 
 def _round(v) -> list[float]:
