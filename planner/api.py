@@ -12,11 +12,13 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from .ground import check_static_args
 from .plan import build_plan, partial_plan
 from .problem import Problem, Status, load_problem
 from .search import VARIANTS, SearchResult, plan_search
-from .solve import Refusal, solve_node
+from .solve import Refusal, SolveResult, solve_held, solve_node
 from .tolerances import TOL
 from .verify import verify_plan
 
@@ -89,47 +91,84 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
     return Outcome(result.status, plan, result, timings)
 
 
-# Force margins the polish tries for, largest first (fractions of the hand-force limit).
+# Force margins the polish tries for, largest first (fractions of the hand-force limit), where
+# the design cannot be solved in stages (no robot pose).
 MARGIN_STEPS = (0.5, 0.3, 0.15)
 POLISH_RESTARTS = 2
+# With stages: the largest margin met, by bisection over [0, MAX_MARGIN] (resolution
+# 0.9 / 2**6 = 1.4 % of the limit).
+MAX_MARGIN = 0.9
+BISECTIONS = 6
 
 
 def polish_margin(problem: Problem, result: SearchResult, accept, deadline) -> None:
     """Give the robot headroom: a feasible design may sit exactly at the force limit, since
-    feasibility is all the search asks. Re-solve the goal node from its own solution with the
-    polishable limits tightened, largest margin first; keep the first design that passes the
-    independent re-check (against the original limits). Deterministic like the search."""
+    feasibility is all the search asks. Where the node was solved in stages, find the largest
+    margin for which the design (one LM run from the last design that met one) and then the
+    robot's poses for it (apart, with the design held) are found, by bisection; keep the
+    largest that passes the independent re-check (against the original limits). The design
+    the polish ends at is then one of (nearly) least hand force near where the search found
+    one, not wherever the first feasible point fell: two problems that differ by millimetres
+    get designs that differ by about as much. Otherwise (no stages) re-solve the goal node
+    with the limits tightened, largest margin first. Deterministic like the search."""
     key = " ; ".join(map(str, result.path))
     names = [v.name for v in result.model.vars]
     design = result.model.design_stage
-    for m in MARGIN_STEPS:
-        if deadline is not None and time.monotonic() > deadline:
-            return
-        check = lambda x: accept(result.model, x, result.path)       # noqa: E731
-        tight = _tightened(result.model, m)
-        now = dict(zip(names, result.x))
-        if design is not None:
-            # In stages, as the search solved it: the design with the tightened limits from
-            # its own solution, then the robot's poses apart from theirs.
-            d = solve_node(_tightened(design, m), f"{key} ; margin {m}", problem.seed,
-                           POLISH_RESTARTS, {v.name: now[v.name] for v in design.vars},
-                           deadline, TOL)
-            sol = d
-            if d.feasible:
-                warm = dict(zip((v.name for v in design.vars), d.x))
-                sol = solve_node(tight, f"{key} ; margin {m} ; robot", problem.seed,
-                                 problem.solver.restarts, warm, deadline, TOL, check,
-                                 by_parts=True, parts_only=True, hint=now)
-        else:
-            sol = solve_node(tight, f"{key} ; margin {m}", problem.seed, POLISH_RESTARTS, now,
-                             deadline, TOL, check)
+    now = dict(zip(names, result.x))
+    check = lambda x: accept(result.model, x, result.path)       # noqa: E731
+
+    def keep(sol, m):
+        result.x = sol.x
+        result.solve = dataclasses.replace(result.solve, x=sol.x, E=sol.E)
+        result.margin_target = m
+
+    def count(sol):
         result.stats.solves += 1
         result.stats.restarts += sol.restarts
         result.stats.restart_seeds.extend(sol.seeds)
-        if sol.feasible:
-            result.x = sol.x
-            result.solve = dataclasses.replace(result.solve, x=sol.x, E=sol.E)
-            result.margin_target = m
+
+    if design is None:
+        for m in MARGIN_STEPS:
+            if deadline is not None and time.monotonic() > deadline:
+                return
+            sol = solve_node(_tightened(result.model, m), f"{key} ; margin {m}", problem.seed,
+                             POLISH_RESTARTS, now, deadline, TOL, check)
+            count(sol)
+            if sol.feasible:
+                keep(sol, m)
+                return
+        return
+    # The margin's limits are the design's (the hand force), so a design that meets one
+    # needs only the robot's poses apart, from the last found (``hint``), with the parts of the
+    # goal's own model (compiled once); the re-check is run on the best only.
+    lo, hi = 0.0, MAX_MARGIN
+    x_d = {v.name: now[v.name] for v in design.vars}
+    hint = now
+    found: list[tuple[float, np.ndarray, float]] = []
+    for _ in range(BISECTIONS):
+        if deadline is not None and time.monotonic() > deadline:
+            break
+        m = round((lo + hi) / 2, 6)
+        # One LM run from the last design that met a margin (no candidate pool): the
+        # bisection needs a nearby design, not a search of the box.
+        d = solve_node(_tightened(design, m), f"{key} ; margin {m}", problem.seed, 0, x_d,
+                       deadline, TOL, scored=False)
+        count(d)
+        ok = False
+        if d.feasible:
+            held = dict(zip((v.name for v in design.vars), d.x))
+            x, E = solve_held(result.model, held, problem.seed, f"{key} ; margin {m} ; robot",
+                              POLISH_RESTARTS, deadline, TOL, hint=hint)
+            result.stats.solves += 1
+            if E <= TOL.feasible_E:
+                ok, x_d, hint = True, held, dict(zip(names, x))
+                found.append((m, x, E))
+        lo, hi = (m, hi) if ok else (lo, m)
+    for m, x, E in sorted(found, key=lambda f: -f[0]):
+        if deadline is not None and time.monotonic() > deadline:
+            return
+        if check(x):
+            keep(SolveResult(True, x, E, 0, None), m)
             return
 
 

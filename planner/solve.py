@@ -391,6 +391,21 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     return best
 
 
+def solve_held(model: Model, held: dict[str, float], problem_seed: int, node_key: str,
+               restarts: int, deadline: float | None = None, tol: Tolerances = TOL,
+               hint: dict[str, float] | None = None) -> tuple[np.ndarray | None, float]:
+    """The variables ``held`` does not give (a design's robot poses), solved in their
+    independent groups with those held (``_solve_parts``): the whole point on the variables'
+    grid and its E, or (None, inf) when there is nothing to split."""
+    x = _solve_parts(model, held, problem_seed, node_key, restarts, deadline, tol, hint)
+    if x is None:
+        return None, np.inf
+    comp = compiled(model)
+    x = np.round(x / comp.grid) * comp.grid
+    r = comp.r(x)
+    return x, (math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf)
+
+
 def _solve_parts(model: Model, warm: dict[str, float], problem_seed: int, node_key: str,
                  restarts: int, deadline, tol, hint: dict[str, float] | None = None
                  ) -> np.ndarray | None:
