@@ -80,6 +80,17 @@ class Body:
         return [e.name for e in self.edges.values()
                 if min(self.height_on(base, np.array([e.p0_O, e.p1_O]))) >= top - tol]
 
+    def beside_edge(self, edge_name: str) -> np.ndarray:
+        """The corners (k, 3) of the two faces that meet at the edge, off its line: a lever
+        turning about the edge comes down on one of those faces first, at one of them (the
+        body is convex)."""
+        edge = self.edges[edge_name]
+        e = (np.asarray(edge.p1_O) - edge.p0_O) / edge.length_m
+        V = np.vstack([self.faces[f].vertices_O for f in edge.faces])
+        d = V - edge.p0_O
+        off = np.linalg.norm(d - np.outer(d @ e, e), axis=1) > _GEOM_TOL * max(self.extents_m)
+        return np.unique(np.round(V[off], 12), axis=0)
+
     @property
     def long_axis(self) -> int:
         return int(np.argmax(self.extents_m))

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+from scipy.spatial import ConvexHull
 
 from .interval import Interval, atan2
 from .mechanics import contact_friction, load_pivot
@@ -33,7 +34,9 @@ from .stroke import tip_over_angle
 from .tolerances import TOL
 
 # Boxes examined before giving up (no certificate): a node that survives that many is near
-# feasible, where a proof would cost more than it is worth.
+# feasible, where a proof would cost more than it is worth. The shipped proofs take up to
+# 13 271 (the 400 kg example's stroke ends); a failing one run to the limit costs ~0.9 s
+# (9 s of the prism example's solve): 5 000 lost the 400 kg proof.
 MAX_BOXES = 20000
 BATCH = 4096
 # Sample placements at which the planar expressions are compared with the model's residuals.
@@ -65,6 +68,11 @@ class Section:
     depth: float = 0.0         # the slot's depth (0: none)
     face_h: float = 0.0        # the lift face's plane, along h
     theta: float = 0.0         # the load's tilt at tip-over
+    # The fulcrum's outline in the plane (its convex polygon's corners but C), relative to C,
+    # and C's two neighbours on it: where the turning lever comes down on a face its pivot
+    # moves (``stroke._next_pivot``), first at one of those.
+    corners_f: tuple[tuple[float, float], ...] = ()
+    beside_f: tuple[tuple[float, float], ...] = ()
 
 
 def lift_off(s: Section, x_c, b, s_h, slip: float | None = None) -> dict[str, tuple]:
@@ -180,23 +188,128 @@ def stroke_end(s: Section, x_c, b, clearance: float) -> dict[str, tuple]:
     """``lever_stroke``'s conditions (a load with a slot) and ``in_slot``'s and
     ``above_ground``'s at lift-off, as (g, slack) with g <= slack required: at the load's
     tip-over the lever, turned about the edge until its tip's top corner meets the tilted
-    ceiling, still has that corner inside the slot and every corner above the ground."""
+    ceiling — or, where it comes down on a face of the fulcrum first, about that face's far
+    corner from there (``stroke._next_pivot``) — still has that corner inside the slot and
+    every corner above the ground. Where it is not certain which of the two happens, a
+    condition is refuted only where it fails either way."""
     x_c, b = Interval.of(x_c), Interval.of(b)
+    m_h, m_z, C, corners = _lever_in_plane(s, x_c, b)
+    X = corners[0]                                      # the tip's top corner
+    g1, phi1, cp, sp = _end(s, C, X, corners, clearance)
+    reach1 = g1["lever reaches the load at tip-over"]
+    # Per fulcrum corner: surely on the fulcrum's side at rest, surely on the lever's (a
+    # lever through the fulcrum: a corner it never comes down on, as stroke._next_pivot),
+    # and whether the turned lever keeps it on the far side surely, or surely not (a
+    # corner's side changes once per half turn: the rest and the turned end hold the whole
+    # way).
+    mt_h, mt_z = cp * m_h - sp * m_z, sp * m_h + cp * m_z
+    sure = reach1.hi <= 0            # about the edge all the way
+    passed = reach1.lo > 0           # surely not
+    for w in s.corners_f:
+        a = m_h * w[0] + m_z * w[1]
+        d1 = -(mt_h * w[0] + mt_z * w[1])
+        sure &= (a.lo > 0) | (d1.lo > 0)
+        passed |= (a.hi < 0) & (d1.hi < 0)
+    out = {"the lever touches the edge": _touches(s, x_c)}
+    need = np.flatnonzero(~np.atleast_1d(sure))
+    if len(need):
+        pick = lambda v: Interval(np.broadcast_to(v.lo, sure.shape)[need],  # noqa: E731
+                                  np.broadcast_to(v.hi, sure.shape)[need])
+        g_sw = _switched(s, pick(x_c), pick(b), clearance)
+    for k, v in g1.items():
+        lo = np.array(np.broadcast_to(v.lo, np.shape(sure)), float)
+        if len(need):
+            p_ = np.atleast_1d(passed)[need]
+            lo_n = np.atleast_1d(lo)[need]
+            lo_n = np.where(p_, g_sw[k], np.minimum(lo_n, g_sw[k]))
+            lo = np.atleast_1d(lo)
+            lo[need] = lo_n
+            lo = lo.reshape(np.shape(sure))
+        out[k] = (Interval(lo, np.maximum(lo, v.hi)), TOL.check_slack)
+    for i, Z in enumerate(corners):
+        out[f"lever corner {i} above the ground"] = (-Z[1], TOL.check_slack)
+        out[f"lever corner {i} no deeper than the slot"] = (s.face_h - s.depth - Z[0],
+                                                            TOL.check_slack)
+    out["tip under the slot's ceiling"] = (X[1] - s.z_A, TOL.check_slack)
+    return out
+
+
+def _lever_in_plane(s: Section, x_c: Interval, b: Interval):
+    """The lever at rest in the plane: its top normal m, the edge point C and its corners
+    (tip and effort end, top (through A) and bottom; the tip's top corner first)."""
     m_h, m_z = _underside_normal(s, x_c)
     d_h, d_z = m_z, -m_h
     C = (x_c, s.z_A + s.dz)
-    # The lever's corners in the plane: tip and effort end, top (through A) and bottom.
     corners = []
     for along in (-b, s.L - b):
         for across in (0.0, -s.t):
             corners.append((along * d_h + across * m_h, s.z_A + along * d_z + across * m_z))
-    X = corners[0]                                      # the tip's top corner
+    return m_h, m_z, C, corners
+
+
+def _end(s: Section, C, X, corners, clearance):
+    """The end-state conditions (g, with g <= slack required) with the lever's tip corner X
+    turned about C onto the ceiling at tip-over, and the turn, its cosine and sine."""
     c, sn = np.cos(s.theta), np.sin(s.theta)
     rot = lambda p: (s.P[0] + c * (p[0] - s.P[0]) - sn * (p[1] - s.P[1]),  # noqa: E731
                      s.P[1] + sn * (p[0] - s.P[0]) + c * (p[1] - s.P[1]))
     A1 = rot((0.0, s.z_A))
     up = (-sn, c)                                       # the ceiling's normal at tip-over
     h1 = (c, sn)                                        # the lift face's normal
+    face1 = rot((s.face_h, 0.0))
+    phi, reach = _turn_to_ceiling(C, X, up, A1)
+    cp, sp = phi.cos(), phi.sin()
+    turn = _turned(C, cp, sp)
+    Y = turn(X)
+    depth = -(h1[0] * (Y[0] - face1[0]) + h1[1] * (Y[1] - face1[1]))
+    g = {"lever reaches the load at tip-over": reach,
+         "tip corner inside the slot at tip-over": -depth,
+         "tip corner within the slot's depth at tip-over": depth - s.depth}
+    for i, Z in enumerate(corners):
+        g[f"lever corner {i} height at tip-over"] = clearance - turn(Z)[1]
+    return g, phi, cp, sp
+
+
+def _switched(s: Section, x_c: Interval, b: Interval, clearance) -> dict[str, np.ndarray]:
+    """The end-state conditions' lower bounds where the lever comes down on the fulcrum's
+    face at a corner W beside the edge first (the least turn at which the bottom face's line
+    reaches one) and turns on about W: the least over the corners that can be first, +inf
+    where none can be (or the lever's end went through the ground on the way), -inf where a
+    further corner is passed after W (not followed)."""
+    m_h, m_z, C, corners = _lever_in_plane(s, x_c, b)
+    X = corners[0]
+    # In the plane a positive turn lowers the tip: the tip rises (the hand goes down) at
+    # negative turns, and corner w is reached at the root of -(m_turned . w) in (-pi, 0).
+    cands = []
+    for w in s.beside_f:
+        a = m_h * w[0] + m_z * w[1]
+        cands.append((w, atan2(-a, m_h * w[1] - m_z * w[0]) - np.pi, ~(a.lo > 0)))
+    first = np.max([np.where(u, p.lo, -np.inf) for _, p, u in cands], axis=0)
+    g_sw: dict[str, np.ndarray] = {}
+    for w, phi_w, usable in cands:
+        possible = usable & (phi_w.hi >= first)
+        cw, sw_ = phi_w.cos(), phi_w.sin()
+        on = _turned(C, cw, sw_)
+        C2 = (C[0] + w[0], C[1] + w[1])
+        g2, _, cq, sq = _end(s, C2, on(X), [on(Z) for Z in corners], clearance)
+        # A corner surely under the ground by then went through it on the way: that stroke
+        # ends on the ground (``stroke.run`` fails it), the path is no design.
+        for Z in corners:
+            possible &= ~(on(Z)[1].hi < -1e-4)
+        mh2, mz2 = cw * m_h - sw_ * m_z, sw_ * m_h + cw * m_z
+        rest = [(v[0] - w[0], v[1] - w[1]) for v in s.corners_f
+                if abs(v[0] - w[0]) + abs(v[1] - w[1]) > 1e-9]
+        ok = _clear_of(rest, (0.0, 0.0), mh2, mz2, cq, sq)
+        for k, v in g2.items():
+            cur = g_sw.get(k, np.full(np.shape(first), np.inf))
+            g_sw[k] = np.where(possible, np.minimum(cur, np.where(ok, v.lo, -np.inf)), cur)
+    return g_sw
+
+
+def _turn_to_ceiling(C, X, up, A1):
+    """The turn about C nearest 0 that brings the lever's tip corner X onto the ceiling
+    through A1 with normal ``up`` (``stroke.solve_turn``), and how far from having one
+    (<= 0 when it has)."""
     v = (X[0] - C[0], X[1] - C[1])
     a = up[0] * v[0] + up[1] * v[1]
     bb = up[1] * v[0] - up[0] * v[1]
@@ -210,25 +323,24 @@ def stroke_end(s: Section, x_c, b, clearance: float) -> dict[str, tuple]:
     both = r1.hull(r2)
     phi = Interval(np.where(pick1, r1.lo, np.where(pick2, r2.lo, both.lo)),
                    np.where(pick1, r1.hi, np.where(pick2, r2.hi, both.hi)))
-    cp, sp = phi.cos(), phi.sin()
-    turn = lambda p: (C[0] + cp * (p[0] - C[0]) - sp * (p[1] - C[1]),      # noqa: E731
+    return phi, target.abs() - r
+
+
+def _turned(C, cp, sp):
+    """Points turned about C by the angle of cosine cp and sine sp."""
+    return lambda p: (C[0] + cp * (p[0] - C[0]) - sp * (p[1] - C[1]),
                       C[1] + sp * (p[0] - C[0]) + cp * (p[1] - C[1]))
-    Y = turn(X)
-    face1 = rot((s.face_h, 0.0))
-    depth = -(h1[0] * (Y[0] - face1[0]) + h1[1] * (Y[1] - face1[1]))
-    out = {"the lever touches the edge": _touches(s, x_c),
-           "lever reaches the load at tip-over": (target.abs() - r, TOL.check_slack),
-           "tip corner inside the slot at tip-over": (-depth, TOL.check_slack),
-           "tip corner within the slot's depth at tip-over": (depth - s.depth,
-                                                               TOL.check_slack)}
-    for i, Z in enumerate(corners):
-        out[f"lever corner {i} height at tip-over"] = (clearance - turn(Z)[1],
-                                                       TOL.check_slack)
-        out[f"lever corner {i} above the ground"] = (-Z[1], TOL.check_slack)
-        out[f"lever corner {i} no deeper than the slot"] = (s.face_h - s.depth - Z[0],
-                                                            TOL.check_slack)
-    out["tip under the slot's ceiling"] = (X[1] - s.z_A, TOL.check_slack)
-    return out
+
+
+def _clear_of(ws, origin, m_h, m_z, cp, sp) -> np.ndarray:
+    """Where (per box) the lever, its top normal m turned by the angle of cosine ``cp`` and
+    sine ``sp`` about ``origin``, certainly keeps every point of ``ws`` (relative to that
+    pivot) on the far side of its bottom face."""
+    mt_h, mt_z = cp * m_h - sp * m_z, sp * m_h + cp * m_z
+    clear = np.ones(np.shape(np.asarray(Interval.of(mt_h).lo)), bool)
+    for w_h, w_z in ws:
+        clear &= (-(mt_h * (w_h - origin[0]) + mt_z * (w_z - origin[1]))).lo > 0.0
+    return clear
 
 
 def section(model, args) -> tuple[Section, list[int]] | None:
@@ -266,9 +378,13 @@ def section(model, args) -> tuple[Section, list[int]] | None:
     base = fulc.body.faces[model.placements[fulc.name].face]
     V = ca.horzcat(*[model.point_W(fulc.name, v) for v in base.vertices_O])
     G = model.point_W(fulc.name, fulc.body.com_O)
-    f = ca.Function("geom", [model.x], [(C + C1) / 2, G, V])
-    Cn, Gn, Vn = (np.array(v) for v in f(x0))
-    Cn, Gn = Cn.ravel(), Gn.ravel()
+    W = ca.horzcat(*[model.point_W(fulc.name, v)
+                     for v in fulc.body.mesh.convex_hull.vertices])
+    f = ca.Function("geom", [model.x], [(C + C1) / 2, G, V, C1 - C, W])
+    Cn, Gn, Vn, En, Wn = (np.array(v) for v in f(x0))
+    Cn, Gn, En = Cn.ravel(), Gn.ravel(), En.ravel()
+    if abs(En @ h) > 1e-9 * np.linalg.norm(En) or abs(En[2]) > 1e-9 * np.linalg.norm(En):
+        return None             # the edge does not run square across the plane
     hc = lambda p: float(h @ (p - A))                      # noqa: E731
     u = [hc(Vn[:, i]) - hc(Cn) for i in range(Vn.shape[1])]
     mu = float(args.get("friction", prob.world.friction))
@@ -296,7 +412,24 @@ def section(model, args) -> tuple[Section, list[int]] | None:
         G_f=(hc(Gn) - hc(Cn), float(Gn[2] - Cn[2])), base=(min(u), max(u)),
         hand_min=hand_min, ranges=ranges[:len(idx)],
         depth=load.slot.depth_m if load.slot is not None else 0.0, face_h=-gap,
-        theta=float(theta)), idx
+        theta=float(theta),
+        **_outline([(hc(Wn[:, i]) - hc(Cn), float(Wn[2, i] - Cn[2]))
+                    for i in range(Wn.shape[1])])), idx
+
+
+def _outline(ws) -> dict:
+    """``corners_f`` and ``beside_f`` of a Section from the fulcrum's corners in the plane
+    relative to the edge: the corners of their convex polygon (the edge's own projects to
+    the origin, a corner of it) but the origin, counter-clockwise, and the origin's two
+    neighbours."""
+    P = np.vstack([np.zeros((1, 2)), np.round(np.asarray(ws, float), 12)])
+    order = list(ConvexHull(P).vertices)
+    if 0 not in order:
+        return {}
+    k = order.index(0)
+    ring = order[k + 1:] + order[:k]
+    pts = [tuple(float(v) for v in P[i]) for i in ring]
+    return {"corners_f": tuple(pts), "beside_f": (pts[0], pts[-1])}
 
 
 def certify(model, args) -> str | None:
@@ -384,7 +517,8 @@ def _split_axis(conditions, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         moved.append(conditions(*[x[:, j] for j in range(n)]))
     smear = np.zeros_like(lo)
     for name, (g, _) in base.items():
-        dg = np.stack([np.abs(m[name][0].lo - g.lo) for m in moved], axis=1)
+        with np.errstate(invalid="ignore"):          # -inf - -inf: a condition standing aside
+            dg = np.stack([np.abs(m[name][0].lo - g.lo) for m in moved], axis=1)
         dg = np.where(np.isfinite(dg), dg, 1e300)
         smear += dg / np.maximum(dg.max(axis=1, keepdims=True), 1e-300)
     return np.argmax(smear, axis=1)
@@ -415,13 +549,16 @@ def _check_stroke(model, args, s: Section, idx) -> bool:
     d_model, z_model, r_model = (np.array(v).ravel() for v in f.map(CHECK_POINTS)(X.T))
     conds = stroke_end(s, X[:, idx[0]], X[:, idx[1]], 0.0)
     r_mine = conds["lever reaches the load at tip-over"][0].lo
-    if not np.allclose(r_mine, r_model, atol=1e-7):
+    # Where the lever may come down on the fulcrum's face the planar conditions stand aside
+    # (-inf) and the model's pivot moves: compared only where it surely does not.
+    clear = np.isfinite(r_mine)
+    if not clear.any() or not np.allclose(r_mine[clear], r_model[clear], atol=1e-7):
         return False
     d_mine = -conds["tip corner inside the slot at tip-over"][0].lo
     z_mine = -np.max([conds[f"lever corner {i} height at tip-over"][0].lo for i in range(4)],
                      axis=0)
     # The turned lever is compared where its turn exists (else both are fallback values).
-    use = r_mine < -1e-6
+    use = clear & (r_mine < -1e-6)
     return bool(np.allclose(d_mine[use], d_model[use], atol=1e-7) and
                 np.allclose(z_mine[use], z_model[use], atol=1e-7))
 

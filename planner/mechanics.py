@@ -34,6 +34,9 @@ class LeverInput:
     mu_fulcrum: float  # Coulomb coefficient lever–fulcrum
     g: float           # gravity (m/s²)
     eps: float         # smoothing inside norms
+    # (3,) the lever's top-face normal, the fulcrum contact's normal, where the load's contact
+    # normal n is another (a tip corner on a slot's ceiling); None: n.
+    n_L: object = None
 
 
 def _vec(x, like):
@@ -71,8 +74,9 @@ def lever_statics(q: LeverInput) -> dict:
     tau_rest = dot(e_C, cross(A - C, -F_A)) + dot(e_C, cross(G_L - C, W_L))
     F_hand = -tau_rest / tau_hand
     R = F_A - W_L - F_hand * u                          # fulcrum on lever (equilibrium)
-    R_n = dot(R, n)
-    R_t = norm(R - R_n * n, q.eps)
+    n_L = n if q.n_L is None else _vec(q.n_L, like)
+    R_n = dot(R, n_L)
+    R_t = norm(R - R_n * n_L, q.eps)
     return {"N_tip": N_tip, "F_A": F_A, "tip_force": norm(F_A), "tau_push": tau_push,
             "tau_hand": tau_hand, "hand_force": F_hand, "R": R, "R_n": R_n, "R_t": R_t,
             "load_weight": q.m_M * q.g, "tau_weight": tau_weight}

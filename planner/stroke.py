@@ -6,8 +6,11 @@ pivoting on the fulcrum edge without sliding, is turned until it touches the loa
 the statics of ``mechanics.lever_statics`` are solved on the new geometry. The lever touches
 the load either with its top face on the slot's front edge (the lift point) or, once the load
 has tilted more than the lever, with its tip's top corner on the slot's ceiling: whichever the
-lever reaches first as it rises is the contact. The stroke stops early when the tip leaves the
-slot, hits its back wall, the lever reaches the ground, or the lever cannot reach the load.
+lever reaches first as it rises is the contact. When the lever comes down on its fulcrum's
+face, it pivots from there on about that face's far corner (seed 002 Fig. 10b: the fulcrum
+point shifts), up to MAX_PIVOTS times a step. The stroke stops early when the tip leaves the
+slot, hits its back wall, the lever's end reaches the ground, or the lever cannot reach the
+load.
 
 Reach along the stroke: at every few steps the robot's push pose is re-solved by numeric
 inverse kinematics (the wheels may roll; yaw and braked joints stay) for the hand at the
@@ -74,6 +77,9 @@ class Setup:
     m_f: float
     G_f: np.ndarray
     mu_ground: float
+    fulcrum_W: np.ndarray | None = None   # (k, 3) the fulcrum's hull corners
+    bottom_n: np.ndarray | None = None    # outward normal of the lever's face on the edge
+    top_W: np.ndarray | None = None       # a point of the lever's top plane (None: q.A)
 
 
 def tip_over_angle(P, e_P, c_M) -> float:
@@ -89,7 +95,8 @@ def _contact(s: Setup, theta: float, phi_prev: float):
     RP = rot(q.e_P, theta)
     A = q.P + RP @ (q.A - q.P)
     cands = []
-    h = q.n @ (q.A - q.C)                       # the top plane's offset from the fulcrum line
+    top = q.A if s.top_W is None else s.top_W
+    h = q.n @ (top - q.C)                       # the top plane's offset from the fulcrum line
     phi = solve_turn(q.e_C, q.n, A - q.C, h, phi_prev)
     if phi is not None:
         R = rot(q.e_C, phi)
@@ -109,6 +116,100 @@ def _contact(s: Setup, theta: float, phi_prev: float):
     if not cands:
         return None
     return min(cands, key=lambda c: c[0])
+
+
+# How many times the lever may come down on a face of its fulcrum within one step.
+MAX_PIVOTS = 3
+
+
+def _next_pivot(s: Setup, phi_from: float, phi_to: float | None):
+    """Whether the lever, turning about its pivot line from ``phi_from`` to ``phi_to`` (None:
+    on, tip up, for up to a half turn: it reaches no contact), comes
+    down on a face of the fulcrum (a fulcrum corner off the pivot line would pass to the
+    lever's side of its bottom face's plane). If it does: (the Setup re-based on the lever's
+    pose as it lies on that face, pivoting on the line through the corner it reached parallel
+    to the old pivot — a box's or a prism's far edge of that face —, the turn at which it got
+    there, that pose's rotation R about the old pivot point C: X -> C + R (X - C)), else None.
+    The new pivot point is the old one's foot on the new line (where the lever's centre line
+    crosses it)."""
+    q = s.q
+    if s.fulcrum_W is None or not len(s.fulcrum_W):
+        return None
+    d = s.fulcrum_W - q.C
+    # Corners off the pivot line, on the fulcrum's side of the bottom face where the turn
+    # starts (one already on the lever's side — a lever through the fulcrum — is none it
+    # comes down on).
+    off = (np.linalg.norm(d - np.outer(d @ q.e_C, q.e_C), axis=1) > 1e-6) & \
+        (d @ (rot(q.e_C, phi_from) @ s.bottom_n) > 1e-9)
+    if not off.any():
+        return None
+    V = s.fulcrum_W[off]
+    if phi_to is None:
+        # No contact ahead: the lever turns on (tip up) until it lies on a face, if it does
+        # within a half turn.
+        phi_to = phi_from + np.pi
+    elif float(((V - q.C) @ (rot(q.e_C, phi_to) @ s.bottom_n)).min()) >= -1e-9:
+        return None
+    # The first corner the bottom plane reaches past phi_from, in the direction of the turn.
+    sgn = 1.0 if phi_to >= phi_from else -1.0
+    best, X_best = None, None
+    for X in V:
+        r = solve_turn(q.e_C, s.bottom_n, X - q.C, 0.0, phi_from)
+        if r is None or sgn * (r - phi_from) < -1e-12 or sgn * (r - phi_to) > 1e-12:
+            continue
+        if best is None or sgn * (r - best) < 0:
+            best, X_best = r, X
+    if best is None:
+        return None
+    R = rot(q.e_C, best)
+    e = q.e_C
+    C = X_best + ((q.C - X_best) @ e) * e
+    pose = lambda X: q.C + (np.atleast_2d(X) - q.C) @ R.T            # noqa: E731
+    top = q.A if s.top_W is None else s.top_W
+    q2 = LeverInput(**{**q.__dict__, "C": C, "n": R @ q.n, "G_L": pose(q.G_L)[0],
+                       "H": pose(q.H)[0]})
+    s2 = Setup(**{**s.__dict__, "q": q2, "corners_W": pose(s.corners_W),
+                  "tip_top_W": pose(s.tip_top_W), "tip_n": R @ s.tip_n,
+                  "tip_c": pose(s.tip_c)[0], "bottom_n": R @ s.bottom_n,
+                  "top_W": pose(top)[0]})
+    return s2, best, R
+
+
+def _follow(s: Setup, thetas):
+    """The lever along the load's tilts ``thetas`` (ascending from 0), each contact continued
+    from the step before (``_contact``), the pivot moving on where the lever comes down on a
+    face of its fulcrum (``_next_pivot``). Yields per tilt (theta, the setup of the pivot it
+    turns about then, the contact (phi, A, n, kind) or None, the lever's motion from rest
+    as (M, t): X -> M X + t — or "ground" where it went through the ground on its way down
+    to a face —, the total turn); stops after the first tilt without contact.
+    ``s.q.e_C`` must be oriented so that a positive turn lifts the tip."""
+    phi, turned = 0.0, 0.0
+    M, t = np.eye(3), np.zeros(3)          # rest -> the current pivot's base pose
+    for theta in thetas:
+        theta = float(theta)
+        c = _contact(s, theta, phi)
+        for _ in range(MAX_PIVOTS):
+            moved = _next_pivot(s, phi, c[0] if c is not None else None)
+            if moved is None:
+                break
+            # The lever came down on a face of its fulcrum on the way: it lies on it and
+            # turns on about the face's far edge from there.
+            C = s.q.C
+            if float(moved[0].corners_W[:, 2].min()) < -1e-4:
+                # On its way down to the face the lever's end went through the ground.
+                yield theta, s, None, "ground", turned + moved[1]
+                return
+            s, phi_s, R = moved
+            M, t = R @ M, C + R @ (t - C)
+            turned += phi_s
+            phi = 0.0
+            c = _contact(s, theta, phi)
+        if c is None:
+            yield theta, s, None, None, turned + phi
+            return
+        phi = c[0]
+        R = rot(s.q.e_C, phi)
+        yield theta, s, c, (R @ M, s.q.C + R @ (t - s.q.C)), turned + phi
 
 
 def _load_pose(s: Setup, theta: float):
@@ -137,18 +238,18 @@ def run(s: Setup, reach=None) -> dict:
     e_C = q.e_C * np.sign(np.cross(q.e_C, q.A - q.C)[2])      # + lifts the tip
     q = LeverInput(**{**q.__dict__, "e_C": e_C})
     s = Setup(**{**s.__dict__, "q": q})
-    phi = 0.0
-    steps, failure = [], None
-    for theta in np.linspace(0.0, theta_star, STEPS + 1):
-        theta = float(theta)
-        c = _contact(s, theta, phi)
+    steps, failure, turned = [], None, 0.0
+    for theta, s_k, c, motion, total in _follow(s, np.linspace(0.0, theta_star, STEPS + 1)):
+        turned = total
         if c is None:
-            failure = "the lever can no longer reach the load (the tip left the slot)"
+            failure = ("the lever's end reaches the ground" if motion == "ground" else
+                       "the lever can no longer reach the load (the tip left the slot)")
             break
+        q = s_k.q
         phi, A, n, kind = c
-        R = rot(e_C, phi)
+        R = rot(q.e_C, phi)
         pose = lambda X: q.C + (np.atleast_2d(X) - q.C) @ R.T            # noqa: E731
-        corners = pose(s.corners_W)
+        corners = pose(s_k.corners_W)
         low = float(corners[:, 2].min())
         if low < -1e-4:
             failure = "the lever's end reaches the ground"
@@ -159,21 +260,22 @@ def run(s: Setup, reach=None) -> dict:
         RP = rot(q.e_P, theta)
         H = pose(q.H)[0]
         st = lever_statics(LeverInput(**{**q.__dict__, "A": A, "n": n, "G_L": pose(q.G_L)[0],
-                                         "c_M": q.P + RP @ (q.c_M - q.P), "H": H}))
+                                         "c_M": q.P + RP @ (q.c_M - q.P), "H": H,
+                                         "n_L": R @ q.n}))
         F = float(st["hand_force"])
         if not np.isfinite(F) or st["tau_push"] <= 0 or st["tau_hand"] <= 0:
             failure = "the push no longer turns the load"
             break
-        bite = float(-(R @ s.tip_n) @ (A - pose(s.tip_c)[0])) if kind == "edge" else 0.0
+        bite = float(-(R @ s_k.tip_n) @ (A - pose(s_k.tip_c)[0])) if kind == "edge" else 0.0
         steps.append({"theta": theta, "F": F, "H": H, "low": low, "bite": bite, "st": st,
-                      "ceiling": kind == "ceiling"})
+                      "ceiling": kind == "ceiling", "C": q.C})
     # The robot's part: up to the last step that needs a push.
     pushed = [k for k, x in enumerate(steps) if x["F"] > 0]
     own = steps[: pushed[-1] + 1] if pushed else steps[:1]
     out = {"tilt_needed_rad": theta_star,
            "tilt_reached_rad": steps[-1]["theta"] if steps else 0.0,
            "complete": failure is None, "failure": failure, "stroke_m": 0.0,
-           "lever_turn_rad": float(phi), "initial_hand_force_N": None,
+           "lever_turn_rad": float(turned), "initial_hand_force_N": None,
            "min_hand_force_N": None,
            "peak_hand_force_N": None, "peak_at_tilt_rad": None, "self_finishing_tilt_rad":
            steps[len(own)]["theta"] if len(own) < len(steps) else None,
@@ -188,7 +290,7 @@ def run(s: Setup, reach=None) -> dict:
     peak = max(own, key=lambda x: x["F"])
     worst = {"cop": np.inf, "ground": 0.0}
     for x in own:
-        _fulcrum_stays(s, x["st"]["R"], worst)
+        _fulcrum_stays(s, x["st"]["R"], worst, x["C"])
     out.update({
         "stroke_m": float(sum(np.linalg.norm(b["H"] - a["H"]) for a, b in zip(own, own[1:]))),
         "initial_hand_force_N": steps[0]["F"], "peak_hand_force_N": peak["F"],
@@ -214,7 +316,8 @@ def run(s: Setup, reach=None) -> dict:
 def samples(s: Setup, k: int) -> list[dict]:
     """The states at which ``constraints.lever.StrokeStatics`` holds its conditions, in
     numpy: every (STEPS // k)-th step of the stroke, each contact taken with the turn nearest
-    0 rather than continued from the step before. Per sample: whether the lever reaches the
+    0 rather than continued from the step before, about the fulcrum's far edge past where the
+    lever comes down on its face (``_next_pivot``). Per sample: whether the lever reaches the
     load, its lowest corner, its deepest corner into the slot, the statics' moment arms and
     hand force and, for the fulcrum, how far friction and the centre of pressure are from
     failing (positive: failing)."""
@@ -227,17 +330,26 @@ def samples(s: Setup, k: int) -> list[dict]:
     out = []
     for step in range(every, STEPS + 1, every):
         theta = theta_star * step / STEPS
+        s_k = s
         c = _contact(s, theta, 0.0)
+        moved = _next_pivot(s, 0.0, c[0] if c is not None else None)
+        if moved is not None:
+            # Past where the lever comes down on its fulcrum's face: about the far edge
+            # (once; ``run`` follows any further ones).
+            s_k = moved[0]
+            c = _contact(s_k, theta, 0.0) if s_k.corners_W[:, 2].min() >= -1e-4 else None
         if c is None:
             out.append({"theta": theta, "reaches": False})
             continue
+        q = s_k.q
         phi, A, n, _ = c
-        R = rot(e_C, phi)
+        R = rot(q.e_C, phi)
         pose = lambda X: q.C + (np.atleast_2d(X) - q.C) @ R.T            # noqa: E731
-        corners = pose(s.corners_W)
+        corners = pose(s_k.corners_W)
         RP = rot(q.e_P, theta)
         st = lever_statics(LeverInput(**{**q.__dict__, "A": A, "n": n, "G_L": pose(q.G_L)[0],
-                                         "c_M": q.P + RP @ (q.c_M - q.P), "H": pose(q.H)[0]}))
+                                         "c_M": q.P + RP @ (q.c_M - q.P), "H": pose(q.H)[0],
+                                         "n_L": R @ q.n}))
         F_g, cx, cy, horiz = support_reaction(st["R"], q.C, s.G_f, s.m_f, q.g)
         cop_O = s.fulcrum_R.T @ (np.array([cx, cy, 0.0]) - s.fulcrum_p)
         out.append({
@@ -252,8 +364,9 @@ def samples(s: Setup, k: int) -> list[dict]:
     return out
 
 
-def _fulcrum_stays(s: Setup, R_on_lever, worst) -> None:
-    F, cx, cy, horiz = support_reaction(R_on_lever, s.q.C, s.G_f, s.m_f, s.q.g)
+def _fulcrum_stays(s: Setup, R_on_lever, worst, C=None) -> None:
+    F, cx, cy, horiz = support_reaction(R_on_lever, s.q.C if C is None else C, s.G_f, s.m_f,
+                                        s.q.g)
     cop_O = s.fulcrum_R.T @ (np.array([cx, cy, 0.0]) - s.fulcrum_p)
     worst["cop"] = min(worst["cop"], float(min(face_inward_distances(s.fulcrum_base, cop_O))))
     worst["ground"] = max(worst["ground"], float(horiz / max(-F[2], 1e-12)))
@@ -363,20 +476,30 @@ def _ik_function(chain, balancing: bool, yaw: float, g: float):
 def end_state(s: Setup) -> dict:
     """The design-level end of the stroke (``constraints.lever.LeverStroke``) recomputed in
     numpy: the lever turned until it touches the load at tip-over — its top face on the lift
-    point (bare face) or its tip corner on the slot's ceiling (slot)."""
+    point (bare face) or its tip corner on the slot's ceiling (slot) — about the fulcrum
+    edge, or about the far edge of the fulcrum's face if it comes down on it on the way."""
     q = s.q
     theta = tip_over_angle(q.P, q.e_P, q.c_M)
     e_C = q.e_C / np.linalg.norm(q.e_C)
+    s = Setup(**{**s.__dict__, "q": LeverInput(**{**q.__dict__, "e_C": e_C})})
     A1 = q.P + rot(q.e_P, theta) @ (q.A - q.P)
-    if s.slot is None:
-        phi = solve_turn(e_C, q.n, A1 - q.C, q.n @ (q.A - q.C), 0.0)
-    else:
-        up = rot(q.e_P, theta) @ s.load_R[:, 2]
-        X = s.tip_top_W[0]
-        phi = solve_turn(e_C, X - q.C, up, up @ (A1 - q.C), 0.0)
+    up = rot(q.e_P, theta) @ s.load_R[:, 2]
+
+    def turn(s):
+        q = s.q
+        if s.slot is None:
+            top = q.A if s.top_W is None else s.top_W
+            return solve_turn(q.e_C, q.n, A1 - q.C, q.n @ (top - q.C), 0.0)
+        return solve_turn(q.e_C, s.tip_top_W[0] - q.C, up, up @ (A1 - q.C), 0.0)
+    phi = turn(s)
+    moved = _next_pivot(s, 0.0, phi)
+    if moved is not None:
+        s = moved[0]
+        phi = turn(s)
     if phi is None:
         return {"reaches": False, "lowest_m": -np.inf, "inside_m": -np.inf, "hand_z_m": -np.inf}
-    R = rot(e_C, phi)
+    q = s.q
+    R = rot(q.e_C, phi)
     corners = q.C + (s.corners_W - q.C) @ R.T
     if s.slot is None:
         tip_c = q.C + R @ (s.tip_c - q.C)
@@ -388,19 +511,17 @@ def end_state(s: Setup) -> dict:
             "hand_z_m": float((q.C + R @ (q.H - q.C))[2])}
 
 
-def lever_turns(s: Setup, thetas) -> tuple[np.ndarray, list[dict | None]]:
+def lever_turns(s: Setup, thetas) -> list[dict | None]:
     """The lever's pose along a stroke, for drawing it (``planner.viewer``): at each load
     tilt of ``thetas`` (ascending from 0, as ``run`` steps them; a plan's
-    ``mechanics.stroke.samples``), the lever's turn about the fulcrum edge by the contact
-    ``run`` follows. Returns the edge's unit axis through ``s.q.C``, oriented so that a
-    positive turn lifts the tip, and per tilt ``{"turn_rad", "contact_W", "kind"}`` (kind
-    ``edge`` or ``ceiling``), or None where the lever does not touch the load."""
+    ``mechanics.stroke.samples``), the lever as ``run`` follows it (``_follow``). Per tilt
+    ``{"M", "t", "turn_rad", "contact_W", "kind"}`` — the lever's motion from rest
+    X -> M X + t, its total turn, the contact and its kind (``edge`` or ``ceiling``) — or
+    None where the lever does not touch the load."""
     e_C = s.q.e_C * np.sign(np.cross(s.q.e_C, s.q.A - s.q.C)[2])
     s = Setup(**{**s.__dict__, "q": LeverInput(**{**s.q.__dict__, "e_C": e_C})})
-    phi, out = 0.0, []
-    for theta in thetas:
-        c = _contact(s, float(theta), phi)
-        if c is not None:
-            phi = c[0]
-        out.append(None if c is None else {"turn_rad": c[0], "contact_W": c[1], "kind": c[3]})
-    return e_C, out
+    out = []
+    for _, _, c, motion, total in _follow(s, thetas):
+        out.append(None if c is None else {"M": motion[0], "t": motion[1], "turn_rad": total,
+                                           "contact_W": c[1], "kind": c[3]})
+    return out + [None] * (len(thetas) - len(out))

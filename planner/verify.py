@@ -280,7 +280,9 @@ def lever_setup(sc, a):
                   slot=sc.slots.get(load), fulcrum_base=Fb.faces[base],
                   fulcrum_R=sc.poses[fulc][0], fulcrum_p=sc.poses[fulc][1],
                   m_f=spec[fulc]["mass_kg"], G_f=sc.W1(fulc, Fb.com_O),
-                  mu_ground=spec[fulc].get("friction", mu))
+                  mu_ground=spec[fulc].get("friction", mu),
+                  fulcrum_W=sc.W(fulc, Fb.mesh.convex_hull.vertices),
+                  bottom_n=sc.dirW(lever, Lb.faces[bottom].normal_O))
     return setup, top, tip
 
 

@@ -16,7 +16,7 @@ CASES = [
     ("unknown key", GOOD.replace("seed: 0", "sede: 0"), r"p\.yaml:\d+: sede: unknown key 'sede' \(did you mean 'seed'\?\)"),
     ("wrong type", GOOD.replace("mass: 50", "mass: heavy"), r"p\.yaml:\d+: objects\[0\]\.mass: expected a number"),
     ("zero mass", GOOD.replace("mass: 50", "mass: 0"), r"objects\[0\]\.mass: must be > 0, got 0"),
-    ("negative size", GOOD.replace("size: [0.5, 0.5, 0.8]", "size: [0.5, -0.5, 0.8]"),
+    ("negative size", GOOD.replace("size: [0.45, 0.5, 0.8]", "size: [0.45, -0.5, 0.8]"),
      r"objects\[0\]\.size\[1\]: must be > 0"),
     ("unknown from", GOOD.replace("from: cinder_block, pose: {xyz: [0.5", "from: cinderblock, pose: {xyz: [0.5"),
      r"objects\[1\]\.from: unknown catalog object 'cinderblock' \(did you mean 'cinder_block'\?\)"),
@@ -30,12 +30,12 @@ CASES = [
     ("unknown domain", GOOD.replace("domain: lever", "domain: levr"), r"domain: unknown domain 'levr' \(did you mean 'lever'\?\)"),
     ("unknown robot", GOOD.replace("robot: krang", "robot: krung"), r"robot: unknown robot 'krung' \(did you mean 'krang'\?\)"),
     ("broken yaml", GOOD.replace("goal:\n", "goal: [\n"), r"p\.yaml:\d+: broken YAML"),
-    ("no lift point", GOOD.replace("    lift: [-0.25, 0.0, -0.3]\n    lift_depth: 0.15\n", ""), r"objects\.load: object 'load' needs a 'lift' point"),
-    ("lift outside the load", GOOD.replace("lift: [-0.25, 0.0, -0.3]", "lift: [-0.5, 0.0, -0.3]"), r"objects\[0\]\.lift: lift point"),
-    ("slot without lift", GOOD.replace("    lift: [-0.25, 0.0, -0.3]\n", ""), r"objects\[0\]\.lift_depth: 'lift_depth' needs a 'lift' point"),
+    ("no lift point", GOOD.replace("    lift: [-0.225, 0.0, -0.3]\n    lift_depth: 0.15\n", ""), r"objects\.load: object 'load' needs a 'lift' point"),
+    ("lift outside the load", GOOD.replace("lift: [-0.225, 0.0, -0.3]", "lift: [-0.5, 0.0, -0.3]"), r"objects\[0\]\.lift: lift point"),
+    ("slot without lift", GOOD.replace("    lift: [-0.225, 0.0, -0.3]\n", ""), r"objects\[0\]\.lift_depth: 'lift_depth' needs a 'lift' point"),
     ("negative slot", GOOD.replace("lift_depth: 0.15", "lift_depth: -0.1"), r"objects\[0\]\.lift_depth: must be >= 0"),
     ("slot through the load", GOOD.replace("lift_depth: 0.15", "lift_depth: 0.6"), r"objects\[0\]\.lift_depth: lift_depth 0\.6 m cuts through the load"),
-    ("slot at the floor", GOOD.replace("lift: [-0.25, 0.0, -0.3]", "lift: [-0.25, 0.0, -0.4]"), r"objects\[0\]\.lift_depth: a slot's ceiling"),
+    ("slot at the floor", GOOD.replace("lift: [-0.225, 0.0, -0.3]", "lift: [-0.225, 0.0, -0.4]"), r"objects\[0\]\.lift_depth: a slot's ceiling"),
 ]
 
 

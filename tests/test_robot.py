@@ -2,6 +2,7 @@
 and infeasibility from reach or torque is named."""
 import copy
 import json
+import re
 
 import casadi as ca
 import numpy as np
@@ -92,7 +93,9 @@ def test_weak_arm_fails_on_torque_without_a_proof():
     out = solve_file(EXAMPLES / "weak_arm_torque_bound.yaml")
     ex = out.plan["explanation"]
     assert out.exit_code == 12
-    assert ex["closest"]["constraint"].startswith("reachable: torque")
+    # The closest design fails on a joint's torque: at lift-off (reachable) or later in the
+    # stroke (reachable_along_stroke).
+    assert re.match(r"reachable(_along_stroke)?: torque", ex["closest"]["constraint"])
     unproven = [a for a in ex["attempts"] if a["proof"]["certificate"] is None]
     assert unproven and all(a["proof"]["lm_runs"] > 0 for a in unproven)
     assert any(a["proof"]["certificate"] == "bound" for a in ex["attempts"])

@@ -168,7 +168,7 @@ def test_shipped_lever_scan_solves(run, tmp_path):
     cat = write_user_catalog(tmp_path / "objects")
     out = tmp_path / "lever.yaml"
     res = run("scene", scans / "lever_a.pcd", scans / "lever_b.pcd", "--robot", "krang",
-              "--catalog", cat, "--set", "box_1.mass=50", "--set", "box_1.lift=[-0.25,0,-0.3]",
+              "--catalog", cat, "--set", "box_1.mass=50", "--set", "box_1.lift=[-0.225,0,-0.3]",
               "--set", "box_1.lift_depth=0.15", "--goal", "max_hand_force=300", "-o", out,
               "--png", tmp_path / "lever.png")
     assert res.exit_code == 0, res.stderr

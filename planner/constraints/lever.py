@@ -159,6 +159,38 @@ def _rot_sx(e, phi):
     return ca.DM.eye(3) + ca.sin(phi) * K + (1 - ca.cos(phi)) * (K @ K)
 
 
+def _first_turn(e, v, m, target):
+    """CasADi: the least positive angle φ with m · Rot(e, φ) v = target, or _NO_TURN."""
+    a = ca.dot(m, v) - ca.dot(e, v) * ca.dot(e, m)
+    b = ca.dot(m, ca.cross(e, v))
+    c = target - ca.dot(e, v) * ca.dot(e, m)
+    r = ca.sqrt(a ** 2 + b ** 2 + TOL.norm_eps ** 2)
+    base = ca.atan2(b, a)
+    half = ca.acos(ca.fmin(ca.fmax(c / r, -1.0), 1.0))
+    up = lambda x: ca.fmod(ca.fmod(x, 2 * np.pi) + 2 * np.pi, 2 * np.pi)  # noqa: E731
+    r1, r2 = up(base + half), up(base - half)
+    r1 = ca.if_else(r1 > 1e-12, r1, _NO_TURN)
+    r2 = ca.if_else(r2 > 1e-12, r2, _NO_TURN)
+    return ca.if_else(ca.fabs(c) <= r, ca.fmin(r1, r2), _NO_TURN)
+
+
+def _switch(e_C, C, n_b, V):
+    """CasADi: where a lever on the edge (C, e_C; a positive turn lifts its tip) with its
+    bottom face's outward normal ``n_b`` comes down on the fulcrum's face: the least positive
+    turn at which that face's plane reaches one of the corners V (world), and the new pivot
+    point, that corner's line parallel to the edge at the lever's centre line (``_NO_TURN``
+    and C when none is reached)."""
+    phi_s, C2 = ca.SX(_NO_TURN), C
+    for X in V:
+        # (a corner already on the lever's side at rest — a lever through the fulcrum —
+        # is none the lever comes down on)
+        r = ca.if_else(ca.dot(X - C, n_b) > 0, _first_turn(e_C, n_b, X - C, 0.0), _NO_TURN)
+        first = r < phi_s
+        phi_s = ca.if_else(first, r, phi_s)
+        C2 = ca.if_else(first, X + ca.dot(C - X, e_C) * e_C, C2)
+    return phi_s, C2
+
+
 class LeverStroke(Template):
     """The end of the stroke as design constraints: with the load turned to its tip-over angle
     (its centre of mass over the pivot), the lever — turned about the fulcrum edge until it
@@ -197,24 +229,47 @@ class LeverStroke(Template):
         A1 = ca.DM(P + rot(e_P, theta) @ (A0 - P))                 # the lift point at tip-over
         add = model.add
         tipf = Lb.faces[tip.name]
+        e_C = e_C * ca.sign(ca.dot(ca.cross(e_C, ca.DM(A0) - C), ca.DM([0.0, 0.0, 1.0])))
+        fulc = prob.object(edge_f.obj)
+        # The lever at rest: its top plane (through A0), tip face, tip corner, bottom normal.
+        rest = {"C": C, "n": n, "A0": ca.DM(A0), "tip_n": R_L @ ca.DM(tipf.normal_O),
+                "tip_c": model.point_W(lever.name, tipf.center_O),
+                "X": model.point_W(lever.name, tip_top_corners(Lb, tip.name, top.name)[0])}
         if load.slot is None:
             # A bare lift face: the lever's top face must still be under the lift point.
-            phi, no_root = _turn_to(e_C, n, A1 - C, ca.dot(n, ca.DM(A0) - C))
-            R = _rot_sx(e_C, phi)
-            tip_n = R @ (R_L @ ca.DM(tipf.normal_O))
-            tip_c = C + R @ (model.point_W(lever.name, tipf.center_O) - C)
-            add(length_residual(label, "lift point's bite on the lever at tip-over",
-                                -ca.dot(tip_n, A1 - tip_c), ">=", 0.0, TOL.margin_m))
+            turn = lambda g: _turn_to(e_C, g["n"], A1 - g["C"],        # noqa: E731
+                                      ca.dot(g["n"], g["A0"] - g["C"]))
         else:
             # A slot: by tip-over the load has tilted past the lever, so its ceiling bears on
             # the lever's tip corner, which must still be inside the slot.
             slot = load.slot
             R1 = rot(e_P, theta) @ load.R_WO
             up = ca.DM(R1[:, 2])
-            X = model.point_W(lever.name, tip_top_corners(Lb, tip.name, top.name)[0])
-            phi, no_root = _turn_to(e_C, X - C, up, ca.dot(up, A1 - C))
-            R = _rot_sx(e_C, phi)
-            Y = C + R @ (X - C)
+            turn = lambda g: _turn_to(e_C, g["X"] - g["C"], up,        # noqa: E731
+                                      ca.dot(up, A1 - g["C"]))
+        phi1, miss1 = turn(rest)
+        # Past where the lever comes down on the fulcrum's face: about that face's far edge.
+        V = [model.point_W(fulc.name, v) for v in fulc.body.beside_edge(edge_f.name)]
+        n_b = R_L @ ca.DM(Lb.faces[bottom.name].normal_O)
+        phi_s, C2 = _switch(e_C, C, n_b, V)
+        R_s = _rot_sx(e_C, phi_s)
+        on = lambda X: C + R_s @ (X - C)                            # noqa: E731
+        lying = {"C": C2, "n": R_s @ n, "A0": on(rest["A0"]), "tip_n": R_s @ rest["tip_n"],
+                 "tip_c": on(rest["tip_c"]), "X": on(rest["X"])}
+        phi2, miss2 = turn(lying)
+        sw = ca.logic_and(ca.logic_or(phi1 > phi_s, miss1 > 0), phi_s < _NO_TURN)
+        R2 = _rot_sx(e_C, phi2)
+        R = ca.if_else(sw, R2 @ R_s, _rot_sx(e_C, phi1))
+        t = ca.if_else(sw, C2 + R2 @ (C - R_s @ C - C2), C - _rot_sx(e_C, phi1) @ C)
+        moved = lambda X: R @ X + t                                 # noqa: E731
+        no_root = ca.if_else(sw, miss2, miss1)
+        if load.slot is None:
+            tip_n = R @ rest["tip_n"]
+            tip_c = moved(rest["tip_c"])
+            add(length_residual(label, "lift point's bite on the lever at tip-over",
+                                -ca.dot(tip_n, A1 - tip_c), ">=", 0.0, TOL.margin_m))
+        else:
+            Y = moved(rest["X"])
             p1 = P + rot(e_P, theta) @ (load.p_WO - P)
             Y_O = ca.DM(R1.T) @ (Y - ca.DM(p1))
             half = load.body.extents_m / 2
@@ -225,11 +280,11 @@ class LeverStroke(Template):
                                 slot.depth_m, TOL.margin_m))
         add(length_residual(label, "lever cannot reach the load at tip-over", no_root, "<=",
                             0.0))
-        moved = lambda X: C + R @ (X - C)                           # noqa: E731
         for i, v in enumerate(Lb.mesh.convex_hull.vertices):
             add(length_residual(label, f"lever corner {i} height at tip-over", moved(
                 model.point_W(lever.name, v))[2], ">=", float(args.get("clearance", 0.02)),
                 TOL.margin_m))
+        phi = ca.if_else(sw, phi_s + phi2, phi1)
         model.reports["stroke_design"] = {"lever_turn_rad": phi}
 
 
@@ -238,11 +293,49 @@ class LeverStroke(Template):
 # (stroke.STEPS // STROKE_SAMPLES)-th step of the re-check's stroke, the tip-over included, so
 # that each sample is a step the re-check computes too.
 STROKE_SAMPLES = 8
+# How far inside the fulcrum's base the samples aim its centre of pressure: between two
+# samples it moves by up to a few millimetres (measured: a design 0.2 mm inside at every
+# sample was 0.3 mm outside at a re-check step between them).
+COP_MARGIN_M = 3e-3
 # A candidate contact whose condition fails gets this turn (rad): never the smallest.
 _NO_TURN = 10.0
 
 
-def stroke_contact(g: dict, theta_in: dict, slot, half, force_ceiling=0.0):
+def stroke_contact(g: dict, theta_in: dict, slot, half, force_ceiling=0.0, force_pivot=0.0):
+    """CasADi: ``_touch`` about the fulcrum edge, or, where the lever would come down on the
+    fulcrum's face before it touches the load (``_switch``, with the face's corners
+    ``g["V"]`` and the lever's bottom normal ``g["n_b"]``), about that face's far edge from
+    the pose in which it lies on the face (``stroke.samples``; with ``force_pivot`` (1)
+    wherever the face is reached at all). Returns the lever's motion from rest (M, t:
+    X -> M X + t), the pivot point it turns about, the contact point and normal, how far from
+    any contact (<= 0 when there is one), 1 where the contact is on the ceiling, the
+    ceiling's turn less the front edge's (``_touch``), and the turn at which the lever comes
+    down on the face less the turn about the edge to the contact (it changes sign there)."""
+    C, e_C = g["C"], g["e_C"]
+    R1, point, normal, reach, ceiling, gap, phi1 = _touch(g, theta_in, slot, half,
+                                                         force_ceiling)
+    if not g.get("V"):
+        return R1, C - R1 @ C, C, point, normal, reach, ceiling, gap, ca.SX(_NO_TURN)
+    phi_s, C2 = _switch(e_C, C, g["n_b"], g["V"])
+    R_s = _rot_sx(e_C, phi_s)
+    on = lambda X: C + R_s @ (X - C)                                # noqa: E731
+    lying = dict(g, C=C2, n=R_s @ g["n"], A0=on(g["A0"]), tip_n=R_s @ g["tip_n"],
+                 tip_c=on(g["tip_c"]), tip_top=[on(X) for X in g["tip_top"]])
+    R2, point2, normal2, reach2, ceiling2, gap2, _ = _touch(lying, theta_in, slot, half,
+                                                             force_ceiling)
+    # The lever lies on the face first where its contact about the edge is farther than
+    # the face, or where it has none (it turns on until it lies there).
+    sw = ca.logic_and(ca.logic_or(ca.logic_or(phi1 > phi_s, reach > 0), force_pivot),
+                      phi_s < _NO_TURN)
+    pick = lambda a, b: ca.if_else(sw, a, b)                        # noqa: E731
+    return (pick(R2 @ R_s, R1), pick(C2 + R2 @ (C - R_s @ C - C2), C - R1 @ C), pick(C2, C),
+            pick(point2, point), pick(normal2, normal), pick(reach2, reach),
+            pick(ceiling2, ceiling), pick(gap2, gap),
+            # (no contact about the edge: the lever lies on the face, past the change)
+            ca.if_else(reach <= 0, phi_s - phi1, -1.0))
+
+
+def _touch(g: dict, theta_in: dict, slot, half, force_ceiling=0.0):
     """CasADi: where the lever touches the load at one load tilt (``stroke._contact``, each
     turn the root nearest 0): the lever turned about the fulcrum edge by the smallest angle
     at which it meets the load again, with its top face on the lift point or, in a slot, a
@@ -252,8 +345,8 @@ def stroke_contact(g: dict, theta_in: dict, slot, half, force_ceiling=0.0):
     load's state at the tilt (the lift point A, the ceiling's normal ``up``, the load's pose
     R1, p1). With ``force_ceiling`` (1) the contact is the ceiling's, whichever is smaller.
     Returns (rotation, contact point, contact normal, how far from any contact: <= 0 when
-    there is one, 1 where the contact is on the ceiling, and the ceiling's turn less the
-    front edge's: it changes sign where the ceiling takes over)."""
+    there is one, 1 where the contact is on the ceiling, the ceiling's turn less the front
+    edge's: it changes sign where the ceiling takes over, and the turn)."""
     C, e_C, n = g["C"], g["e_C"], g["n"]
     A = theta_in["A"]
     # Top face on the lift point, valid while the point is on the lever (not past its tip).
@@ -293,22 +386,24 @@ def stroke_contact(g: dict, theta_in: dict, slot, half, force_ceiling=0.0):
     reach = ca.if_else(none, ca.fmax(least, 1e-3), miss)
     phi = ca.if_else(none, 0.0, phi)
     return (_rot_sx(e_C, phi), point, normal, reach, ca.if_else(none, 0.0, ceiling),
-            phi_c_least - ca.if_else(miss_e <= 0, phi_e, -_NO_TURN))
+            phi_c_least - ca.if_else(miss_e <= 0, phi_e, -_NO_TURN), phi)
 
 
 # The per-sample conditions of ``stroke_statics``, in order (names for the residuals).
 _SAMPLE_ROWS = ("reach", "corners", "walls", "tau_push", "tau_hand", "hand_force",
-                "friction", "cop", "ground", "hand_point", "ceiling", "switch_gap")
+                "friction", "cop", "ground", "hand_point", "ceiling", "switch_gap",
+                "pivot_gap")
 
 
-def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges):
+def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges, n_switch):
     """The stroke's conditions at one tilt as a CasADi Function of the design's geometry and
     the load's state, built once per (load, lever, fulcrum) and called for every sample of
     every node that uses them: written out symbolically per node, the 8 samples cost ~80 ms
     of Python each (most of a lever node's model-building time, measured); called, they
     are expanded by CasADi in microseconds. Inputs: the design's geometry (see
     ``stroke_contact``, plus the lever's pose R_L, p_L, the hand point H, the push u, the
-    fulcrum's pose R_f, p_f and its base face as inward-normal rows N, offsets o), and the
+    fulcrum's pose R_f, p_f and its base face as inward-normal rows N, offsets o, the corners
+    V (3 x n_switch) of its faces at the edge and the lever's bottom normal n_b), and the
     load's state at the tilt (A, up, R1, p1, RP, the load's centre of mass c_M there)."""
     sx = ca.SX.sym
     Lb, slot = lever.body, load.slot
@@ -318,12 +413,14 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges
            "u": sx("u", 3), "R_f": sx("R_f", 3, 3), "p_f": sx("p_f", 3),
            "N": sx("N", n_edges, 3), "o": sx("o", n_edges), "A": sx("A", 3),
            "up": sx("up", 3), "R1": sx("R1", 3, 3), "p1": sx("p1", 3), "c_M": sx("c_M", 3),
-           "P": sx("P", 3), "e_P": sx("e_P", 3), "force_ceiling": sx("force_ceiling")}
-    g = dict(ins, tip_top=[ins["X1"], ins["X2"]])
+           "P": sx("P", 3), "e_P": sx("e_P", 3), "force_ceiling": sx("force_ceiling"),
+           "V": sx("V", 3, n_switch), "n_b": sx("n_b", 3), "force_pivot": sx("force_pivot")}
+    g = dict(ins, tip_top=[ins["X1"], ins["X2"]],
+             V=[ins["V"][:, j] for j in range(n_switch)])
     half = load.body.extents_m / 2
-    R, A, n_c, reach, ceiling, gap = stroke_contact(g, ins, slot, half, ins["force_ceiling"])
-    C = ins["C"]
-    moved = lambda X: C + R @ (X - C)                           # noqa: E731
+    R, t, C, A, n_c, reach, ceiling, gap, pivot_gap = stroke_contact(
+        g, ins, slot, half, ins["force_ceiling"], ins["force_pivot"])
+    moved = lambda X: R @ X + t                                 # noqa: E731
     corners = [moved(ins["R_L"] @ ca.DM(v) + ins["p_L"]) for v in Lb.mesh.convex_hull.vertices]
     heights = ca.vertcat(*[Y[2] for Y in corners])
     if slot is not None:
@@ -335,7 +432,8 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges
     H_k = moved(ins["H"])
     q = LeverInput(A=A, n=n_c, P=ins["P"], e_P=ins["e_P"], c_M=ins["c_M"], m_M=load.mass_kg,
                    C=C, e_C=ins["e_C"], G_L=moved(G_L), m_L=lever.mass_kg, H=H_k, u=ins["u"],
-                   mu_tip=mu_tip, mu_fulcrum=mu_f, g=g_acc, eps=TOL.norm_eps)
+                   mu_tip=mu_tip, mu_fulcrum=mu_f, g=g_acc, eps=TOL.norm_eps,
+                   n_L=R @ ins["n"])
     s = lever_statics(q)
     F = s["hand_force"]
     pushing = F > 0
@@ -348,7 +446,7 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges
     outs = [reach, heights, walls, s["tau_push"], s["tau_hand"], F,
             when(s["R_t"] - mu_f * s["R_n"], -fmax),
             ca.vertcat(*[when(cop[i], 1.0) for i in range(n_edges)]),
-            when(horiz + mu_g * Fg[2], -fmax), H_k, ceiling, gap]
+            when(horiz + mu_g * Fg[2], -fmax), H_k, ceiling, gap, pivot_gap]
     names = list(ins)
     return ca.Function("stroke_sample", [ins[k] for k in names], outs, names,
                        list(_SAMPLE_ROWS)), names
@@ -396,12 +494,14 @@ class StrokeStatics(Template):
         k = int(args.get("samples", STROKE_SAMPLES))
         every = max(1, STEPS // k)
         n_edges = max(len(f.vertices_O) for f in fulc.body.faces.values())
+        corners = fulc.body.beside_edge(edge_f.name)
         fkey = (id(load), id(lever.body), id(fulc.body), lever.mass_kg, fulc.mass_kg,
-                mu_tip, mu_f, mu_g, g, fmax, n_edges)
+                mu_tip, mu_f, mu_g, g, fmax, n_edges, len(corners))
         if fkey not in _SAMPLE_FUNCTIONS:
             # Holding the objects keeps their ids from being reused by others.
             _SAMPLE_FUNCTIONS[fkey] = (_sample_function(load, lever, fulc, mu_tip, mu_f, mu_g,
-                                                        g, fmax, n_edges), load, lever, fulc)
+                                                        g, fmax, n_edges, len(corners)),
+                                       load, lever, fulc)
         (fn, names), *_ = _SAMPLE_FUNCTIONS[fkey]
         R_L, p_L = model.pose(lever.name)
         R_f, p_f = model.pose(fulc.name)
@@ -419,7 +519,9 @@ class StrokeStatics(Template):
                   "X1": R_L @ ca.DM(X1) + p_L, "X2": R_L @ ca.DM(X2) + p_L, "R_L": R_L,
                   "p_L": p_L, "H": model.points[("hand", lever.name)],
                   "u": model.quantities[("push", lever.name)], "R_f": R_f, "p_f": p_f,
-                  "N": ca.DM(Nb), "o": ca.DM(ob), "P": ca.DM(P), "e_P": ca.DM(e_P)}
+                  "N": ca.DM(Nb), "o": ca.DM(ob), "P": ca.DM(P), "e_P": ca.DM(e_P),
+                  "V": ca.horzcat(*[model.point_W(fulc.name, v) for v in corners]),
+                  "n_b": R_L @ ca.DM(Lb.faces[bottom.name].normal_O)}
         force = lambda what, v, op, lim, polish=False: Residual(  # noqa: E731
             label, what, v, op, lim, "N", TOL.force_scale * fmax, TOL.margin_force_rel * fmax,
             polish)
@@ -440,8 +542,8 @@ class StrokeStatics(Template):
             return {"A": Pd + RP @ ca.DM(A0 - P), "up": R1[:, 2], "R1": R1,
                     "p1": Pd + RP @ ca.DM(load.p_WO - P), "c_M": Pd + RP @ ca.DM(c_M - P)}
 
-        def sample(state, force_ceiling=0.0):
-            state = dict(state, force_ceiling=force_ceiling)
+        def sample(state, force_ceiling=0.0, force_pivot=0.0):
+            state = dict(state, force_ceiling=force_ceiling, force_pivot=force_pivot)
             return dict(zip(_SAMPLE_ROWS, fn(*[design[k] if k in design else state[k]
                                                for k in names])))
 
@@ -461,17 +563,19 @@ class StrokeStatics(Template):
                       o["friction"], "<=", 0.0))
             for i in range(len(base.vertices_O)):
                 add(length(f"fulcrum centre of pressure inside its base, edge {i} {at}",
-                           o["cop"][i], ">=", 0.0))
+                           o["cop"][i], ">=", 0.0, COP_MARGIN_M))
             add(force(f"fulcrum ground friction needed beyond mu={mu_g:g} {at} (fulcrum "
                       f"slides)", o["ground"], "<=", 0.0))
 
         H_end, F_end, done, prev = None, None, None, None
-        thetas, gaps = [0.0], [sample(state_at(0.0))["switch_gap"]]
+        o = sample(state_at(0.0))
+        thetas, gaps, pivot_gaps = [0.0], [o["switch_gap"]], [o["pivot_gap"]]
         for step in range(every, STEPS + 1, every):
             theta = theta_star * step / STEPS
             o = sample(state_at(theta))
             thetas.append(theta)
             gaps.append(o["switch_gap"])
+            pivot_gaps.append(o["pivot_gap"])
             conditions(o, f"at {np.degrees(theta):.1f}° of tilt")
             F = o["hand_force"]
             H_k = o["hand_point"]
@@ -486,6 +590,26 @@ class StrokeStatics(Template):
                                    ca.fmax(F, 0.0))
                 done = ca.logic_or(done, F <= 0)
             prev = (H_k, F)
+        def crossing(gaps):
+            """The tilt where ``gaps`` first turns from positive to not (interpolated
+            between the samples that bracket it), and whether it does."""
+            at, found = ca.SX(theta_star), ca.SX(0.0)
+            for a in range(len(gaps) - 1):
+                g0, g1 = gaps[a], gaps[a + 1]
+                hit = ca.logic_and(ca.logic_and(g0 > 0, g1 <= 0), ca.logic_not(found))
+                t = g0 / ca.fmax(g0 - g1, 1e-12)
+                at = ca.if_else(hit, thetas[a] + t * (thetas[a + 1] - thetas[a]), at)
+                found = ca.logic_or(found, hit)
+            return at, found
+
+        # Where the lever comes down on the fulcrum's face its pivot moves to the face's far
+        # edge, nearer the hand: the hand force jumps (measured: 60 -> 265 N between two
+        # re-check steps of a 60 kg load on a cinder block lying flat), and falls after. The
+        # conditions hold right after it too, as at the ceiling's switch below.
+        theta_p, found_p = crossing(pivot_gaps)
+        o_p = sample(state_at(theta_p), force_pivot=found_p)
+        conditions(o_p, "where the lever comes down on the fulcrum's face")
+        switches = [(found_p, o_p)]
         if slot is not None:
             # Where the slot's ceiling takes over from its front edge the contact jumps, and
             # with it the forces (measured: a hand force 95 -> 183 N and a fulcrum's centre of
@@ -494,20 +618,18 @@ class StrokeStatics(Template):
             # cross (interpolated between the samples that bracket it), on the ceiling. That
             # tilt moves smoothly with the design, and no step of the re-check after it has
             # the ceiling's contact with larger forces (they fall after the jump).
-            theta_s, found = ca.SX(theta_star), ca.SX(0.0)
-            for a in range(len(gaps) - 1):
-                g0, g1 = gaps[a], gaps[a + 1]
-                hit = ca.logic_and(ca.logic_and(g0 > 0, g1 <= 0), ca.logic_not(found))
-                t = g0 / ca.fmax(g0 - g1, 1e-12)
-                theta_s = ca.if_else(hit, thetas[a] + t * (thetas[a + 1] - thetas[a]), theta_s)
-                found = ca.logic_or(found, hit)
-            pick = state_at(theta_s)
+            theta_s, found = crossing(gaps)
             model.reports["stroke_switch"] = {"tilt_rad": theta_s, "found": found,
                                               "gaps": ca.vertcat(*gaps)}
-            o = sample(pick, force_ceiling=found)
+            o = sample(state_at(theta_s), force_ceiling=found)
             conditions(o, "where the slot's ceiling takes over")
-            # The robot must push through that jump too (``reachable_along_stroke``).
-            model.points[("hand_switch", lever.name)] = o["hand_point"]
-            model.quantities[("hand_force_switch", lever.name)] = ca.fmax(o["hand_force"], 0.0)
+            switches.append((found, o))
+        # The robot must push through the jumps too (``reachable_along_stroke``; where the
+        # lever does not come down on the fulcrum's face, the pose where its push ends again).
+        for where, (found, o) in zip(("pivot", "switch"), switches):
+            model.points[("hand_" + where, lever.name)] = ca.if_else(found, o["hand_point"],
+                                                                     H_end)
+            model.quantities[("hand_force_" + where, lever.name)] = ca.if_else(
+                found, ca.fmax(o["hand_force"], 0.0), F_end)
         model.points[("hand_end", lever.name)] = H_end
         model.quantities[("hand_force_end", lever.name)] = F_end

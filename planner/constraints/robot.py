@@ -68,8 +68,9 @@ class Reachable(Template):
 
 class ReachableAlongStroke(Template):
     """The robot's poses where its part of the stroke ends (``stroke_statics`` gives the hand
-    point there: where the load first needs no more push, or the tip-over) and, for a load
-    with a slot, where the slot's ceiling takes over from its front edge and the push jumps
+    point there: where the load first needs no more push, or the tip-over), where the lever
+    comes down on the fulcrum's face and the push jumps and, for a load with a slot, where
+    the slot's ceiling takes over from its front edge and the push jumps again
     (``stroke_statics``), each with the push it makes there. A search device: the re-check
     follows the whole stroke with the robot itself (``stroke.robot_reach``); this makes the
     search find designs the robot can follow, instead of designs it loses in the last
@@ -90,7 +91,7 @@ class ReachableAlongStroke(Template):
     def build(cls, model, args, label):
         lever = args["lever"]
         name = model.problem.robot.name
-        for where in ("end", "switch"):
+        for where in ("end", "switch", "pivot"):
             if ("hand_" + where, lever) not in model.points:
                 continue
             pose_for_push(model, args, label, model.points[("hand_" + where, lever)],

@@ -1,12 +1,15 @@
 """The lever's stroke as frames to scrub through: per step of the plan's
 ``mechanics.stroke.samples`` (the load's tilt and the hand force there), the load turned about
-its pivot edge, the lever turned about the fulcrum edge until it touches the load again
+its pivot edge, the lever turned about the fulcrum edge (or, once it comes down on the
+fulcrum's face, about that face's far edge) until it touches the load again
 (``stroke.lever_turns``), the hand point carried with the lever and the robot's pose
 re-solved for it (``stroke.robot_reach``, as the re-check follows the stroke).
 
 Nothing is re-planned: the tilts and forces are the plan's, the geometry its poses'.
 """
 from __future__ import annotations
+
+import numpy as np
 
 from .. import stroke
 from ..verify import lever_setup
@@ -41,20 +44,24 @@ def stroke_frames(plan: dict, sc) -> dict | None:
     setup, _, _ = lever_setup(sc, a)
     q = setup.q
     thetas = [s[0] for s in st["samples"]]
-    e_C, turns = stroke.lever_turns(setup, thetas)
+    turns = stroke.lever_turns(setup, thetas)
+    e_C = q.e_C * np.sign(np.cross(q.e_C, q.A - q.C)[2])
     reach = stroke.robot_reach(plan) if has_chain(plan) else None
     chain = robot_config(plan)[1] if reach is not None else None
     R_load, p_load = sc.poses[load]
     R_lever, p_lever = sc.poses[lever]
     com0 = sc.W1(load, sc.bodies[load].com_O)
     frames, config, phi = [], None, 0.0
+    M, t = np.eye(3), np.zeros(3)
     pushing = True
     for (theta, force), turn in zip(st["samples"], turns):
         if turn is not None:
-            phi = turn["turn_rad"]
+            phi, M, t = turn["turn_rad"], turn["M"], turn["t"]
         RL, pL = turned(R_load, p_load, q.e_P, q.P, theta)
-        RV, pV = turned(R_lever, p_lever, e_C, q.C, phi)
-        hand = q.C + stroke.rot(e_C, phi) @ (q.H - q.C)
+        # The lever's motion from rest (about the fulcrum edge, then about the far edge of
+        # the fulcrum's face if it comes down on it).
+        RV, pV = M @ R_lever, M @ p_lever + t
+        hand = M @ q.H + t
         # The robot's part ends at the last step that needs a push (``stroke.run``); after
         # it the load goes over by itself and the hand stays where it was.
         pushing = pushing and any(f > 0 for _, f in st["samples"][len(frames):])
