@@ -22,6 +22,31 @@ class Var:
     name: str
     lo: float              # range random restarts sample from
     hi: float
+    # The range is a search device only (where an object is on the floor), not a property of
+    # the problem: a proof (the LP's) must not use it.
+    search: bool = False
+
+
+# How far around the problem's anchors movable objects are sampled. Not a bound on designs:
+# a design farther out is found when the anchors are (the goal's reach point), and the LP
+# proofs leave these ranges out.
+SCENE_MARGIN_M = 2.5
+
+
+def scene_box(problem: Problem) -> tuple[np.ndarray, np.ndarray]:
+    """The floor box (x, y) searched for movable objects: see ``Model.scene_box``. A goal's
+    point given by one coordinate (the reach's wall plane x) is anchored at the other anchors'
+    middle in the other one (or 0)."""
+    pts = [np.asarray(o.p_WO[:2], float) for o in problem.objects if o.fixed]
+    mid = np.mean(pts, axis=0) if pts else np.zeros(2)
+    for v in problem.goal.values():
+        at = v.get("at") if isinstance(v, dict) else None
+        if isinstance(at, dict) and ("x" in at or "y" in at):
+            pts.append(np.array([float(at.get("x", mid[0])), float(at.get("y", mid[1]))]))
+    if not pts:
+        pts = [np.zeros(2)]
+    P = np.array(pts)
+    return P.min(axis=0) - SCENE_MARGIN_M, P.max(axis=0) + SCENE_MARGIN_M
 
 
 def _positive_part(v):
@@ -148,9 +173,9 @@ class Model:
 
     # --- variables and poses -----------------------------------------------------------
 
-    def new_var(self, name: str, lo: float, hi: float) -> ca.SX:
+    def new_var(self, name: str, lo: float, hi: float, search: bool = False) -> ca.SX:
         s = ca.SX.sym(name)
-        self.vars.append(Var(name, lo, hi))
+        self.vars.append(Var(name, lo, hi, search))
         self.syms.append(s)
         return s
 
@@ -159,12 +184,19 @@ class Model:
         return ca.vertcat(*self.syms) if self.syms else ca.SX(0, 1)
 
     def scene_box(self) -> tuple[np.ndarray, np.ndarray]:
-        """Where movable objects are sampled: around the fixed objects, 2.5 m out."""
-        fixed = [o for o in self.problem.objects if o.fixed]
-        if not fixed:
-            return np.array([-2.5, -2.5]), np.array([2.5, 2.5])
-        pts = np.array([o.p_WO[:2] for o in fixed])
-        return pts.min(axis=0) - 2.5, pts.max(axis=0) + 2.5
+        """Where movable objects are sampled, on the floor (x, y): SCENE_MARGIN_M around the
+        problem's anchors — the fixed objects and the goal's points — or around the origin
+        when it has none. A search device: the variables drawn from it are marked ``search``
+        and no proof uses their range."""
+        return scene_box(self.problem)
+
+    def scene_frame(self) -> tuple[np.ndarray, np.ndarray]:
+        """The scene box's centre and half sides. Floor positions are variables relative to
+        the centre, so that a scene moved along the floor gives the same numbers to the
+        solver (the same restarts, the same steps), not the same ones plus a large offset
+        rounded differently."""
+        lo, hi = self.scene_box()
+        return (lo + hi) / 2, (hi - lo) / 2
 
     def pose(self, name: str):
         if name not in self.poses:
@@ -191,15 +223,15 @@ class Model:
     def _rest(self, name: str, face: str, support: str, z: float, turn: str | None) -> None:
         body = self.problem.object(name).body
         f = body.faces[face]
-        lo, hi = self.scene_box()
-        u = self.new_var(f"{name}.u", lo[0], hi[0])
-        v = self.new_var(f"{name}.v", lo[1], hi[1])
+        c, half = self.scene_frame()
+        u = self.new_var(f"{name}.u", -half[0], half[0], search=True)
+        v = self.new_var(f"{name}.v", -half[1], half[1], search=True)
         if turn is None:
             yaw = self.new_var(f"{name}.yaw", -np.pi, np.pi)
             R = Rz(yaw) @ ca.DM(R_align(f.normal_O, np.array([0.0, 0.0, -1.0])))
         else:
             R = ca.DM(aligned_R(f.normal_O, turn))
-        p = ca.vertcat(u, v, z) - R @ ca.DM(f.center_O)
+        p = ca.vertcat(c[0] + u, c[1] + v, z) - R @ ca.DM(f.center_O)
         self.poses[name] = (R, p)
         self.placements[name] = Placement("on_ground" if support == "ground" else "on", face,
                                           support, turn, z)
@@ -317,7 +349,8 @@ class Model:
         # The fulcrum: its edge's middle at C.
         p0_W = C - (ed.length_m / 2) * ca.DM(e_edge)
         uv = p0_W - ca.DM(Rf @ p0)
-        self.reparametrize(self.var_indices(f_name), [uv[0], uv[1], ca.SX(yaw)])
+        c, _ = self.scene_frame()        # the fulcrum's (u, v) are relative to the box's centre
+        self.reparametrize(self.var_indices(f_name), [uv[0] - c[0], uv[1] - c[1], ca.SX(yaw)])
         # The plank: tip face outward along -d, bottom face outward along -m.
         B = np.column_stack([n_tip, n_bot, np.cross(n_tip, n_bot)])
         R = ca.horzcat(-d_W, -m_W, ca.cross(d_W, m_W)) @ ca.DM(B.T)
@@ -356,10 +389,11 @@ class Model:
     def place_free(self, name: str) -> None:
         """A free pose: position and a quaternion normalised inside R(q); one residual fixes the
         quaternion's scale, which LM would otherwise wander along."""
-        lo, hi = self.scene_box()
+        c, half = self.scene_frame()
         ext = float(max(self.problem.object(name).body.extents_m))
-        pos = [self.new_var(f"{name}.x", lo[0], hi[0]), self.new_var(f"{name}.y", lo[1], hi[1]),
-               self.new_var(f"{name}.z", 0.0, ext)]
+        pos = [c[0] + self.new_var(f"{name}.x", -half[0], half[0], search=True),
+               c[1] + self.new_var(f"{name}.y", -half[1], half[1], search=True),
+               self.new_var(f"{name}.z", 0.0, ext, search=True)]
         q = [self.new_var(f"{name}.q{i}", -1.0, 1.0) for i in "wxyz"]
         qv = ca.vertcat(*q)
         self.poses[name] = (quat_to_R(qv), ca.vertcat(*pos))

@@ -19,6 +19,7 @@ from . import __version__
 from .constraints import TEMPLATES, json_arg
 from .errors import PlanFileError
 from .geometry import R_to_quat
+from .model import scene_box
 from .problem import Problem, Status
 from .resources import schema_path
 from .search import SearchResult, roles_of
@@ -191,6 +192,7 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
                      "lp_solves": s.lp_solves, "constant_fails": s.constant_fails,
                      "bound_refutations": s.bounds,
                      "margin_target": result.margin_target,
+                     "search_box": _search_box(problem),
                      "restart_seeds": s.restart_seeds}
     plan["explanation"] = None if result.status is Status.SOLVED else explanation(result)
     return round_floats(plan)
@@ -204,6 +206,13 @@ def structure_block(problem: Problem, plan: dict) -> dict | None:
     if fig is not None and "vehicle_mass" in problem.goal:
         fig["vehicle_mass_kg"] = float(problem.goal["vehicle_mass"])
     return fig
+
+
+def _search_box(problem: Problem) -> dict:
+    """Where on the floor the search sampled movable objects (a search device, not a bound on
+    designs: no proof uses it)."""
+    lo, hi = scene_box(problem)
+    return {"x_m": [float(lo[0]), float(hi[0])], "y_m": [float(lo[1]), float(hi[1])]}
 
 
 def explanation(result: SearchResult) -> dict:

@@ -644,7 +644,9 @@ def solve_linear(model: Model, form: AffineForm, accept=None, inherited: int = 0
     A, c = form.A, form.c
     res = model.residuals
     n = A.shape[1]
-    bounds = [(v.lo, v.hi) for v in model.vars]
+    # A search device's range (where an object is on the floor) is left out: HiGHS' verdict
+    # "infeasible" is then a proof for the whole floor, not for the box the search samples.
+    bounds = [(None, None) if v.search else (v.lo, v.hi) for v in model.vars]
     eq = [i for i, r in enumerate(res) if r.op == "=="]
     ineq = [i for i, r in enumerate(res) if r.op != "=="]
     # Every inequality as  sign * (A x + c) <= sign * limit.

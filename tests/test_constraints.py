@@ -14,6 +14,13 @@ def _values(model):
     return lambda x: np.array(f(x)).ravel()
 
 
+def _on_floor(model, x: float, y: float, yaw: float = 0.0) -> np.ndarray:
+    """The variables (u, v, yaw) of an object on the floor at world (x, y): u and v are
+    relative to the search box's centre."""
+    c, _ = model.scene_frame()
+    return np.array([x - c[0], y - c[1], yaw])
+
+
 @pytest.fixture
 def problem():
     return load(EXAMPLES / "krang_lever_50kg.yaml")
@@ -32,7 +39,7 @@ def test_face_on_face_stacks_one_block_on_another(problem):
     TEMPLATES["face_on_face"].build(m, {"a": Feature("block2", "-z"), "b": Feature("block1", "+z")},
                                     "f")
     r = _values(m)
-    # block1 at the origin, yaw 0; block2 straight above it, identity orientation.
+    # block1 at the search box's centre, yaw 0; block2 straight above it, identity orientation.
     x_ok = np.array([0, 0, 0, 0, 0, 0.3, 1, 0, 0, 0])
     assert np.abs(r(x_ok)).max() < 1e-12
     assert np.abs(r(x_ok + np.r_[0, 0, 0, 0, 0, 0.01, 0, 0, 0, 0])).max() > 1e-3
@@ -52,8 +59,8 @@ def test_min_distance_keeps_corners_outside_a_plane(problem):
     TEMPLATES["min_distance"].build(m, {"a": "block1", "plane": Feature("load", "-x"),
                                         "min": 0.0}, "d")
     r = _values(m)
-    assert np.abs(r(np.array([1.0, 0, 0]))).max() == 0.0      # well clear of x = 1.75
-    assert np.abs(r(np.array([1.7, 0, 0]))).max() > 0.0       # corners past the load's face
+    assert np.abs(r(_on_floor(m, 1.0, 0))).max() == 0.0      # well clear of x = 1.775
+    assert np.abs(r(_on_floor(m, 1.7, 0))).max() > 0.0       # corners past the load's face
 
 
 def test_clear_of_keeps_corners_outside_another_hull(problem):
@@ -61,5 +68,5 @@ def test_clear_of_keeps_corners_outside_another_hull(problem):
     m.place_on_ground("block1", "-z")
     TEMPLATES["clear_of"].build(m, {"a": "block1", "b": "load", "min": 0.0}, "c")
     r = _values(m)
-    assert np.abs(r(np.array([1.0, 0, 0]))).max() == 0.0
-    assert np.abs(r(np.array([1.8, 0, 0]))).max() > 0.0       # corners inside the load
+    assert np.abs(r(_on_floor(m, 1.0, 0))).max() == 0.0
+    assert np.abs(r(_on_floor(m, 1.8, 0))).max() > 0.0       # corners inside the load

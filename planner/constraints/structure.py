@@ -260,9 +260,11 @@ class StairStep(Template):
             model.add(length_residual(label, f"gap from the tread to the riser {riser}",
                                       extreme(model, riser, 0, -1) - x_max_tread, "<=", tol))
         if "lane.lo" not in model.named:
-            lo_, hi_ = model.scene_box()
-            model.named["lane.lo"] = model.new_var("lane.lo", lo_[1], hi_[1])
-            model.named["lane.hi"] = model.new_var("lane.hi", lo_[1], hi_[1])
+            c, half = model.scene_frame()
+            model.named["lane.lo"] = c[1] + model.new_var("lane.lo", -half[1], half[1],
+                                                          search=True)
+            model.named["lane.hi"] = c[1] + model.new_var("lane.hi", -half[1], half[1],
+                                                          search=True)
             model.add(length_residual(label, "lane width", model.named["lane.hi"]
                                       - model.named["lane.lo"], ">=", float(args["min_width"]),
                                       TOL.margin_m))

@@ -1,0 +1,133 @@
+"""Answers that do not depend on where the scene is: the whole scene moved along the floor (and,
+where the goal has no wall plane, turned about z) keeps its status, roles and actions; and a
+design far from the origin is found: the search's floor box follows the problem's anchors
+(fixed objects, the goal's points), and no proof uses it. Every example moved, in the `slow`
+sweep."""
+import math
+
+import pytest
+import yaml
+
+from conftest import EXAMPLES
+from planner.api import solve_file
+
+SOLVABLE = ["stairs_two_step_window", "ramp_platform", "bridge_gap", "krang_lever_50kg"]
+
+
+def moved(data: dict, dx: float, dy: float, yaw: float = 0.0) -> dict:
+    """The problem with every pose turned by ``yaw`` about the world's z axis, then moved by
+    (dx, dy); the goal's points with it."""
+    d = yaml.safe_load(yaml.safe_dump(data))
+    c, s = math.cos(yaw), math.sin(yaw)
+    for o in d["objects"]:
+        if "pose" not in o:
+            continue
+        x, y, z = o["pose"]["xyz"]
+        o["pose"]["xyz"] = [c * x - s * y + dx, s * x + c * y + dy, z]
+        if yaw:
+            r, p, w = o["pose"].get("rpy", [0.0, 0.0, 0.0])
+            o["pose"]["rpy"] = [r, p, w + yaw]
+    reach = d["goal"].get("reach")
+    if reach is not None:
+        assert yaw == 0.0, "a reach's wall plane is x = const: it does not turn"
+        reach["at"]["x"] += dx
+        if "y" in reach["at"]:
+            reach["at"]["y"] += dy
+    return d
+
+
+def _write(tmp_path, name: str, data: dict):
+    """The problem written elsewhere, its files (a robot's, a mesh's) still the example's."""
+    robot = data.get("robot")
+    if isinstance(robot, str) and robot.endswith(".yaml"):
+        data["robot"] = str(EXAMPLES / robot)
+    for o in data["objects"]:
+        if "file" in o:
+            o["file"] = str(EXAMPLES / o["file"])
+    p = tmp_path / f"{name}.yaml"
+    p.write_text(yaml.safe_dump(data, sort_keys=False))
+    return p
+
+
+def _same_answer(got, want):
+    """Same status, roles and actions. Forces are compared only where the design is unique
+    (the structures have none): a lever node has a family of designs, and which one the
+    restarts land in moves with the last bits of the arithmetic as it does with the seed
+    (50 kg moved 37 m: 54 N / 109 N peak against 58 N / 99 N), so there the forces are held
+    to the goal's limit, not to each other."""
+    assert got.status.value == want.status.value
+    if want.status.value != "solved":
+        return
+    assert got.plan["design"]["roles"] == want.plan["design"]["roles"]
+    names = lambda plan: [a["name"] for a in plan["design"]["actions"]]  # noqa: E731
+    assert names(got.plan) == names(want.plan)
+    if got.plan.get("mechanics"):
+        m = got.plan["mechanics"]
+        assert m["stroke"]["peak_hand_force_N"] <= m["max_hand_force_N"]
+
+
+def test_stairs_far_along_x_without_the_wall_solves(tmp_path):
+    """Issue 14's false proof: the sill 3 m further along x, no wall — the crates' search box
+    was 2.5 m around the origin and the LP "proved" every node infeasible within it."""
+    data = yaml.safe_load((EXAMPLES / "stairs_two_step_window.yaml").read_text())
+    data["objects"] = [o for o in data["objects"] if o["name"] != "wall"]
+    data["goal"]["reach"]["at"]["x"] = 5.0
+    out = solve_file(_write(tmp_path, "far", data), seed=0)
+    assert out.status.value == "solved", out.plan["explanation"]
+    box = out.plan["stats"]["search_box"]
+    assert box["x_m"][0] <= 5.0 <= box["x_m"][1]
+    # The top tread reaches the sill's plane.
+    xs = [o["position"][0] for o in out.plan["design"]["objects"].values()]
+    assert max(xs) > 4.0
+
+
+def test_an_lp_proof_does_not_use_the_search_box(tmp_path, monkeypatch):
+    """The floor box squeezed to 5 cm around the sill's point: no crate fits in it, yet the
+    stairs' linear programs leave the box out and still find the design — a box never makes
+    a node "proven infeasible"."""
+    monkeypatch.setattr("planner.model.SCENE_MARGIN_M", 0.05)
+    data = yaml.safe_load((EXAMPLES / "stairs_two_step_window.yaml").read_text())
+    data["objects"] = [o for o in data["objects"] if o["name"] != "wall"]
+    out = solve_file(_write(tmp_path, "squeezed", data), seed=0)
+    assert out.plan["stats"]["search_box"]["x_m"] == [1.95, 2.05]
+    assert out.status.value == "solved", out.plan["explanation"]
+
+
+@pytest.mark.parametrize("name", SOLVABLE)
+def test_moved_scene_gives_the_same_design(tmp_path, name):
+    data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
+    want = solve_file(EXAMPLES / f"{name}.yaml", seed=0)
+    got = solve_file(_write(tmp_path, name, moved(data, 37.0, -23.0)), seed=0)
+    _same_answer(got, want)
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param("bridge_gap", marks=pytest.mark.xfail(strict=True, reason=(
+        "a quarter turn (the level bridge's plank lying along x) is one of the world's axes, "
+        "not the docks': turned 0.7 rad the level plank cannot lie across them and the "
+        "search takes the sloped bridge (issue 14, open)"))),
+    "krang_lever_50kg"])
+def test_turned_scene_gives_the_same_design(tmp_path, name):
+    data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
+    want = solve_file(EXAMPLES / f"{name}.yaml", seed=0)
+    got = solve_file(_write(tmp_path, name, moved(data, 0.0, 0.0, yaw=0.7)), seed=0)
+    _same_answer(got, want)
+
+
+def test_moved_proof_stays_a_proof(tmp_path):
+    """A proof does not depend on where the scene is: the 400 kg lever 37 m out is still
+    refuted by its bounds."""
+    name = "krang_lever_400kg_no_design"
+    data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
+    got = solve_file(_write(tmp_path, name, moved(data, 37.0, -23.0)), seed=0)
+    assert got.status.value == "infeasible"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("shift", [(50.0, 0.0), (-12.5, 41.0)])
+@pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.yaml")))
+def test_every_example_moved(tmp_path, name, shift):
+    data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
+    want = solve_file(EXAMPLES / f"{name}.yaml", seed=0)
+    got = solve_file(_write(tmp_path, name, moved(data, *shift)), seed=0)
+    _same_answer(got, want)
