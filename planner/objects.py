@@ -32,15 +32,15 @@ def read_shape_fields(r: Reader, base_dir: Path) -> dict:
         out["shape"] = r.str("shape", choices=SHAPES)
     for key in ("mass", "density"):
         if r.has(key):
-            out[key] = r.number(key, positive=True)
+            out[key] = r.number(key, positive=True, within=key)
     if r.has("friction"):
-        out["friction"] = r.number("friction", nonnegative=True)
+        out["friction"] = r.number("friction", nonnegative=True, within="friction")
     if r.has("com"):
-        out["com"] = r.vector("com", 3)
+        out["com"] = r.vector("com", 3, within="position")
     if r.has("size"):
         shape = out.get("shape")
         n = SIZE_LEN.get(shape, (2, 3)) if shape != "mesh" else (1, 2, 3)
-        out["size"] = r.vector("size", n, positive=True)
+        out["size"] = r.vector("size", n, positive=True, within="size")
     if r.has("file"):
         raw = r.str("file")
         path = Path(raw)

@@ -22,7 +22,7 @@ from .objects import SHAPE_KEYS, builtin_catalog, read_shape_fields
 from .resources import robots_dir
 from .robots import Robot, builtin_robots, load_robot
 from .slot import Slot, make_slot
-from .validate import Reader
+from .validate import Reader, in_range
 from .yamlio import Marks, did_you_mean, load_yaml
 
 
@@ -131,15 +131,16 @@ def load_problem(path: Path | str, data: dict | None = None) -> Problem:
     if r.has("world"):
         w = r.sub("world")
         w.only(("gravity", "friction"))
-        world = World(w.number("gravity", 9.81, positive=True),
-                      w.number("friction", 0.6, nonnegative=True))
+        world = World(w.number("gravity", 9.81, positive=True, within="gravity"),
+                      w.number("friction", 0.6, nonnegative=True, within="friction"))
 
     solver = SolverSettings()
     if r.has("solver"):
         s = r.sub("solver")
         s.only(("restarts", "max_nodes"))
-        solver = SolverSettings(s.int("restarts", solver.restarts, minimum=1),
-                                s.int("max_nodes", solver.max_nodes, minimum=1))
+        solver = SolverSettings(s.int("restarts", solver.restarts, minimum=1, within="restarts"),
+                                s.int("max_nodes", solver.max_nodes, minimum=1,
+                                      within="max_nodes"))
 
     objects = _objects(r, folder)
     goal = _goal(r, domain, robot, {o.name for o in objects},
@@ -148,7 +149,7 @@ def load_problem(path: Path | str, data: dict | None = None) -> Problem:
     if r.has("expect"):
         expect = Status(r.str("expect", choices=[s.value for s in Status]))
     return Problem(r.str("name", default=path.stem), path, hashlib.sha256(raw).hexdigest(),
-                   domain, robot, r.int("seed", 0, minimum=0), world, tuple(objects), goal,
+                   domain, robot, r.int("seed", 0, minimum=0, within="seed"), world, tuple(objects), goal,
                    expect, solver, r.str("description", default=""))
 
 
@@ -197,6 +198,9 @@ def _objects(r: Reader, folder: Path) -> list[SceneObject]:
             if len(fields["size"]) != want:
                 raise o.error(f"a {shape} takes {want} sizes, got {len(fields['size'])}", "size")
         size = fields.get("size") or tuple(float(x) for x in file_mesh.extents)
+        if file_mesh is not None and "size" not in fields:
+            for x in size:
+                in_range(x, "size", lambda m: o.error(f"the mesh's extent {m}", "file"))
         if "mass" not in fields and "density" not in fields:
             raise o.error("needs 'mass' or 'density'")
         body = make_body(shape, size, 1.0, fields.get("com"), file_mesh)
@@ -207,8 +211,8 @@ def _objects(r: Reader, folder: Path) -> list[SceneObject]:
         if o.has("pose"):
             pr = o.sub("pose")
             pr.only(("xyz", "rpy"), required=("xyz",))
-            p = np.array(pr.vector("xyz", 3))
-            R = rpy_to_R(pr.vector("rpy", 3)) if pr.has("rpy") else np.eye(3)
+            p = np.array(pr.vector("xyz", 3, within="position"))
+            R = rpy_to_R(pr.vector("rpy", 3, within="angle")) if pr.has("rpy") else np.eye(3)
         elif fixed:
             raise o.error(f"fixed object '{name}' needs a pose: {{xyz: [x, y, z], rpy: [r, p, y]}}")
         lift = None
@@ -272,13 +276,14 @@ def _goal(r: Reader, domain: Domain, robot: Robot | None, names: set[str],
                     raise g.error(f"no object named '{v}'{did_you_mean(v, names)}", k)
                 out[k] = v
             elif spec.kind == "number":
-                out[k] = g.number(k, positive=True)
+                out[k] = g.number(k, positive=True, within="goal")
             elif spec.kind == "reach":
                 t = g.sub(k)
                 t.only(("height", "at"), required=("height", "at"))
                 at = t.sub("at")
                 at.only(("x",), required=("x",))
-                out[k] = {"height": t.number("height", positive=True), "at": {"x": at.number("x")}}
+                out[k] = {"height": t.number("height", positive=True, within="length"),
+                          "at": {"x": at.number("x", within="position")}}
             elif spec.kind == "span":
                 t = g.sub(k)
                 t.only(("from", "to"), required=("from", "to"))

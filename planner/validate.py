@@ -12,6 +12,35 @@ from .errors import InputError
 from .yamlio import KeyPath, Marks, did_you_mean
 
 
+# The ranges in which the engine is accurate (its tolerances are absolute: 1e-9 m contact,
+# 1 mm clearance, sums in float64), by quantity. Outside them a problem is bad input, not a
+# problem to search: a 1e308 m plank overflowed the meshes, 1e12 m positions lose every
+# millimetre to rounding, and 1e9 restarts run without end.
+RANGES = {
+    "size": (1e-3, 100.0, "m"),
+    "position": (-1e4, 1e4, "m"),
+    "mass": (1e-3, 1e7, "kg"),
+    "density": (1.0, 1e5, "kg/m³"),
+    "friction": (0.0, 10.0, ""),
+    "gravity": (0.1, 100.0, "m/s²"),
+    "angle": (-1e3, 1e3, "rad"),
+    "length": (0.0, 1e3, "m"),
+    "goal": (1e-6, 1e7, ""),            # a goal's number: a force, a length, a mass, a slope
+    "restarts": (1, 10_000, ""),
+    "max_nodes": (1, 1_000_000, ""),
+    "seed": (0, 2**32 - 1, ""),
+}
+
+
+def in_range(v: float, what: str, err) -> float:
+    lo, hi, unit = RANGES[what]
+    if not lo <= v <= hi:
+        u = f" {unit}" if unit else ""
+        raise err(f"must be within [{lo:g}, {hi:g}]{u} (the range of a {what} smplan handles "
+                  f"accurately), got {v:g}")
+    return v
+
+
 class Reader:
     """A mapping in a YAML document, read key by key."""
 
@@ -67,7 +96,8 @@ class Reader:
             raise self.error(f"expected true or false, got {type_name(v)}", key)
         return v
 
-    def int(self, key: str, default: int | None = None, minimum: int | None = None) -> int:
+    def int(self, key: str, default: int | None = None, minimum: int | None = None,
+            within: str | None = None) -> int:
         if key not in self.data and default is not None:
             return default
         v = self.data.get(key)
@@ -75,24 +105,33 @@ class Reader:
             raise self.error(f"expected an integer, got {type_name(v)}", key)
         if minimum is not None and v < minimum:
             raise self.error(f"must be >= {minimum}, got {v}", key)
+        if within is not None:
+            in_range(v, within, lambda m: self.error(m, key))
         return v
 
     def number(self, key: str, default: float | None = None, positive: bool = False,
-               nonnegative: bool = False) -> float:
+               nonnegative: bool = False, within: str | None = None) -> float:
         if key not in self.data:
             if default is None:
                 raise self.error(f"missing required key '{key}'")
             return float(default)
-        return check_number(self.data[key], lambda m: self.error(m, key), positive, nonnegative)
+        err = lambda m: self.error(m, key)  # noqa: E731
+        v = check_number(self.data[key], err, positive, nonnegative)
+        return in_range(v, within, err) if within is not None else v
 
-    def vector(self, key: str, n: int | tuple[int, ...], positive: bool = False) -> tuple[float, ...]:
+    def vector(self, key: str, n: int | tuple[int, ...], positive: bool = False,
+               within: str | None = None) -> tuple[float, ...]:
         v = self.data[key]
         ns = (n,) if isinstance(n, int) else n
         if not isinstance(v, list) or len(v) not in ns:
             want = " or ".join(str(k) for k in ns)
             raise self.error(f"expected a list of {want} numbers, got {short(v)}", key)
-        return tuple(check_number(x, lambda m, i=i: self.marks.error(
-            self.path + (key, i), m, self.cls), positive) for i, x in enumerate(v))
+        out = []
+        for i, x in enumerate(v):
+            err = lambda m, i=i: self.marks.error(self.path + (key, i), m, self.cls)  # noqa: E731
+            x = check_number(x, err, positive)
+            out.append(in_range(x, within, err) if within is not None else x)
+        return tuple(out)
 
 
 def check_number(v: Any, err, positive: bool = False, nonnegative: bool = False) -> float:

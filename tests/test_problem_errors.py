@@ -1,5 +1,6 @@
 """Bad input: one clear line naming file, line and key; exit 31; never a traceback."""
 import pytest
+import trimesh
 
 from conftest import EXAMPLES
 
@@ -35,6 +36,19 @@ CASES = [
     ("slot without lift", GOOD.replace("    lift: [-0.225, 0.0, -0.3]\n", ""), r"objects\[0\]\.lift_depth: 'lift_depth' needs a 'lift' point"),
     ("negative slot", GOOD.replace("lift_depth: 0.15", "lift_depth: -0.1"), r"objects\[0\]\.lift_depth: must be >= 0"),
     ("slot through the load", GOOD.replace("lift_depth: 0.15", "lift_depth: 0.6"), r"objects\[0\]\.lift_depth: lift_depth 0\.6 m cuts through the load"),
+    # Outside the ranges the engine is accurate in: exit 31 with the range, never a search.
+    ("huge size", GOOD.replace("size: [2.5, 0.089, 0.038]", "size: [1.0e+308, 0.089, 0.038]"),
+     r"objects\[4\]\.size\[0\]: must be within \[0.001, 100\] m"),
+    ("tiny size", GOOD.replace("size: [2.5, 0.089, 0.038]", "size: [2.5, 0.089, 1.0e-6]"),
+     r"objects\[4\]\.size\[2\]: must be within \[0.001, 100\] m"),
+    ("far position", GOOD.replace("xyz: [2.0, 0.0, 0.4]", "xyz: [1.0e+12, 0.0, 0.4]"),
+     r"objects\[0\]\.pose\.xyz\[0\]: must be within \[-10000, 10000\] m"),
+    ("huge mass", GOOD.replace("mass: 50", "mass: 1.0e+30"), r"objects\[0\]\.mass: must be within"),
+    ("endless restarts", GOOD.replace("seed: 0", "seed: 0\nsolver: {restarts: 1000000000}"),
+     r"solver\.restarts: must be within \[1, 10000\]"),
+    ("huge friction", GOOD.replace("friction: 0.6", "friction: 1.0e+9"), r"world\.friction: must be within"),
+    ("huge force limit", GOOD.replace("max_hand_force: 300", "max_hand_force: 1.0e+300"),
+     r"goal\.max_hand_force: must be within"),
     ("slot at the floor", GOOD.replace("lift: [-0.225, 0.0, -0.3]", "lift: [-0.225, 0.0, -0.4]"), r"objects\[0\]\.lift_depth: a slot's ceiling"),
 ]
 
@@ -96,3 +110,11 @@ def test_robot_without_kinematics_is_bad_input(tmp_path, run):
     assert res.exit_code == 31 and "robot 'band' has no kinematics" in res.stderr
     res = run("solve", _write(tmp_path, GOOD.replace("robot: krang\n", "")))
     assert res.exit_code == 31 and "names no robot" in res.stderr
+
+
+def test_mesh_outside_the_size_range(tmp_path, run):
+    trimesh.creation.box([500.0, 1.0, 1.0]).export(tmp_path / "big.stl")
+    text = GOOD.replace("{name: block2, from: cinder_block,", "{name: block2, shape: mesh, file: big.stl, mass: 3,")
+    res = run("validate", _write(tmp_path, text))
+    assert res.exit_code == 31
+    assert "objects[2].file: the mesh's extent must be within [0.001, 100] m" in res.stderr
