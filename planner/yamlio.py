@@ -93,8 +93,12 @@ def load_yaml(path: Path, cls: type[InputError] = InputError) -> tuple[Any, Mark
         mark = exc.problem_mark or exc.context_mark
         raise cls(f"broken YAML: {exc.problem or exc.context}",
                   file=name, line=mark.line + 1 if mark else None) from None
+    except yaml.reader.ReaderError as exc:
+        ch = exc.character if isinstance(exc.character, int) else ord(exc.character or "?")
+        raise cls(f"broken YAML: character #x{ch:04x} is not allowed in YAML text", file=name,
+                  line=text[:exc.position].count("\n") + 1) from None
     except yaml.YAMLError as exc:
-        raise cls(f"broken YAML: {exc}", file=name) from None
+        raise cls("broken YAML: " + " ".join(str(exc).split()), file=name) from None
     if node is None:
         raise cls("empty file", file=name)
     try:
