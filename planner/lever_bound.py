@@ -22,6 +22,7 @@ the node's failure stays unproven.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import casadi as ca
@@ -432,9 +433,9 @@ def _outline(ws) -> dict:
     return {"corners_f": tuple(pts), "beside_f": (pts[0], pts[-1])}
 
 
-def certify(model, args) -> str | None:
-    """A message proving the node infeasible by its lift-off conditions, or None.
-    ``args``: a ``lever_moment`` use of the node."""
+def certify(model, args, deadline: float | None = None) -> str | None:
+    """A message proving the node infeasible by its lift-off conditions, or None (also when
+    the ``deadline`` passes first). ``args``: a ``lever_moment`` use of the node."""
     got = section(model, args)
     if got is None or len(got[1]) != 3 or not _check(model, *got):
         return None
@@ -442,10 +443,10 @@ def certify(model, args) -> str | None:
     return _refute(s, lambda *box, **kw: lift_off(s, *box, **kw),
                    [{"slip": 1.0}, {"slip": -1.0}, {"slip": 0.0}],
                    "no lever placement meets the lift-off conditions", "contact, bite and hand "
-                   "offset")
+                   "offset", deadline)
 
 
-def certify_stroke(model, args) -> str | None:
+def certify_stroke(model, args, deadline: float | None = None) -> str | None:
     """A message proving the node infeasible by the stroke's end (``lever_stroke``, a load
     with a slot) with the lever's lift-off placement (``in_slot``, ``above_ground``), or
     None. ``args``: a ``lever_stroke`` use of the node."""
@@ -456,10 +457,11 @@ def certify_stroke(model, args) -> str | None:
     clearance = float(args.get("clearance", 0.02))
     return _refute(s, lambda *box, **kw: stroke_end(s, *box[:2], clearance), [{}],
                    "no lever placement reaches the tip-over still in the slot and above the "
-                   "ground", "contact and bite")
+                   "ground", "contact and bite", deadline)
 
 
-def _refute(s: Section, conditions, cases, claim: str, dims: str) -> str | None:
+def _refute(s: Section, conditions, cases, claim: str, dims: str,
+            deadline: float | None = None) -> str | None:
     """Interval branch and bound over the section's ranges: refute every box (in every one
     of ``cases``: a box is refuted when each case is), splitting the survivors; a message
     when none survives, None when one's centre meets every condition (nothing to refute) or
@@ -470,7 +472,8 @@ def _refute(s: Section, conditions, cases, claim: str, dims: str) -> str | None:
     seen = 0
     counts: dict[str, int] = {}
     while len(lo):
-        if seen + len(lo) > MAX_BOXES:
+        if seen + len(lo) > MAX_BOXES or (deadline is not None
+                                           and time.monotonic() > deadline):
             return None
         seen += len(lo)
         box = [Interval(lo[:, i], hi[:, i]) for i in range(lo.shape[1])]

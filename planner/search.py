@@ -371,7 +371,7 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             # the failure of the LM runs becomes a proof (only asked once they failed, so a
             # node that has a design never pays for it).
             for use in model.constraint_uses[len(parent.model.constraint_uses):]:
-                msg = TEMPLATES[use["template"]].certify(model, use["args"])
+                msg = TEMPLATES[use["template"]].certify(model, use["args"], deadline)
                 if msg:
                     stats.bounds += 1
                     failed_index.setdefault(model.constraint_keys[-1], []).append(

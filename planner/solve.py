@@ -104,6 +104,7 @@ DIAGNOSIS_WEIGHT = 100.0
 CANDIDATES_PER_VAR = 96
 MIN_CANDIDATES = 512            # a power of two (Sobol); a small box is still sampled densely
 MAX_CANDIDATES = 4096
+BATCH_ROWS = 512                # candidates evaluated at once, between looks at the deadline
 # Two starts closer than this (in units of each variable's range, max norm) are one basin:
 # the next start is the best candidate at least this far from every start already run.
 MIN_START_SEPARATION = 0.05
@@ -180,15 +181,23 @@ class _Compiled:
         self._eval(x)
         return self._J_out.copy()
 
-    def batch_E(self, X: np.ndarray) -> np.ndarray:
-        """E (sum of squared residuals) at each row of X (k, n); inf where not finite."""
-        k = len(X)
-        if k not in self._maps:
-            self._maps[k] = self._r.map(k, [False, True], [False])   # params shared
-        R = np.array(self._maps[k](X.T, self._pbuf)).reshape(self.m, k) * self.w[:, None]
-        with np.errstate(over="ignore", invalid="ignore"):
-            E = np.sum(R * R, axis=0)
-        E[~np.isfinite(E)] = np.inf
+    def batch_E(self, X: np.ndarray, deadline: float | None = None) -> np.ndarray:
+        """E (sum of squared residuals) at each row of X (k, n); inf where not finite, and
+        for the rows not reached by the ``deadline`` (evaluated BATCH_ROWS at a time: 4096
+        candidates of a robot's model took ~1 s, which ``--timeout`` overran)."""
+        E = np.full(len(X), np.inf)
+        for i in range(0, len(X), BATCH_ROWS):
+            if deadline is not None and i and time.monotonic() > deadline:
+                break
+            chunk = X[i:i + BATCH_ROWS]
+            k = len(chunk)
+            if k not in self._maps:
+                self._maps[k] = self._r.map(k, [False, True], [False])   # params shared
+            R = np.array(self._maps[k](chunk.T, self._pbuf)).reshape(self.m, k) * self.w[:, None]
+            with np.errstate(over="ignore", invalid="ignore"):
+                e = np.sum(R * R, axis=0)
+            e[~np.isfinite(e)] = np.inf
+            E[i:i + k] = e
         return E
 
 
@@ -334,9 +343,9 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     if scored:
         count = min(MAX_CANDIDATES, max(MIN_CANDIDATES, CANDIDATES_PER_VAR * comp.n))
         X = candidates(model, pool_seed, warm, count)
-        E = comp.batch_E(X)
+        E = comp.batch_E(X, deadline)
         if comp.n <= REFINE_MAX_VARS:
-            X, E = _refine(model, comp, X, E, pool_seed)
+            X, E = _refine(model, comp, X, E, pool_seed, deadline)
         order = list(np.argsort(E, kind="stable"))
     else:
         X = np.array([sample(model, restart_seed(problem_seed, node_key, k))
@@ -485,7 +494,8 @@ REFINE_SPREADS = (0.1, 0.03, 0.01)
 REFINE_KEEP = 24
 
 
-def _refine(model: Model, comp: _Compiled, X: np.ndarray, E: np.ndarray, seed: int):
+def _refine(model: Model, comp: _Compiled, X: np.ndarray, E: np.ndarray, seed: int,
+            deadline: float | None = None):
     """More candidates around the best ones, in rounds of shrinking spread (10 %, 3 %, 1 %
     of each range), all scored: a node of few variables whose conditions meet only in a thin
     region (a lever whose stroke, robot and fulcrum all bind) has few candidates in it, and
@@ -497,7 +507,7 @@ def _refine(model: Model, comp: _Compiled, X: np.ndarray, E: np.ndarray, seed: i
         per = len(X) // (2 * REFINE_KEEP) or 1
         new = np.repeat(best, per, axis=0) + rng.normal(0.0, 1.0, (len(best) * per,
                                                                   len(span))) * spread * span
-        X, E = np.vstack([X, new]), np.concatenate([E, comp.batch_E(new)])
+        X, E = np.vstack([X, new]), np.concatenate([E, comp.batch_E(new, deadline)])
     return X, E
 
 

@@ -109,3 +109,14 @@ def test_failed_restarts_prove_nothing(tmp_path, run):
     res = run("explain", p)
     assert res.exit_code == 12
     assert "no certificate" in res.stdout and "LM runs" in res.stdout
+
+
+def test_a_certificate_gives_up_at_the_deadline():
+    """`--timeout` holds while a certificate runs: with its deadline passed, the bound that
+    refutes a 400 kg node gives no certificate (the search then ends as a timeout)."""
+    for _, push, _ in _nodes("krang_lever_400kg_no_design.yaml"):
+        use = _use(push, "lever_moment")
+        if lever_bound.certify(push, use["args"]):
+            assert lever_bound.certify(push, use["args"], deadline=0.0) is None
+            return
+    pytest.fail("no node of the 400 kg example has a lift-off certificate")

@@ -7,6 +7,7 @@ from conftest import EXAMPLES
 from planner.api import load
 from planner.constraints import TEMPLATES, Feature
 from planner.model import Model
+from planner.solve import BATCH_ROWS, compiled
 
 
 def _values(model):
@@ -70,3 +71,18 @@ def test_clear_of_keeps_corners_outside_another_hull(problem):
     r = _values(m)
     assert np.abs(r(_on_floor(m, 1.0, 0))).max() == 0.0
     assert np.abs(r(_on_floor(m, 1.8, 0))).max() > 0.0       # corners inside the load
+
+
+def test_candidates_are_scored_only_until_the_deadline(problem):
+    """A solve's candidate scoring looks at the deadline between batches: past it, the rest
+    score inf (not evaluated), the evaluated ones exactly as without a deadline."""
+    m = Model(problem)
+    m.place_on_ground("block1", "-z")
+    TEMPLATES["clear_of"].build(m, {"a": "block1", "b": "load", "min": 0.0}, "c")
+    comp = compiled(m)
+    X = np.random.default_rng(0).uniform(-1.0, 1.0, (2 * BATCH_ROWS + 3, len(m.vars)))
+    full = comp.batch_E(X)
+    cut = comp.batch_E(X, deadline=0.0)
+    assert np.isfinite(full).all()
+    assert np.array_equal(cut[:BATCH_ROWS], full[:BATCH_ROWS])
+    assert np.isinf(cut[BATCH_ROWS:]).all()

@@ -75,10 +75,11 @@ class Template:
         raise NotImplementedError
 
     @classmethod
-    def certify(cls, model, args: dict) -> str | None:
+    def certify(cls, model, args: dict, deadline: float | None = None) -> str | None:
         """A proof that no point of ``model`` (a node whose constraints include this use)
-        meets this template's conditions, as a message; None when there is none. Templates
-        whose conditions reduce to few enough dimensions give one (``lever_moment``)."""
+        meets this template's conditions, as a message; None when there is none, or none
+        found by the ``deadline`` (``time.monotonic``). Templates whose conditions reduce to
+        few enough dimensions give one (``lever_moment``)."""
         return None
 
 

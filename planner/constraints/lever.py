@@ -56,8 +56,8 @@ class LeverMoment(Template):
         return f"lever_moment[{args['lever_face'].obj}]"
 
     @classmethod
-    def certify(cls, model, args):
-        return certify_lift_off(model, args)
+    def certify(cls, model, args, deadline=None):
+        return certify_lift_off(model, args, deadline)
 
     @classmethod
     def build(cls, model, args, label):
@@ -213,8 +213,8 @@ class LeverStroke(Template):
         return f"lever_stroke[{args['lever_face'].obj}]"
 
     @classmethod
-    def certify(cls, model, args):
-        return certify_stroke(model, args)
+    def certify(cls, model, args, deadline=None):
+        return certify_stroke(model, args, deadline)
 
     @classmethod
     def build(cls, model, args, label):
