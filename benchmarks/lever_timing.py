@@ -109,7 +109,7 @@ def main() -> None:
                      f"{b['median_s'] / a['median_s']:7.1f}x")
         print(line)
     if args.commands:
-        smplan = [sys.executable, "-m", "cli"] if not _has_script() else ["smplan"]
+        smplan = [sys.executable, "-m", "planner.cli"] if not _has_script() else ["smplan"]
         ex = str(ROOT / "examples" / "krang_lever_50kg.yaml")
         for label, cmd in (("smplan solve krang_lever_50kg.yaml", smplan + ["solve", ex, "-q",
                                                                            "-o", os.devnull]),

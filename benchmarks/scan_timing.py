@@ -51,7 +51,7 @@ def main() -> None:
                                                              res.scene.timings.items()}}))
         for i in range(max(1, args.runs // 2)):
             t = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "cli", "scene", str(scan), *ARGS, "-o",
+            subprocess.run([sys.executable, "-m", "planner.cli", "scene", str(scan), *ARGS, "-o",
                             str(out), "-q"], check=True, cwd=ROOT)
             dt = time.perf_counter() - t
             whole.append(dt)

@@ -2,6 +2,10 @@
 
 Exit codes (DESIGN §1): 0 solved · 10 proven infeasible · 12 incomplete · 23 timeout ·
 31 bad input · 35 internal error.
+
+Each command imports what only it needs inside its function (the viewer, MuJoCo, the scan
+code, Dask): not to dodge a cycle but so that ``smplan --help`` and the quick commands do not
+pay for every library's import.
 """
 from __future__ import annotations
 
@@ -14,11 +18,11 @@ from pathlib import Path
 
 import click
 
-from planner import __version__
-from planner.api import EXIT_CODES, load, solve
-from planner.errors import InputError
-from planner.plan import dumps, read_plan
-from planner.problem import Status
+from . import __version__
+from .api import EXIT_CODES, load, solve
+from .errors import InputError
+from .plan import dumps, read_plan
+from .problem import Status
 
 EXIT_BAD_INPUT, EXIT_INTERNAL = 31, 35
 
@@ -59,7 +63,13 @@ def main(ctx, quiet: bool, verbose: bool) -> None:
     """Design simple machines from found objects."""
     level = logging.DEBUG if verbose else (logging.ERROR if quiet else logging.WARNING)
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s", force=True)
-    ctx.obj = {"quiet": quiet, "verbose": verbose}
+    ctx.obj = {**(ctx.obj or {}), "quiet": quiet, "verbose": verbose}
+
+
+def command() -> None:
+    """The ``smplan`` console script: ``main`` as this process's own command, so that
+    ``--timeout`` counts from the process's start (``process_started``)."""
+    main(obj={"own_process": True})
 
 
 def _verbosity(fn):
@@ -100,8 +110,22 @@ class _Progress:
             click.echo("\r" + " " * 120 + "\r", err=True, nl=False)
 
 
+def process_started() -> float:
+    """When this process started, on ``time.monotonic``'s clock: ``--timeout`` counts the
+    whole command, imports included (Linux: /proc/self/stat; elsewhere, now)."""
+    try:
+        fields = Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()
+        since_boot = int(fields[19]) / os.sysconf("SC_CLK_TCK")
+        age = time.clock_gettime(time.CLOCK_BOOTTIME) - since_boot
+    except (OSError, ValueError, IndexError, AttributeError):
+        return time.monotonic()
+    return time.monotonic() - max(0.0, age)
+
+
 def _run(ctx, problem_path: str, seed, timeout):
-    started = time.monotonic()
+    # In-process callers (tests, a notebook) have run long before this command: count from
+    # the command, not the process, unless this process is the command.
+    started = process_started() if ctx.obj.get("own_process") else time.monotonic()
     problem = load(problem_path, seed)
     progress = _Progress(sys.stderr.isatty() and not ctx.obj["quiet"])
     try:
@@ -127,7 +151,7 @@ def solve_cmd(ctx, problem, output, seed, timeout, png, glb):
     outcome = _run(ctx, problem, seed, timeout)
     text = dumps(outcome.plan)
     if png and outcome.status is Status.SOLVED:
-        from planner.render import render
+        from .render import render
         render(outcome.plan, Path(png))
     if glb and outcome.status is Status.SOLVED:
         _write_glb(outcome.plan, glb)
@@ -196,7 +220,7 @@ def explain_cmd(ctx, problem, seed, timeout):
 @_guard
 def validate_cmd(file):
     """Check a problem, domain, object, robot or plan file."""
-    from planner.problem import load_any_input
+    from .problem import load_any_input
     if file.endswith(".json"):
         read_plan(Path(file))
         kind = "plan"
@@ -213,7 +237,7 @@ def validate_cmd(file):
 @_guard
 def check_cmd(ctx, plan):
     """Re-verify a plan from its numbers alone."""
-    from planner.verify import mesh_files_exist, verify_plan
+    from .verify import mesh_files_exist, verify_plan
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         click.echo(f"{plan}: status {data['status']}: no design to check")
@@ -245,7 +269,7 @@ def check_cmd(ctx, plan):
 def show_cmd(plan, png, forces, glb):
     """Draw a plan: side and top views, robot, contacts and the push; or its forces; or
     export its scene as glTF."""
-    from planner.render import render, render_forces
+    from .render import render, render_forces
     if not png and not forces and not glb:
         raise click.UsageError("give --png, --forces and/or --glb")
     data = _solved_plan(plan, "draw")
@@ -259,7 +283,7 @@ def show_cmd(plan, png, forces, glb):
 
 def _solved_plan(plan: str, what: str) -> dict:
     """A solved plan read from ``plan``, its mesh files present (bad input otherwise)."""
-    from planner.verify import mesh_files_exist
+    from .verify import mesh_files_exist
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         raise BadInput(f"{plan}: status {data['status']}: no design to {what}")
@@ -270,8 +294,8 @@ def _solved_plan(plan: str, what: str) -> dict:
 
 
 def _write_glb(plan: dict, out: str) -> Path:
-    from planner.viewer.glb import write_glb
-    from planner.viewer.scene import describe
+    from .viewer.glb import write_glb
+    from .viewer.scene import describe
     return write_glb(describe(plan), Path(out))
 
 
@@ -285,9 +309,9 @@ def _write_glb(plan: dict, out: str) -> Path:
 def view_cmd(plan, port, html):
     """An interactive 3-D view of a plan in the browser, offline: the design, the robot, the
     push; sliders through the lever's stroke and the executor's steps."""
-    from planner.viewer.page import page_html
-    from planner.viewer.scene import describe
-    from planner.viewer.server import serve
+    from .viewer.page import page_html
+    from .viewer.scene import describe
+    from .viewer.server import serve
     page = page_html(describe(_solved_plan(plan, "view")))
     if html:
         Path(html).write_text(page, encoding="utf-8")
@@ -322,7 +346,7 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output):
     ramp, bridge: does the structure stand still for 2 s with a test vehicle on it? Exit 0 if
     it does, 1 if not."""
     import json
-    from planner.simulate import simulate, simulate_structure
+    from .simulate import simulate, simulate_structure
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         raise BadInput(f"{plan}: status {data['status']}: no design to simulate")
@@ -382,7 +406,7 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output):
 @_guard
 def bench_cmd(ctx, suite, output, n_jobs, scheduler, csv_path, plots_dir, no_plots, compare):
     """Batch-run a suite file (or a folder of problems); summary, CSV and plots at the end."""
-    from planner import bench, report
+    from . import bench, report
     if compare:
         click.echo(report.compare(bench.latest(bench.read_records(Path(compare[0]))),
                                   bench.latest(bench.read_records(Path(compare[1])))))
@@ -486,7 +510,7 @@ def scene_cmd(ctx, scans, output, domain, goals, cameras, catalogs, density, fix
               seed, png):
     """A depth scan (point cloud or mesh, in metres; several with their camera poses) -> a
     problem file: ground plane, objects found, fitted and matched to the catalog."""
-    from planner.scan import command
+    from .scan import command
     if cameras and len(cameras) != len(scans):
         raise click.UsageError(f"give one --camera per scan ({len(scans)}), or none")
     result = command.run([Path(s) for s in scans], cameras, domain, goals, catalogs, density,
@@ -502,10 +526,10 @@ def scene_cmd(ctx, scans, output, domain, goals, cameras, catalogs, density, fix
 @main.command("list")
 def list_cmd():
     """Built-in domains, objects and robots."""
-    from planner.domain import builtin_domains, load_domain
-    from planner.objects import builtin_catalog
-    from planner.resources import domains_dir, robots_dir
-    from planner.robots import builtin_robots, load_robot
+    from .domain import builtin_domains, load_domain
+    from .objects import builtin_catalog
+    from .resources import domains_dir, robots_dir
+    from .robots import builtin_robots, load_robot
     click.echo("domains:")
     for d in builtin_domains():
         click.echo(f"  {d:18s} {load_domain(domains_dir() / f'{d}.yaml').doc}")
@@ -518,4 +542,4 @@ def list_cmd():
 
 
 if __name__ == "__main__":
-    main()
+    command()

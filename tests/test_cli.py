@@ -1,5 +1,6 @@
 """The CLI in-process: list, validate, solve to stdout, explain."""
 import json
+import tomllib
 
 from conftest import EXAMPLES, ROOT
 
@@ -37,3 +38,13 @@ def test_explain_prints_a_table(run):
 def test_explain_on_a_solvable_problem(run):
     res = run("explain", EXAMPLES / "krang_lever_50kg.yaml")
     assert res.exit_code == 0 and "nothing to explain" in res.stdout
+
+
+def test_install_adds_only_the_package():
+    """`pip install .` puts the click app inside `planner` (the console script points there)
+    and no top-level module: a `cli.py` of another distribution cannot collide with it."""
+    conf = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    assert conf["project"]["scripts"] == {"smplan": "planner.cli:command"}
+    tool = conf["tool"]["setuptools"]
+    assert "py-modules" not in tool
+    assert all(p == "planner" or p.startswith("planner.") for p in tool["packages"])
