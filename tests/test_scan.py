@@ -57,20 +57,20 @@ def _objects_with_comments(text: str) -> dict:
     return out
 
 
-def recover(run, tmp_path, example: str):
+def recover(run, tmp_path, example: str, load_entry: bool | None = None):
     """Render the example, run `smplan scene` once to see what it names what, then again with
     the original names and what no scan shows (the load's mass and lift, a wall's mass), as a
-    user would. Returns (original problem, recovered file, its text)."""
+    user would. load_entry: give the 100 kg load as a catalog entry (default: for the 100 kg
+    example). Returns (original problem, recovered file, its text)."""
     scale, opts = CASES[example]
     original = load(EXAMPLES / f"{example}.yaml")
     data = yaml.safe_load((EXAMPLES / f"{example}.yaml").read_text())
     scans = render_example(original, example, tmp_path / "scans", scale=scale)
-    # The 100 kg example's design sits at the edge of its stroke's constraints: a fitted load
-    # 3 mm longer than the original already makes the search take the other plank (solving
-    # the original with the fit's numbers shows it), so there the load is a known object, as
-    # the seed's loads were.
-    cat = write_user_catalog(tmp_path / "objects",
-                             LOAD_100KG if example == "krang_lever_100kg" else None)
+    # The 100 kg load as a known object, as the seed's loads were (its recognition test checks
+    # the match); the solve test runs it fitted too.
+    if load_entry is None:
+        load_entry = example == "krang_lever_100kg"
+    cat = write_user_catalog(tmp_path / "objects", LOAD_100KG if load_entry else None)
     goal = [f"--goal={k}={_flow(v)}" for k, v in data["goal"].items()]
     base = [*scans, *opts, "--catalog", cat]
     first = run("scene", *base, "-o", tmp_path / "first.yaml")
@@ -136,12 +136,14 @@ def test_the_wall_is_a_lower_bound(run, tmp_path):
     assert flags == [True, True, True]
 
 
-@pytest.mark.parametrize("example", list(CASES))
-def test_recovered_problem_solves_like_the_original(run, tmp_path, example):
+@pytest.mark.parametrize("example,load_entry",
+                         [(e, None) for e in CASES] + [("krang_lever_100kg", False)],
+                         ids=list(CASES) + ["krang_lever_100kg-load_fitted"])
+def test_recovered_problem_solves_like_the_original(run, tmp_path, example, load_entry):
     """The test that matters: the scene from the scan, with the original goal, gives the same
     design — roles and actions — and (levers) a hand force within 10 % of the original's, at the
-    same seed."""
-    _, out, _ = recover(run, tmp_path, example)
+    same seed. The 100 kg lever twice: its load from a catalog entry and fitted."""
+    _, out, _ = recover(run, tmp_path, example, load_entry)
     want = solve_file(EXAMPLES / f"{example}.yaml", seed=0)
     got = solve_file(out, seed=0)
     assert got.status.value == want.status.value == "solved"
@@ -151,6 +153,10 @@ def test_recovered_problem_solves_like_the_original(run, tmp_path, example):
     if want.plan.get("mechanics"):
         f_want = want.plan["mechanics"]["hand_force_N"]
         f_got = got.plan["mechanics"]["hand_force_N"]
+        # docs/scan.md quotes this line (python -m pytest -q -s tests/test_scan.py -k solves_like)
+        case = example + ("" if load_entry is not False else " (load fitted)")
+        print(f"\n{case}: roles {got.plan['design']['roles']}, hand force original "
+              f"{f_want:.1f} N, recovered {f_got:.1f} N ({100 * (f_got / f_want - 1):+.1f} %)")
         assert abs(f_got - f_want) <= 0.10 * f_want, (f_got, f_want)
 
 

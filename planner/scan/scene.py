@@ -31,7 +31,8 @@ class SceneSettings:
     density: float | None = None        # kg/m^3 for objects the catalog does not know
     fixed_volume_m3: float = 0.15       # an unknown object at least this big cannot be moved,
     fixed_side_m: float = 1.0           # nor one with two sides this long (a wall, a platform)
-    fixed: tuple[str, ...] = ()         # names the user declares fixed
+    fixed: tuple[str, ...] = ()         # names the user declares fixed (or the lever's load)
+    weighed: tuple[str, ...] = ()       # names whose mass the user gives (--set NAME.mass)
     max_outliers: float = 0.2           # a cluster with more points off its fit is not one object
     max_hollow: float = 0.2             # nor one whose box's seen top is this empty
 
@@ -44,6 +45,7 @@ class Found:
     match: Match | None
     fixed: bool
     mass_kg: float | None               # None: unknown (no catalog entry, no density)
+    fixed_by_size: bool = False         # unknown and too big to move (see SceneSettings)
 
     @property
     def shape(self) -> str:
@@ -157,11 +159,11 @@ def _identify(fits, entries, eyes_G, s: SceneSettings) -> tuple[list[Found], lis
             continue
         fixed = name in s.fixed or heavy
         mass = s.density * vol if s.density else None
-        if mass is None and not fixed:
+        if mass is None and not fixed and name not in s.weighed:
             left_out.append(f"{name} ({describe_fit(fit)}) matches no catalog entry and has no "
-                            "density (--density): left out")
+                            f"density (--density) nor mass (--set {name}.mass=KG): left out")
             continue
-        found.append(Found(name, fit, None, fixed, mass))
+        found.append(Found(name, fit, None, fixed, mass, heavy))
     return found, left_out
 
 

@@ -7,19 +7,28 @@ What no scan shows comes from the command line (``--goal``, ``--set NAME.KEY=VAL
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 import yaml
 
+from ..domain import load_domain
+from ..resources import domains_dir
 from ..yamlio import did_you_mean
 from .cloud import ScanError
 from .scene import Found, Scene
 
 SNAP_M = 0.01           # a lift point this close to a fitted side face is put on it
 SET_KEYS = ("name", "mass", "fixed", "lift", "lift_depth", "friction")
-# The goal keys each built-in domain requires (domains/*.yaml: ``required: true``).
-REQUIRED_GOAL = {"lever": ("overturn",), "stairs": ("reach",), "ramp": ("reach",),
-                 "bridge": ("span",)}
+
+
+@lru_cache(maxsize=None)
+def required_goal(domain: str) -> tuple[str, ...]:
+    """The goal keys a built-in domain requires (its file's ``required: true``), in its order."""
+    path = domains_dir() / f"{domain}.yaml"
+    if not path.is_file():
+        return ()
+    return tuple(k for k, v in load_domain(path).goal_keys.items() if v.required)
 
 
 @dataclass(frozen=True)
@@ -80,7 +89,11 @@ def problem_text(scene: Scene, req: Request) -> tuple[str, list[str]]:
     if req.domain == "lever" and "overturn" not in goal and len(fixed_now) == 1:
         goal["overturn"] = names[fixed_now[0].name]
         notes.append(f"overturn: {goal['overturn']} is the one fixed object")
-    missing = [f"goal.{k}" for k in REQUIRED_GOAL.get(req.domain, ()) if k not in goal]
+    elif req.domain == "lever" and "overturn" in goal:
+        goal["overturn"] = _load_to_overturn(goal["overturn"], names, sets, scene.left_out)
+        notes.append(f"overturn: {goal['overturn']} is fixed (the lever domain's load stands "
+                     "where it is until the lever tips it)")
+    missing = [f"goal.{k}" for k in required_goal(req.domain) if k not in goal]
     lines = _header(scene, req) + [
         "smplan: 1", f"name: {req.name}", f"domain: {req.domain}"]
     if req.robot:
@@ -91,7 +104,8 @@ def problem_text(scene: Scene, req: Request) -> tuple[str, list[str]]:
         kv = sets.get(f.name, {})
         entry, need = _object(f, names[f.name], kv, target)
         missing += need
-        lines += [f"  # {c}" for c in _comments(f)] + [f"  - {entry}"]
+        lines += [f"  # {c}" for c in _comments(f, _is_fixed(f, names[f.name], kv, target))]
+        lines.append(f"  - {entry}")
     for w in scene.left_out:
         lines.append(f"  # {w}")
     lines.append("goal:" if goal else "goal: {}")
@@ -108,7 +122,8 @@ _HINTS = {"mass": "kg (--set NAME.mass=KG, or --density for every unknown object
                   "(--set NAME.lift=[x,y,z]; add NAME.lift_depth for a slot)",
           "overturn": "the object to overturn (--goal overturn=NAME)",
           "reach": "{height: H, at: {x: X}} (--goal reach.height=H --goal reach.at.x=X)",
-          "span": "{from: NAME, to: NAME} (--goal span.from=A --goal span.to=B)"}
+          "span": "{from: NAME, to: NAME} (--goal span.from=A --goal span.to=B)",
+          "max_rise": "m between successive step tops (--goal max_rise=0.3)"}
 
 
 def _header(scene: Scene, req: Request) -> list[str]:
@@ -131,7 +146,12 @@ def _base(p: str) -> str:
     return p.replace("\\", "/").rsplit("/", 1)[-1]
 
 
-def _comments(f: Found) -> list[str]:
+def _is_fixed(f: Found, name: str, kv: dict, target: str | None) -> bool:
+    """As recognised or as ``--set NAME.fixed`` says; the lever's load to overturn always."""
+    return bool(kv.get("fixed", f.fixed)) or (target is not None and target == name)
+
+
+def _comments(f: Found, fixed: bool) -> list[str]:
     fit = f.fit
     dims = " x ".join(f"{v:.3f}{'+' if lb else ''}" for v, lb in zip(fit.size, fit.lower_bound))
     alt = ", ".join(f"{k} {1e3 * v:.1f} mm" for k, v in fit.alternatives.items())
@@ -148,15 +168,48 @@ def _comments(f: Found) -> list[str]:
                 + (f"; next best {m.runner_up[0]} ({1e3 * m.runner_up[1]:.0f} mm)"
                    if m.runner_up else ""))
     else:
-        why = "fixed: too big to move" if f.fixed else "movable"
+        why = ("movable" if not fixed else "fixed: too big to move" if f.fixed_by_size else
+               "fixed: as given (--fixed, --set NAME.fixed or the load to overturn)")
         what = f"no catalog entry within tolerance: the fitted shape, {why}"
         if any(fit.lower_bound):
             what += "; sizes marked + were not fully seen"
     return [how, what]
 
 
+def no_such_object(name: str, names, left_out) -> str:
+    """'no object named NAME in the scene (did you mean …?); it has …', naming the objects
+    left out too (their names were counted: ``--set`` can give one a mass)."""
+    gone = [w.split(" (", 1)[0] for w in left_out]
+    if name in gone:
+        return (f"'{name}' was left out of the scene: it matches no catalog entry and has no "
+                f"mass (give --density, or --set {name}.mass=KG)")
+    return (f"no object named '{name}' in the scene{did_you_mean(name, sorted(names) + gone)}; "
+            f"it has {', '.join(sorted(names)) or 'none'}"
+            + (f" (left out: {', '.join(gone)})" if gone else ""))
+
+
+def _load_to_overturn(target, names: dict, sets: dict, left_out) -> str:
+    """The lever's ``--goal overturn=NAME``: an object of the file, by its written name or its
+    scan name (``box_1`` renamed with ``--set box_1.name=…``), which must be fixed."""
+    written = set(names.values())
+    if not isinstance(target, str):
+        raise ScanError(f"'overturn={target}': expected an object's name", key="--goal")
+    if target not in written:
+        if target in names:
+            target = names[target]
+        else:
+            raise ScanError(f"'overturn={target}': {no_such_object(target, written, left_out)}",
+                            key="--goal")
+    scan = next(k for k, v in names.items() if v == target)
+    if sets.get(scan, {}).get("fixed", True) is not True:
+        raise ScanError(f"'overturn={target}' with --set {scan}.fixed=false: the lever "
+                        "domain's load is a fixed object (it stands until the lever tips it)",
+                        key="--goal")
+    return target
+
+
 def _object(f: Found, name: str, kv: dict, target: str | None) -> tuple[str, list[str]]:
-    fixed = bool(kv.get("fixed", f.fixed))
+    fixed = _is_fixed(f, name, kv, target)
     d: dict = {"name": name}
     m = f.match
     if m and m.entry.builtin:
