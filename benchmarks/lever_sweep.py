@@ -76,7 +76,7 @@ def run_one(seed: int, timeout_s: float) -> dict:
                initial_N=st["initial_hand_force_N"], predicted_N=st["peak_hand_force_N"],
                ceiling_contact=st["ceiling_contact_from_tilt_rad"] is not None)
     t = time.monotonic()
-    sim = simulate(plan)
+    sim, _ = simulate(plan)
     rec.update(simulated_N=sim["simulated_threshold_N"], sim_s=time.monotonic() - t,
                tipped_with_planned=sim["tipped_with_planned_force"],
                tipped_with_85_percent=sim["tipped_with_85_percent"])

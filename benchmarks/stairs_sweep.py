@@ -37,7 +37,7 @@ def run(seed: int) -> dict:
         rec[f"{key}_solves"] = out.plan["stats"]["solves"]
         if variant == "smplan" and out.status.value == "solved":
             rec["verified"] = bool(out.plan["verification"]["ok"])
-            sim = simulate_structure(out.plan)
+            sim, _ = simulate_structure(out.plan)
             rec["stood"] = sim["stood"]
             rec["max_displacement_m"] = sim["max_displacement_m"]
             rec["steps"] = len(out.plan["structure"]["steps"])

@@ -14,9 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
+from .constraints import TEMPLATES
+from .executor import check_executor
 from .ground import check_static_args
 from .plan import build_plan, partial_plan
 from .problem import Problem, Status, load_problem
+from .scene import Check
 from .search import VARIANTS, SearchResult, plan_search
 from .solve import Refusal, SolveResult, solve_held, solve_node
 from .tolerances import TOL
@@ -41,7 +44,7 @@ class Outcome:
 
 
 def load(path: Path | str, seed: int | None = None, data: dict | None = None) -> Problem:
-    problem = load_problem(path, data)
+    problem = load_problem(path, TEMPLATES, data)
     check_static_args(problem)
     if seed is not None:
         problem = dataclasses.replace(problem, seed=seed)
@@ -178,6 +181,21 @@ def _tightened(model, m: float):
     tight.residuals = [dataclasses.replace(r, limit=r.limit * (1 - m)) if r.polish else r
                        for r in model.residuals]
     return tight
+
+
+def check_plan(plan: dict) -> dict:
+    """The re-check of a written plan (``smplan check``), as its ``verification`` block: the
+    design's (``verify.verify_plan``) and, where the plan lists executor steps, each step as
+    rebuilt from the plan's numbers and within the robot's limits (``executor.check_executor``).
+    The two are composed here, above both: the executor reads the re-check's scene, so the
+    re-check cannot call the executor."""
+    v = verify_plan(plan)
+    if plan.get("executor"):
+        steps = [Check(name, 1.0 if ok else 0.0, "==", 1.0, 0.0).json()
+                 for name, ok, _ in check_executor(plan)]
+        v["checks"] += steps
+        v["ok"] = v["ok"] and all(c["ok"] for c in steps)
+    return v
 
 
 def solve_file(path: Path | str, seed: int | None = None, timeout_s: float | None = None,

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 from . import __version__
+from .api import load, solve
 from .errors import InputError
 from .generate import GENERATORS
 from .search import VARIANTS
@@ -179,7 +180,6 @@ def problem_data(job: dict) -> tuple[Path, dict]:
 
 def run_job(job: dict) -> dict:
     """Plan one job and return its record. Ordinary failures are statuses in the record."""
-    from .api import load, solve
     t0 = time.monotonic()
     rec = _base_record(job)
     try:

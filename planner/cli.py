@@ -19,12 +19,14 @@ from pathlib import Path
 import click
 
 from . import __version__
-from .api import EXIT_CODES, load, solve
+from .api import EXIT_CODES, check_plan, load, solve
 from .errors import InputError
 from .plan import dumps, read_plan
 from .problem import Status
 
 EXIT_BAD_INPUT, EXIT_INTERNAL = 31, 35
+# Panels in ``smplan simulate --frames``'s strip of the MuJoCo run.
+SIM_FRAMES = 8
 
 
 class BadInput(click.ClickException):
@@ -220,12 +222,13 @@ def explain_cmd(ctx, problem, seed, timeout):
 @_guard
 def validate_cmd(file):
     """Check a problem, domain, object, robot or plan file."""
+    from .constraints import TEMPLATES
     from .problem import load_any_input
     if file.endswith(".json"):
         read_plan(Path(file))
         kind = "plan"
     else:
-        kind = load_any_input(Path(file))
+        kind = load_any_input(Path(file), TEMPLATES)
         if kind == "problem":
             load(file)
     click.echo(f"{file}: valid {kind} file")
@@ -237,7 +240,7 @@ def validate_cmd(file):
 @_guard
 def check_cmd(ctx, plan):
     """Re-verify a plan from its numbers alone."""
-    from .verify import mesh_files_exist, verify_plan
+    from .verify import mesh_files_exist
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         click.echo(f"{plan}: status {data['status']}: no design to check")
@@ -245,7 +248,7 @@ def check_cmd(ctx, plan):
     missing = mesh_files_exist(data)
     if missing:
         raise BadInput(f"{plan}: mesh file not found: {missing[0]}")
-    v = verify_plan(data)
+    v = check_plan(data)
     failed = [c for c in v["checks"] if not c["ok"]]
     for c in failed:
         click.echo(f"FAIL {c['name']}: {c['value']:.6g} {c['op']} {c['limit']:.6g} "
@@ -346,17 +349,29 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output):
     ramp, bridge: does the structure stand still for 2 s with a test vehicle on it? Exit 0 if
     it does, 1 if not."""
     import json
-    from .simulate import simulate, simulate_structure
+    from .render import render_sim_frames
+    from .simulate import simulate, simulate_structure, vehicles
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         raise BadInput(f"{plan}: status {data['status']}: no design to simulate")
     structure = bool(data.get("structure"))
+    n_frames = SIM_FRAMES if frames else 0
     if structure:
-        rep = simulate_structure(data, frames=Path(frames) if frames else None)
+        rep, recorded = simulate_structure(data, n_frames)
+        if frames:
+            render_sim_frames(data, recorded, Path(frames), extra=vehicles(data),
+                              title=f"{data['problem']['name']}: MuJoCo, {rep['duration_s']:g} s "
+                                    f"with a {rep['vehicle_mass_kg'] or 0:g} kg vehicle "
+                                    + ("on each tread" if rep["kind"] == "stairs"
+                                       else "on the plank"))
     elif data.get("mechanics"):
-        rep = simulate(data, bisect=not no_bisect, frames=Path(frames) if frames else None)
+        rep, recorded = simulate(data, not no_bisect, n_frames)
+        if frames:
+            render_sim_frames(data, recorded, Path(frames))
     else:
         raise BadInput(f"{plan}: neither a lever nor a structure plan: nothing to simulate")
+    if frames:
+        rep["frames"] = frames
     if output:
         Path(output).write_text(json.dumps(rep, indent=2) + "\n")
     if not ctx.obj.get("quiet"):
@@ -526,13 +541,14 @@ def scene_cmd(ctx, scans, output, domain, goals, cameras, catalogs, density, fix
 @main.command("list")
 def list_cmd():
     """Built-in domains, objects and robots."""
+    from .constraints import TEMPLATES
     from .domain import builtin_domains, load_domain
     from .objects import builtin_catalog
     from .resources import domains_dir, robots_dir
     from .robots import builtin_robots, load_robot
     click.echo("domains:")
     for d in builtin_domains():
-        click.echo(f"  {d:18s} {load_domain(domains_dir() / f'{d}.yaml').doc}")
+        click.echo(f"  {d:18s} {load_domain(domains_dir() / f'{d}.yaml', TEMPLATES).doc}")
     click.echo("objects:")
     for name, e in builtin_catalog().items():
         click.echo(f"  {name:18s} {e.description}")

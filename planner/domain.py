@@ -12,6 +12,7 @@ constants (``load``), feature pairs (``[$l, $bottom]``), feature functions (``li
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -161,8 +162,11 @@ def resolve_domain(name: str, relative_to: Path) -> Path | None:
     return path if path.is_file() else None
 
 
-def load_domain(path: Path) -> Domain:
-    from .constraints import TEMPLATES   # the registry is code; the domain only names it
+def load_domain(path: Path, templates: Mapping[str, Any]) -> Domain:
+    """Read and check a domain file. ``templates`` maps the constraint template names a
+    domain may use to their classes (``constraints.TEMPLATES``, their ``ARGS`` and
+    ``optional``): the registry is code of the model, above this reader, so its caller hands
+    it over and each use's name and arguments are checked here, with the file's lines."""
     data, marks = load_yaml(path, DomainError)
     r = Reader(data, (), marks, DomainError)
     r.only(("smplan_domain", "name", "doc", "goal_keys", "constants", "init", "goal", "actions"),
@@ -203,7 +207,7 @@ def load_domain(path: Path) -> Domain:
     actions = []
     seen = set()
     for ar in r.items("actions"):
-        a = _action(ar, scope_consts, TEMPLATES)
+        a = _action(ar, scope_consts, templates)
         if a.name in seen:
             raise ar.error(f"duplicate action name '{a.name}'", "name")
         seen.add(a.name)

@@ -14,9 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .geometry import R_to_quat, quat_to_R
+from .geometry import R_align, R_to_quat, quat_to_R
 from .lmr import LMRParams
 from .robots import load_robot
+from .scene import Scene
+from .verify import stroke_of
 
 # Where a push to overturn a box is applied: 3/4 of its height (seed 001 §3.1: above the COM).
 PUSH_HEIGHT_FRACTION = 0.75
@@ -42,8 +44,7 @@ def _down_face(body, R) -> str:
 
 
 def build_executor(plan: dict) -> list[dict]:
-    from .verify import _Scene
-    sc = _Scene(plan)
+    sc = Scene(plan)
     rb = plan.get("robot") or {}
     robot = load_robot(Path(rb["file"])) if rb.get("file") else None
     manip = robot.manipulation if robot else None
@@ -162,7 +163,6 @@ def _reorient_steps(name, body, m, g, R_0, faces, manip) -> list[dict]:
 
 
 def _rotate_onto(R, body, face) -> np.ndarray:
-    from .geometry import R_align
     n = R @ body.faces[face].normal_O
     return R_align(n, np.array([0, 0, -1.0])) @ R
 
@@ -224,7 +224,6 @@ def _push(sc, plan, m) -> dict:
     and the force over the load's tilt (for ``smplan show --forces``)."""
     st = m.get("stroke")
     if st is None:                       # a plan being re-checked before its stroke is stated
-        from .verify import stroke_of
         use = next(u for u in plan["design"]["constraints"] if u["template"] == "lever_moment")
         st = stroke_of(sc, use["args"])
     F = st["peak_hand_force_N"] if st["peak_hand_force_N"] is not None else m["hand_force_N"]

@@ -13,6 +13,7 @@ import numpy as np
 from .constraints import TEMPLATES, Feature, PointRef
 from .domain import CHOICES, TYPES, Action, Expr
 from .errors import ProblemError
+from .model import aligned_R
 from .problem import Problem
 
 Literal = tuple[str, ...]
@@ -171,7 +172,6 @@ def quarter_turns(body, base: str) -> list[str]:
     """The quarter turns about the vertical that give distinct placements of ``body`` on
     ``base``: a turn by 180 degrees maps a box with a centred mass onto itself, and by 90
     degrees too when its footprint is square."""
-    from .model import aligned_R
     R = aligned_R(body.faces[base].normal_O, "0")
     ext = np.abs(R) @ body.extents_m
     com = R @ (body.com_O - body.mesh.bounds.mean(axis=0))

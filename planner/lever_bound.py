@@ -31,7 +31,7 @@ from scipy.spatial import ConvexHull
 
 from .interval import Interval, atan2
 from .mechanics import contact_friction, load_pivot
-from .stroke import tip_over_angle
+from .shared_geometry import tip_over_angle
 from .tolerances import TOL
 
 # Boxes examined before giving up (no certificate): a node that survives that many is near

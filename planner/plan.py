@@ -18,12 +18,17 @@ import numpy as np
 from . import __version__
 from .constraints import TEMPLATES, json_arg
 from .errors import PlanFileError
+from .executor import build_executor
 from .geometry import R_to_quat
+from .ground import constants
 from .model import scene_box
 from .problem import Problem, Status
 from .resources import schema_path
+from .scene import Scene
 from .search import SearchResult, roles_of
 from .tolerances import TOL
+from .verify import stroke_of
+from .verify_structure import structure_figures
 
 FORMAT = "smplan/plan@1"
 
@@ -58,7 +63,6 @@ def _num(model, x, expr) -> np.ndarray:
 
 
 def design_block(problem: Problem, model, x, path) -> dict:
-    from .ground import constants
     roles = {**roles_of(path), **constants(problem)}
     role_of = {v: k for k, v in roles.items()}
     objects = {}
@@ -164,9 +168,8 @@ def partial_plan(problem: Problem, model, x, path, with_stroke: bool = True) -> 
             "design": design_block(problem, model, x, path), "mechanics": mech,
             "robot": robot_block(problem, model, x, mech), "tolerances": TOL.as_dict()}
     if mech is not None and with_stroke:
-        from .verify import _Scene, stroke_of
         use = next(u for u in plan["design"]["constraints"] if u["template"] == "lever_moment")
-        mech["stroke"] = stroke_of(_Scene(plan), use["args"])
+        mech["stroke"] = stroke_of(Scene(plan), use["args"])
     return plan
 
 
@@ -184,7 +187,6 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
         plan["structure"] = structure_block(problem, plan)
         plan["verification"] = {"residual": result.solve.E, **(verification or {})}
         robot_flags(plan)
-        from .executor import build_executor
         plan["executor"] = build_executor(round_floats(plan))
     s = result.stats
     plan["stats"] = {"time_s": time_s, "nodes_expanded": s.nodes_expanded, "solves": s.solves,
@@ -200,9 +202,7 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
 
 def structure_block(problem: Problem, plan: dict) -> dict | None:
     """The figures of a stairs, ramp or bridge design, recomputed from the plan's numbers."""
-    from .verify import _Scene
-    from .verify_structure import structure_figures
-    fig = structure_figures(_Scene(plan))
+    fig = structure_figures(Scene(plan))
     if fig is not None and "vehicle_mass" in problem.goal:
         fig["vehicle_mass_kg"] = float(problem.goal["vehicle_mass"])
     return fig

@@ -8,8 +8,10 @@ from __future__ import annotations
 import enum
 import hashlib
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import trimesh
@@ -18,7 +20,7 @@ from .catalog import Body, make_body
 from .domain import Domain, load_domain, resolve_domain, builtin_domains
 from .errors import InputError, ProblemError
 from .geometry import rpy_to_R
-from .objects import SHAPE_KEYS, builtin_catalog, read_shape_fields
+from .objects import SHAPE_KEYS, builtin_catalog, load_entry, read_shape_fields
 from .resources import robots_dir
 from .robots import Robot, builtin_robots, load_robot
 from .slot import Slot, make_slot
@@ -92,9 +94,11 @@ class Problem:
         return {o.name: o for o in self.objects}
 
 
-def load_problem(path: Path | str, data: dict | None = None) -> Problem:
-    """Read and validate a problem file. With ``data``, validate that instead of the file's
-    contents (a benchmark's generated or swept variant); relative paths still resolve against
+def load_problem(path: Path | str, templates: Mapping[str, Any],
+                 data: dict | None = None) -> Problem:
+    """Read and validate a problem file, its domain's constraint uses against ``templates``
+    (see ``domain.load_domain``). With ``data``, validate that instead of the file's contents
+    (a benchmark's generated or swept variant); relative paths still resolve against
     ``path``'s folder and errors name ``path``."""
     path = Path(path)
     if data is None:
@@ -114,7 +118,7 @@ def load_problem(path: Path | str, data: dict | None = None) -> Problem:
     if dpath is None:
         raise r.error(f"unknown domain '{dname}'{did_you_mean(dname, builtin_domains())}; "
                       f"built-in: {', '.join(builtin_domains())}, or give a file path", "domain")
-    domain = load_domain(dpath)
+    domain = load_domain(dpath, templates)
 
     robot = None
     if r.has("robot"):
@@ -308,17 +312,16 @@ def _goal(r: Reader, domain: Domain, robot: Robot | None, names: set[str],
     return out
 
 
-def load_any_input(path: Path) -> str:
-    """Validate a problem, domain, object or robot file by its format key; return its kind."""
-    from .objects import load_entry
-    from .yamlio import load_yaml as _ly
-    data, _ = _ly(path, InputError)
+def load_any_input(path: Path, templates: Mapping[str, Any]) -> str:
+    """Validate a problem, domain, object or robot file by its format key; return its kind.
+    ``templates``: as for ``load_problem``."""
+    data, _ = load_yaml(path, InputError)
     if isinstance(data, dict):
         if "smplan" in data:
-            load_problem(path)
+            load_problem(path, templates)
             return "problem"
         if "smplan_domain" in data:
-            load_domain(path)
+            load_domain(path, templates)
             return "domain"
         if "smplan_object" in data:
             load_entry(path)

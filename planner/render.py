@@ -7,6 +7,11 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import ConvexHull
 
+from .robots import robot_config
+from .robots.kinematics import frames
+from .scene import Scene
+from .simulate import planned_force
+
 ROLE_COLORS = {"load": "#c0504d", "fulcrum": "#9bbb59", "lever": "#d9a441"}
 
 
@@ -21,8 +26,7 @@ def render(plan: dict, out: Path) -> Path:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from .verify import _Scene
-    sc = _Scene(plan)
+    sc = Scene(plan)
     roles = {v: k for k, v in plan["design"]["roles"].items()}
     fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), gridspec_kw={"width_ratios": [1.4, 1]})
     views = (("side (x–z)", (0, 2)), ("top (x–y)", (0, 1)))
@@ -120,8 +124,6 @@ def _robot_segments(plan: dict):
     rb = plan.get("robot") or {}
     if "joints" not in rb:
         return []
-    from .robots.kinematics import frames
-    from .verify_robot import robot_config
     _, chain, base, lean, q = robot_config(plan)
     links, fixed = frames(chain, base, lean, np.asarray(q, float))
     out = []
@@ -193,8 +195,7 @@ def render_sim_frames(plan: dict, frames: list, out: Path, extra: list[dict] = (
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from .verify import _Scene
-    sc = _Scene(plan)
+    sc = Scene(plan)
     roles = {v: k for k, v in plan["design"]["roles"].items()}
     cols = min(4, max(1, len(frames)))
     rows = int(np.ceil(len(frames) / cols)) or 1
@@ -224,7 +225,6 @@ def render_sim_frames(plan: dict, frames: list, out: Path, extra: list[dict] = (
         ax.set_title(f"t = {t:.2f} s", fontsize=9)
         ax.tick_params(labelsize=7)
     if title is None:
-        from .simulate import planned_force
         title = (f"{plan['problem']['name']}: MuJoCo, push capped at the planned "
                  f"{planned_force(plan):.0f} N")
     fig.suptitle(title, fontsize=10)

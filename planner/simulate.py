@@ -15,7 +15,6 @@ from the simulated poses (no OpenGL context needed on a headless machine).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -23,6 +22,7 @@ import trimesh
 
 from .catalog import make_mesh
 from .geometry import R_to_quat
+from .shared_geometry import tip_over_angle
 from .slot import make_slot
 
 TIMESTEP = 1e-3
@@ -199,7 +199,6 @@ def _quat_R(q) -> np.ndarray:
 
 
 def _tip_over(plan: dict, load: str) -> float:
-    from .stroke import tip_over_angle
     mech = plan["mechanics"]
     spec = plan["scene"]["objects"][load]
     c = _quat_R(spec["quaternion_wxyz"]) @ np.array(spec["com"]) + np.array(spec["position"])
@@ -213,15 +212,15 @@ def planned_force(plan: dict) -> float:
     return float(st.get("peak_hand_force_N") or mech["hand_force_N"])
 
 
-def simulate(plan: dict, bisect: bool = True, frames: Path | None = None,
-             n_frames: int = 8) -> dict:
+def simulate(plan: dict, bisect: bool = True, n_frames: int = 0) -> tuple[dict, list]:
     """Run the planned push; report whether the load tipped, the simulated threshold force and
-    the predicted one. ``frames``: a PNG of ``n_frames`` side views of the planned push."""
+    the predicted one. Returns the report and ``n_frames`` poses of the planned push, (time,
+    {body: (R, p)}), for the caller to draw (``render.render_sim_frames``)."""
     if plan.get("status") != "solved" or not plan.get("mechanics"):
         raise ValueError("simulate needs a solved lever plan")
     sim = LeverSim(plan)
     F = planned_force(plan)
-    at_plan = sim.run(F, record=n_frames if frames else 0)
+    at_plan = sim.run(F, record=n_frames)
     less = sim.run(0.85 * F)
     out = {"load": sim.load, "tilt_needed_rad": sim.tilt_needed, "planned_force_N": F,
            "tipped_with_planned_force": at_plan.tipped,
@@ -232,11 +231,7 @@ def simulate(plan: dict, bisect: bool = True, frames: Path | None = None,
         thr = sim.threshold(F)
         out["simulated_threshold_N"] = thr
         out["prediction_error"] = None if not thr else (F - thr) / thr
-    if frames:
-        from .render import render_sim_frames
-        render_sim_frames(plan, at_plan.frames, frames)
-        out["frames"] = str(frames)
-    return out
+    return out, at_plan.frames
 
 
 # --- structures: does it stand? ------------------------------------------------------------
@@ -270,10 +265,12 @@ def vehicles(plan: dict) -> list[dict]:
     return out
 
 
-def simulate_structure(plan: dict, frames: Path | None = None, n_frames: int = 8,
-                       duration_s: float = STAND_S) -> dict:
+def simulate_structure(plan: dict, n_frames: int = 0,
+                       duration_s: float = STAND_S) -> tuple[dict, list]:
     """Build the design in MuJoCo with the fixed objects as part of the world and a test
-    vehicle on each tread, run ``duration_s`` from rest, and report whether it stood still."""
+    vehicle on each tread (``vehicles``), run ``duration_s`` from rest, and report whether it
+    stood still. Returns the report and ``n_frames`` poses over the run, (time, {body:
+    (R, p)}), for the caller to draw (``render.render_sim_frames``)."""
     if plan.get("status") != "solved" or not plan.get("structure"):
         raise ValueError("simulate_structure needs a solved stairs, ramp or bridge plan")
     extra = vehicles(plan)
@@ -287,7 +284,7 @@ def simulate_structure(plan: dict, frames: Path | None = None, n_frames: int = 8
     moved = dict.fromkeys(names, 0.0)
     turned = dict.fromkeys(names, 0.0)
     n = int(duration_s / TIMESTEP)
-    every = max(1, n // max(1, n_frames - 1)) if frames else 0
+    every = max(1, n // max(1, n_frames - 1)) if n_frames else 0
     recorded = []
     for k in range(n + 1):
         if k:
@@ -310,11 +307,4 @@ def simulate_structure(plan: dict, frames: Path | None = None, n_frames: int = 8
            "still_limits": {"displacement_m": STILL_M, "rotation_rad": STILL_RAD},
            "objects": {nm: {"displacement_m": moved[nm], "rotation_rad": turned[nm]}
                        for nm in names}}
-    if frames:
-        from .render import render_sim_frames
-        render_sim_frames(plan, recorded, frames, extra=extra,
-                          title=f"{plan['problem']['name']}: MuJoCo, {duration_s:g} s with a "
-                                f"{out['vehicle_mass_kg'] or 0:g} kg vehicle "
-                                + ("on each tread" if out["kind"] == "stairs" else "on the plank"))
-        out["frames"] = str(frames)
-    return out
+    return out, recorded

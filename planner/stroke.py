@@ -16,17 +16,21 @@ Reach along the stroke: at every few steps the robot's push pose is re-solved by
 inverse kinematics (the wheels may roll; yaw and braked joints stay) for the hand at the
 lever's new hand point, balanced under that step's force, with the joint torques it needs.
 
-Numpy only, from a plan's numbers (``verify._Scene``): the planner writes the block it returns
+Numpy only, from a plan's numbers (``scene.Scene``): the planner writes the block it returns
 into ``mechanics.stroke`` and the re-check recomputes and compares it.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 
 from .lm import levenberg_marquardt
 from .mechanics import LeverInput, face_inward_distances, lever_statics, support_reaction
+from .robots import robot_config
+from .robots.kinematics import centre_of_mass, hand_point, numeric_jacobian
+from .shared_geometry import tip_over_angle
 
 # Steps of the load's tilt from lift-off to tip-over; reach is re-solved every REACH_EVERY.
 STEPS = 48
@@ -80,12 +84,6 @@ class Setup:
     fulcrum_W: np.ndarray | None = None   # (k, 3) the fulcrum's hull corners
     bottom_n: np.ndarray | None = None    # outward normal of the lever's face on the edge
     top_W: np.ndarray | None = None       # a point of the lever's top plane (None: q.A)
-
-
-def tip_over_angle(P, e_P, c_M) -> float:
-    r = c_M - P
-    r_perp = r - (r @ e_P) * e_P
-    return float(np.arctan2(np.hypot(r_perp[0], r_perp[1]), r_perp[2]))
 
 
 def _contact(s: Setup, theta: float, phi_prev: float):
@@ -382,8 +380,6 @@ def robot_reach(plan: dict):
     in numpy (forward kinematics, a central-difference Jacobian); CasADi only searches for it.
     Returns the hand's position error (m, or the balance error as a centre-of-mass offset),
     the largest |torque| / nominal, and the configuration."""
-    from .robots.kinematics import centre_of_mass, hand_point, numeric_jacobian
-    from .verify_robot import robot_config
     if not plan.get("robot") or not plan["robot"].get("base"):
         return None
     robot, chain, base0, lean0, q0 = robot_config(plan)
@@ -438,8 +434,6 @@ _IK_CACHE: dict = {}
 
 def _ik_function(chain, balancing: bool, yaw: float, g: float):
     """CasADi r(z; H, F, u) and its Jacobian for ``robot_reach`` (cached per chain and yaw)."""
-    import casadi as ca
-    from .robots.kinematics import centre_of_mass, hand_point
     key = (id(chain), balancing, round(yaw, 12), g)
     if key in _IK_CACHE:
         return _IK_CACHE[key][1]

@@ -8,105 +8,21 @@ with the forces the plan states.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import lru_cache, partial
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
-from .catalog import Body, make_body
 from .collision import collision_object, signed_distance
-from .geometry import quat_to_R
-from .mechanics import LeverInput, face_inward_distances, lever_statics, support_reaction
-from .slot import make_slot
-from .tolerances import Tolerances
+from .mechanics import LeverInput, lever_statics, support_reaction
+from .scene import Check, Scene, edge_on_face, min_distance
+from .shared_geometry import tip_top_corners
+from .stroke import Setup, end_state, robot_reach, run, samples
 from .verify_robot import verify_reachable
 from .verify_structure import VERIFIERS as STRUCTURE_VERIFIERS
 from .verify_structure import top_face
 
 
-@dataclass
-class Check:
-    name: str
-    value: float
-    op: str
-    limit: float
-    tol: float
-
-    @property
-    def ok(self) -> bool:
-        if self.op == "<=":
-            return self.value <= self.limit + self.tol
-        if self.op == ">=":
-            return self.value >= self.limit - self.tol
-        return abs(self.value - self.limit) <= self.tol
-
-    def json(self) -> dict:
-        return {"name": self.name, "value": float(self.value), "op": self.op,
-                "limit": float(self.limit), "tolerance": float(self.tol), "ok": bool(self.ok)}
-
-
-@lru_cache(maxsize=256)
-def _body(shape: str, size: tuple, mass_kg: float, com: tuple, file: str | None) -> Body:
-    """Bodies rebuilt from a plan's numbers, cached on those numbers (a goal node may be
-    re-checked several times while its design is polished)."""
-    mesh = trimesh.load(file, force="mesh") if shape == "mesh" else None
-    return make_body(shape, size, mass_kg, com, mesh)
-
-
-class _Scene:
-    def __init__(self, plan: dict):
-        self.plan = plan
-        self.tol = Tolerances(**plan.get("tolerances", {}))
-        self.bodies: dict[str, Body] = {}
-        self.poses: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-        spec = plan["scene"]["objects"]
-        for name, s in spec.items():
-            self.bodies[name] = _body(s["shape"], tuple(s["size"]), s["mass_kg"],
-                                      tuple(s["com"]), s.get("file"))
-            if s.get("fixed"):
-                self.poses[name] = (quat_to_R(s["quaternion_wxyz"]), np.array(s["position"]))
-        for name, o in plan["design"]["objects"].items():
-            self.poses[name] = (quat_to_R(o["quaternion_wxyz"]), np.array(o["position"]))
-        self.slots = {name: make_slot(s["size"], s["lift"], s["lift_depth"])
-                      for name, s in spec.items() if s.get("lift_depth")}
-        self.g = plan["scene"]["gravity"]
-        self.friction = plan["scene"]["friction"]
-
-    def W(self, name: str, p_O) -> np.ndarray:
-        R, p = self.poses[name]
-        return np.atleast_2d(p_O) @ R.T + p
-
-    def W1(self, name: str, p_O) -> np.ndarray:
-        return self.W(name, p_O)[0]
-
-    def dirW(self, name: str, v_O) -> np.ndarray:
-        return self.poses[name][0] @ np.asarray(v_O, float)
-
-    def to_O(self, name: str, p_W) -> np.ndarray:
-        R, p = self.poses[name]
-        return R.T @ (np.asarray(p_W) - p)
-
-    def face(self, feat):
-        return self.bodies[feat[0]].faces[feat[1]]
-
-    def plane_dist(self, feat, p_W) -> float:
-        f = self.face(feat)
-        return float((self.to_O(feat[0], p_W) - f.center_O) @ f.normal_O)
-
-    def inside(self, feat, p_W) -> float:
-        """Smallest inward distance of p_W (projected into the face's plane) from its edges."""
-        return float(min(face_inward_distances(self.face(feat), self.to_O(feat[0], p_W))))
-
-
-def plan_scene(plan: dict) -> _Scene:
-    """The re-check's scene of a plan (bodies rebuilt from its numbers, their poses, the
-    loads' slots), for readers outside this module: ``planner.viewer`` draws it."""
-    return _Scene(plan)
-
-
-def _point(sc: _Scene, ref: dict) -> np.ndarray:
+def _point(sc: Scene, ref: dict) -> np.ndarray:
     if ref["kind"] == "hand":
         return np.array(sc.plan["mechanics"]["hand_point"])
     lift = sc.plan["scene"]["objects"][ref["object"]]["lift"]
@@ -126,36 +42,6 @@ def _com_over_face(sc, a, label):
                   sc.tol.angle_rad),
             Check(f"{label}: COM inside support face (m)", sc.inside(a["face"], foot), ">=",
                   float(a.get("margin", 0.0)), sc.tol.check_slack)]
-
-
-def _edge_on_face(sc, a, label):
-    (eo, en), face = a["edge"], a["face"]
-    edge = sc.bodies[eo].edges[en]
-    p0, p1 = sc.W1(eo, edge.p0_O), sc.W1(eo, edge.p1_O)
-    t = sc.tol
-    out = [Check(f"{label}: edge end {i} on face plane (m)", abs(sc.plane_dist(face, q)), "<=",
-                 0.0, t.contact_m) for i, q in enumerate((p0, p1))]
-    body = sc.bodies[face[0]]
-    if float(a.get("across", 1.0)) != 0.0:
-        e = (p1 - p0) / np.linalg.norm(p1 - p0)
-        d = sc.dirW(face[0], np.eye(3)[body.long_axis])
-        out.append(Check(f"{label}: across the edge (|cos|)", abs(float(d @ e)), "<=", 0.0,
-                         t.angle_rad))
-        c0 = sc.W1(face[0], body.faces[face[1]].center_O)
-        s = float((c0 - p0) @ e)
-        fo = body.faces[face[1]]
-        w_ax = [i for i in range(3) if i != body.long_axis and abs(fo.normal_O[i]) < 0.5][0]
-        half_w = body.extents_m[w_ax] / 2
-        out.append(Check(f"{label}: face width on the edge (m)",
-                         min(s - half_w, edge.length_m - half_w - s), ">=", 0.0, t.contact_m))
-        out.append(Check(f"{label}: crossing inside the face (m)", sc.inside(face, p0 + s * e),
-                         ">=", 0.0, t.contact_m))
-    else:
-        # Some point of the segment inside the face: sample it finely.
-        ts = np.linspace(0, 1, 201)
-        best = max(sc.inside(face, p0 + u * (p1 - p0)) for u in ts)
-        out.append(Check(f"{label}: edge meets the face (m)", best, ">=", 0.0, t.contact_m))
-    return out
 
 
 def _point_on_face(sc, a, label):
@@ -192,13 +78,6 @@ def _square_to_face(sc, a, label):
                   abs(float(d[0] * n[1] - d[1] * n[0])), "<=", 0.0, sc.tol.angle_rad)]
 
 
-def _min_distance(sc, a, label):
-    V = sc.W(a["a"], sc.bodies[a["a"]].mesh.convex_hull.vertices)
-    d = min(sc.plane_dist(a["plane"], v) for v in V)
-    return [Check(f"{label}: nearest corner beyond plane (m)", d, ">=", float(a["min"]),
-                  sc.tol.penetration_m)]
-
-
 def _in_slot(sc, a, label):
     lever, plane = a["lever"], a["plane"]
     slot = sc.slots.get(plane[0])
@@ -214,7 +93,6 @@ def _in_slot(sc, a, label):
            Check(f"{label}: bite within the slot (m)", bite, "<=",
                  depth if depth > 0 else float(a["bare_bite"]), t.contact_m)]
     if depth > 0:
-        from .constraints.clearance import tip_top_corners
         z = sc.W(lever, np.array(tip_top_corners(sc.bodies[lever], a["tip"][1],
                                                  a["top"][1])))[:, 2]
         out.append(Check(f"{label}: tip under the slot's ceiling (m)", float(z.max() - A[2]),
@@ -244,7 +122,6 @@ def _reach_band(sc, a, label):
 def lever_setup(sc, a):
     """The lever design of a ``lever_moment`` use, at lift-off: the statics inputs and what
     the stroke needs (``stroke.Setup``)."""
-    from .stroke import Setup
     t = sc.tol
     mech = sc.plan["mechanics"]
     lever, bottom = a["lever_face"]
@@ -269,7 +146,6 @@ def lever_setup(sc, a):
                    C=C, e_C=e_C, G_L=sc.W1(lever, Lb.com_O), m_L=spec[lever]["mass_kg"], H=H,
                    u=u, mu_tip=_mu(sc, lever, load, mu), mu_fulcrum=_mu(sc, lever, fulc, mu),
                    g=sc.g, eps=t.norm_eps)
-    from .constraints.clearance import tip_top_corners
     base = sc.plan["design"]["objects"][fulc]["base_face"]
     tipf = Lb.faces[tip]
     setup = Setup(q=q, corners_W=sc.W(lever, Lb.mesh.convex_hull.vertices),
@@ -289,9 +165,8 @@ def lever_setup(sc, a):
 def stroke_of(sc, a, setup=None) -> dict:
     """The whole stroke of a ``lever_moment`` use, the robot following it if the plan has
     one (``stroke.run``)."""
-    from . import stroke
     setup = setup or lever_setup(sc, a)[0]
-    return stroke.run(setup, stroke.robot_reach(sc.plan))
+    return run(setup, robot_reach(sc.plan))
 
 
 def _stroke_checks(sc, a, label, st: dict, setup) -> list:
@@ -382,7 +257,6 @@ def _lever_moment(sc, a, label):
 
 
 def _lever_stroke(sc, a, label):
-    from .stroke import end_state
     setup, _, _ = lever_setup(sc, a)
     e = end_state(setup)
     t = sc.tol
@@ -395,7 +269,6 @@ def _lever_stroke(sc, a, label):
 
 
 def _stroke_statics(sc, a, label):
-    from .stroke import samples
     setup, _, _ = lever_setup(sc, a)
     t = sc.tol
     fmax = float(a["max_force"])
@@ -451,17 +324,16 @@ def _line_dist_xy(p, a, b) -> float:
     return float(np.linalg.norm(off[:2])) + abs(float(off[2]))
 
 
-VERIFIERS = {"com_over_face": _com_over_face, "edge_on_face": _edge_on_face,
+VERIFIERS = {"com_over_face": _com_over_face, "edge_on_face": edge_on_face,
              "point_on_face": _point_on_face, "face_on_face": _face_on_face,
-             "min_distance": _min_distance, "above_ground": _above_ground,
+             "min_distance": min_distance, "above_ground": _above_ground,
              "reach_band": _reach_band, "lever_moment": _lever_moment,
              "square_to_face": _square_to_face, "clear_of": _clear_of, "in_slot": _in_slot,
              "lever_stroke": _lever_stroke, "stroke_statics": _stroke_statics,
-             "reachable": lambda sc, a, label: verify_reachable(sc, a, label, Check)}
-VERIFIERS.update({name: partial(f, Check=Check) for name, f in STRUCTURE_VERIFIERS.items()})
+             "reachable": verify_reachable, **STRUCTURE_VERIFIERS}
 
 
-def _global_checks(sc: _Scene) -> tuple[list[Check], list[dict], float]:
+def _global_checks(sc: Scene) -> tuple[list[Check], list[dict], float]:
     t = sc.tol
     design = sc.plan["design"]
     checks = []
@@ -501,14 +373,10 @@ def _global_checks(sc: _Scene) -> tuple[list[Check], list[dict], float]:
 
 def verify_plan(plan: dict) -> dict:
     """Re-check every constraint of a plan's design; returns the ``verification`` block."""
-    sc = _Scene(plan)
+    sc = Scene(plan)
     checks, collisions, clearance = _global_checks(sc)
     for use in plan["design"]["constraints"]:
         checks.extend(VERIFIERS[use["template"]](sc, use["args"], use["label"]))
-    if plan.get("executor"):
-        from .executor import check_executor
-        checks += [Check(name, 1.0 if ok else 0.0, "==", 1.0, 0.0) for name, ok, _ in
-                   check_executor(plan)]
     stable = all(c.ok for c in checks if c.name.startswith(("com_over_face", "lever_moment")))
     return {"ok": bool(all(c.ok for c in checks)), "stable": bool(stable),
             "min_clearance_m": None if not np.isfinite(clearance) else clearance,

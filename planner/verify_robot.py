@@ -3,23 +3,13 @@ hand Jacobian by central differences (never CasADi's), balance, torques, and exa
 clearance with FCL (the solver used spheres and face planes)."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from .collision import capsule_object, collision_object, signed_distance
 from .geometry import R_align
-from .robots import load_robot
+from .robots import robot_config
 from .robots.kinematics import centre_of_mass, frames, hand_point, numeric_jacobian
-
-
-def robot_config(plan: dict):
-    rb = plan["robot"]
-    robot = load_robot(Path(rb["file"]))
-    chain = robot.chain
-    base = (rb["base"]["x"], rb["base"]["y"], rb["base"]["yaw"])
-    q = [rb["joints"][n] for n in chain.names]
-    return robot, chain, base, rb.get("lean_rad", 0.0), q
+from .scene import Check
 
 
 def capsules_W(chain, base, lean, q):
@@ -39,7 +29,7 @@ def capsules_W(chain, base, lean, q):
     return out
 
 
-def verify_reachable(sc, args, label, Check):
+def verify_reachable(sc, args, label):
     t = sc.tol
     plan = sc.plan
     robot, chain, base, lean, q = robot_config(plan)

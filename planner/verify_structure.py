@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .scene import Check, edge_on_face, min_distance
+from .shared_geometry import end_edge
+
 
 def hull_W(sc, name: str) -> np.ndarray:
     return sc.W(name, sc.bodies[name].mesh.convex_hull.vertices)
@@ -72,7 +75,7 @@ def stack_levels(sc, top: str, vehicle_kg: float = 0.0, points=None) -> list[dic
     return out
 
 
-def _stack_stable(sc, a, label, Check):
+def _stack_stable(sc, a, label):
     t = sc.tol
     out = []
     for lvl in stack_levels(sc, a["object"]):
@@ -95,9 +98,9 @@ def step_order(plan: dict) -> list[tuple[str, dict]]:
 
 def stairs_figures(sc) -> dict | None:
     """The stairs' figures, computed once per scene (every step's check reads them)."""
-    if not hasattr(sc, "_stairs_figures"):
-        sc._stairs_figures = _stairs_figures(sc)
-    return sc._stairs_figures
+    if "stairs_figures" not in sc.cache:
+        sc.cache["stairs_figures"] = _stairs_figures(sc)
+    return sc.cache["stairs_figures"]
 
 
 def _stairs_figures(sc) -> dict | None:
@@ -153,7 +156,7 @@ def _stairs_figures(sc) -> dict | None:
             "vehicle_spots": spots}
 
 
-def _stair_step(sc, a, label, Check):
+def _stair_step(sc, a, label):
     t = sc.tol
     steps = [s for s, _ in step_order(sc.plan)]
     k = steps.index(a["top"])
@@ -188,7 +191,7 @@ def _stair_step(sc, a, label, Check):
     return out
 
 
-def _stair_column(sc, a, label, Check):
+def _stair_column(sc, a, label):
     """The box stands before the wall and in front of the step above it: the step whose
     column is next towards the wall from the box's own column."""
     b = a["object"]
@@ -204,7 +207,7 @@ def _stair_column(sc, a, label, Check):
                   sc.tol.penetration_m)]
 
 
-def _stair_foot(sc, a, label, Check):
+def _stair_foot(sc, a, label):
     fig = stairs_figures(sc)
     return [Check(f"{label}: first rise from the ground (m)", fig["first_rise_m"], "<=",
                   float(a["max_rise"]), sc.tol.contact_m)]
@@ -265,7 +268,7 @@ def structure_figures(sc) -> dict | None:
     return stairs_figures(sc)
 
 
-def _level_bridge(sc, a, label, Check):
+def _level_bridge(sc, a, label):
     t = sc.tol
     l, s_from, s_to = a["plank"], a["from"], a["to"]
     u = _span(sc, s_from, s_to)
@@ -297,7 +300,6 @@ def leaning(sc, plank: str, bottom: str, end: str, up_point, vehicle_kg: float,
     """Figures of a plank leaning from a surface onto an edge, from the plan's numbers: the
     low end's corners, the direction up the plank, the distance from the low end to the edge
     along it, the overlap beyond, the slope, and the statics with the vehicle at the edge."""
-    from .constraints.structure import end_edge
     body = sc.bodies[plank]
     L = float(body.extents_m[body.long_axis])
     d = -sc.dirW(plank, body.faces[end].normal_O)
@@ -315,7 +317,7 @@ def leaning(sc, plank: str, bottom: str, end: str, up_point, vehicle_kg: float,
 
 
 def _leaning_checks(sc, label, k: dict, plank: str, bottom, z_low: float, up_point, u,
-                    min_overlap: float, limit: float, Check) -> list:
+                    min_overlap: float, limit: float) -> list:
     t = sc.tol
     side = np.array([-u[1], u[0], 0.0])
     out = [Check(f"{label}: low end corner {i} on its surface (m)", abs(float(q[2]) - z_low),
@@ -349,8 +351,7 @@ def _sloped_geometry(sc, a):
     return low, z_low, high, rise, facing_edge(sc, high, -rise)[0]
 
 
-def _sloped_bridge(sc, a, label, Check):
-    from .verify import _edge_on_face, _min_distance
+def _sloped_bridge(sc, a, label):
     t = sc.tol
     l, bottom, end = a["plank"], a["bottom"], a["end"]
     low, z_low, high, rise, e = _sloped_geometry(sc, a)
@@ -358,11 +359,11 @@ def _sloped_bridge(sc, a, label, Check):
     mu = float(a["friction"])
     limit = min(float(a["max_slope"]), float(np.arctan(mu)))
     k = leaning(sc, l, bottom[1], end[1], q, float(a.get("vehicle_mass", 0.0)), mu)
-    out = _edge_on_face(sc, {"edge": [high, e.name], "face": bottom, "across": 1.0},
+    out = edge_on_face(sc, {"edge": [high, e.name], "face": bottom, "across": 1.0},
                         f"{label}: on {high}'s edge")
-    out += _min_distance(sc, {"a": high, "plane": bottom, "min": 0.0}, f"{label}: {high}")
+    out += min_distance(sc, {"a": high, "plane": bottom, "min": 0.0}, f"{label}: {high}")
     out += _leaning_checks(sc, label, k, l, bottom[1], z_low, q, rise,
-                           float(a["min_overlap"]), limit, Check)
+                           float(a["min_overlap"]), limit)
     f, _ = top_face(sc, low)
     facing = float((hull_W(sc, low) @ rise).max())
     for i, p in enumerate(k["corners"]):
@@ -418,8 +419,7 @@ def ramp_figures(sc, use: dict) -> dict:
                                           float(sorted(body.extents_m)[1]))]}
 
 
-def _raised_ramp(sc, a, label, Check):
-    from .verify import _edge_on_face, _min_distance
+def _raised_ramp(sc, a, label):
     t = sc.tol
     l, top = a["plank"], a["support"]
     h, x = float(a["reach"]["height"]), float(a["reach"]["at"]["x"])
@@ -436,12 +436,12 @@ def _raised_ramp(sc, a, label, Check):
                  x - float(a["tolerance"]), t.contact_m),
            Check(f"{label}: plank's upper end before the wall (m)",
                  float(hull_W(sc, l)[:, 0].max()), "<=", x, t.penetration_m)]
-    out += _edge_on_face(sc, {"edge": [top, e.name], "face": a["bottom"], "across": 1.0},
+    out += edge_on_face(sc, {"edge": [top, e.name], "face": a["bottom"], "across": 1.0},
                          f"{label}: on {top}'s edge")
     for c in chain(sc, top):
-        out += _min_distance(sc, {"a": c, "plane": a["bottom"], "min": 0.0}, f"{label}: {c}")
+        out += min_distance(sc, {"a": c, "plane": a["bottom"], "min": 0.0}, f"{label}: {c}")
     out += _leaning_checks(sc, label, k, l, a["bottom"][1], 0.0, q, np.array([1.0, 0, 0]),
-                           float(a["min_overlap"]), limit, Check)
+                           float(a["min_overlap"]), limit)
     m_v = float(a.get("vehicle_mass", 0.0))
     if m_v > 0:
         ends = sc.W(top, np.array([e.p0_O, e.p1_O]))
@@ -457,7 +457,7 @@ def _raised_ramp(sc, a, label, Check):
     return out
 
 
-def _ramp_plank(sc, a, label, Check):
+def _ramp_plank(sc, a, label):
     l = a["plank"]
     h, x = float(a["reach"]["height"]), float(a["reach"]["at"]["x"])
     centre = sc.W1(l, sc.bodies[l].com_O)
@@ -466,7 +466,7 @@ def _ramp_plank(sc, a, label, Check):
     limit = min(float(a["max_slope"]), float(np.arctan(mu)))
     k = leaning(sc, l, a["bottom"][1], a["end"][1], q, float(a.get("vehicle_mass", 0.0)), mu)
     out = _leaning_checks(sc, label, k, l, a["bottom"][1], 0.0, q, np.array([1.0, 0, 0]),
-                          float(a["min_overlap"]), limit, Check)
+                          float(a["min_overlap"]), limit)
     spec = sc.plan["scene"]["objects"]
     for name, o in spec.items():
         if o.get("fixed") and name in sc.poses:

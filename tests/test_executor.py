@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES
-from planner.api import solve_file
+from planner.api import check_plan, solve_file
 from planner.executor import build_executor, overturn_force_curve
-from planner.verify import verify_plan
 
 
 @pytest.fixture(scope="module")
@@ -71,7 +70,7 @@ def test_check_rebuilds_the_executor(plan100, run, tmp_path):
     bad = copy.deepcopy(plan100)
     bad["executor"][1]["grip_force_N"] *= 0.5
     assert any("executor step 2 lift" in c["name"] and not c["ok"]
-               for c in verify_plan(bad)["checks"])
+               for c in check_plan(bad)["checks"])
     p = tmp_path / "bad.json"
     p.write_text(json.dumps(bad))
     assert run("check", p).exit_code == 1

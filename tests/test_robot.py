@@ -136,7 +136,7 @@ def test_balance_puts_the_mass_ahead_when_pushing_down_ahead(plan100):
     """A push down ahead of the wheel axis lifts the hand back: the body balances by bringing
     its centre of mass forward, M g a = F h (hand-calculated here from the plan's numbers)."""
     from planner.robots.kinematics import centre_of_mass
-    from planner.verify_robot import robot_config
+    from planner.robots import robot_config
     _, chain, base, lean, q = robot_config(plan100)
     yaw = base[2]
     fwd = np.array([np.cos(yaw), np.sin(yaw), 0.0])

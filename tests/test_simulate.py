@@ -9,6 +9,7 @@ import yaml
 from conftest import EXAMPLES
 from planner import stroke
 from planner.api import load, solve_file
+from planner.shared_geometry import tip_over_angle
 from planner.simulate import LeverSim, planned_force, simulate
 from planner.verify import verify_plan
 
@@ -35,7 +36,7 @@ def test_solve_turn_finds_the_angle():
 def test_tip_over_angle_of_a_box():
     # Centre of mass 0.25 m in from the pivot, 0.4 m up: it passes over at atan(0.25/0.4).
     P, e = np.zeros(3), np.array([0, 1.0, 0])
-    assert stroke.tip_over_angle(P, e, np.array([-0.25, 0, 0.4])) == pytest.approx(
+    assert tip_over_angle(P, e, np.array([-0.25, 0, 0.4])) == pytest.approx(
         np.arctan2(0.25, 0.4))
 
 
@@ -64,7 +65,7 @@ def test_every_solved_lever_example_tips_in_mujoco(plans, name):
 
 
 def test_simulate_finds_a_threshold_near_the_prediction(plans):
-    rep = simulate(plans["krang_lever_50kg"])
+    rep, _ = simulate(plans["krang_lever_50kg"])
     thr = rep["simulated_threshold_N"]
     assert rep["tipped_with_planned_force"]
     # Bisection brackets it: the load does not tip just below and does just above.

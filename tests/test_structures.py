@@ -56,7 +56,7 @@ def test_there_are_structure_examples():
 def test_every_solved_structure_stands_in_mujoco(plans, name):
     plan = plans[name]
     assert plan["verification"]["ok"]
-    rep = simulate_structure(plan)
+    rep, _ = simulate_structure(plan)
     assert rep["stood"], rep
     assert rep["vehicles"] == len(plan["structure"]["vehicle_spots"]) >= 1
     assert rep["vehicle_mass_kg"] == 20.0
@@ -170,7 +170,7 @@ def test_a_stack_pushed_off_its_support_fails_check_and_falls(plans):
     assert not v["ok"]
     bad = [c["name"] for c in v["checks"] if not c["ok"]]
     assert any("stack_stable[crate_b]" in n for n in bad)
-    assert not simulate_structure(plan)["stood"]
+    assert not simulate_structure(plan)[0]["stood"]
 
 
 def test_the_vehicle_counts_for_stability(plans):
@@ -198,7 +198,7 @@ def test_bridge_between_docks_of_different_heights(tmp_path, slope, action):
     else:
         assert out.plan["structure"]["slope_rad"] <= 0.3 + 1e-3
     assert out.plan["verification"]["ok"]
-    assert simulate_structure(out.plan)["stood"]
+    assert simulate_structure(out.plan)[0]["stood"]
 
 
 def test_ramp_lands_on_the_platform(plans):
@@ -279,7 +279,7 @@ def test_random_stairs_lp_and_lm_agree_and_lp_designs_stand(n, seed):
         assert lp.status is Status.SOLVED
     if lp.status is Status.SOLVED:
         assert lp.plan["verification"]["ok"]
-        assert simulate_structure(lp.plan)["stood"]
+        assert simulate_structure(lp.plan)[0]["stood"]
     else:
         assert lp.status is Status.INFEASIBLE and lp.plan["explanation"]["closest"]
 

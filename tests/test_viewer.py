@@ -24,9 +24,9 @@ from conftest import EXAMPLES
 from planner.api import solve_file
 from planner.geometry import quat_to_R
 from planner.plan import dumps
+from planner.robots import robot_config
 from planner.robots.kinematics import frames
-from planner.verify import plan_scene
-from planner.verify_robot import robot_config
+from planner.scene import Scene
 from planner.viewer.glb import Y_UP
 from planner.viewer.page import MODULES, STATIC, page_html
 from planner.viewer.poses import from_pose7
@@ -95,7 +95,7 @@ def test_lever_scene_marks_robot_and_slot(plans, scenes):
     assert d["push"]["force_N"] == pytest.approx(m["hand_force_N"])
     kinds = {p["kind"]: p for p in d["marks"]["points"]}
     assert np.allclose(kinds["pivot"]["p"], m["pivot_point"])
-    sc = plan_scene(plan)
+    sc = Scene(plan)
     load = plan["design"]["roles"]["load"]
     assert np.allclose(kinds["com"]["p"], sc.W1(load, sc.bodies[load].com_O), atol=1e-6)
     assert any(e["label"].startswith("fulcrum edge") for e in d["marks"]["edges"])
@@ -122,7 +122,7 @@ def test_lever_stroke_frames_follow_the_plan(plans, scenes):
     assert frames[-1]["turn_rad"] == pytest.approx(st["lever_turn_rad"], abs=1e-9)
     assert np.allclose(frames[0]["hand"], plan["mechanics"]["hand_point"], atol=1e-6)
     load, lever = d["stroke"]["load"], d["stroke"]["lever"]
-    sc = plan_scene(plan)
+    sc = Scene(plan)
     R0, _ = sc.poses[load]
     body = sc.bodies[lever]
     P = np.array(plan["mechanics"]["pivot_point"])
@@ -160,7 +160,7 @@ def test_executor_frames_go_from_where_objects_lie_to_their_places(plans, scenes
         assert np.allclose(built["poses"][name][:3], pose["position"], atol=1e-6)
     assert {f["step"] for f in frames} == set(range(len(plan["executor"]) + 1))
     # An overturn turns the block about its pivot edge on the ground onto the next face.
-    sc = plan_scene(plan)
+    sc = Scene(plan)
     for s in (s for s in plan["executor"] if s["primitive"] == "reorient"):
         turning = [f["poses"][s["object"]] for f in frames if f["step"] == s["step"]]
         body = sc.bodies[s["object"]]

@@ -7,8 +7,10 @@ re-checks the result in verification.
 from __future__ import annotations
 
 from ..model import length_residual
-from . import Template
-from .contact import plane_distance
+from ..shared_geometry import tip_top_corners
+from .base import Template
+from .contact import plane_distance, resolve_point
+from .robot import polytope_distance
 
 
 class MinDistance(Template):
@@ -54,7 +56,6 @@ class ClearOf(Template):
 
     @classmethod
     def build(cls, model, args, label):
-        from .robot import polytope_distance
         a, b = args["a"], args["b"]
         dmin = float(args.get("min", 0.0))
         for i, v in enumerate(model.problem.object(a).body.mesh.convex_hull.vertices):
@@ -82,7 +83,6 @@ class InSlot(Template):
 
     @classmethod
     def build(cls, model, args, label):
-        from .contact import resolve_point
         lever, tip, top, plane = args["lever"], args["tip"], args["top"], args["plane"]
         load = model.problem.object(plane.obj)
         depth = load.slot.depth_m if load.slot is not None else 0.0
@@ -101,13 +101,3 @@ class InSlot(Template):
                 z = model.point_W(lever, v)[2]
                 model.add(length_residual(label, f"tip corner {i} under the slot's ceiling",
                                           z - A[2], "<=", 0.0))
-
-
-def tip_top_corners(body, tip: str, top: str) -> list:
-    """The corners shared by a lever's tip end face and its top face (object frame)."""
-    f_top = body.faces[top]
-    out = []
-    for v in body.faces[tip].vertices_O:
-        if abs(float((v - f_top.center_O) @ f_top.normal_O)) < 1e-9:
-            out.append(v)
-    return out

@@ -7,7 +7,7 @@ import numpy as np
 
 from ..mechanics import face_inward_distances
 from ..model import length_residual
-from . import Template
+from .base import Template
 
 
 def face_frame_point(model, feat, p_W):

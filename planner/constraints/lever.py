@@ -17,10 +17,10 @@ from ..lever_bound import certify_stroke
 from ..mechanics import LeverInput, contact_friction, face_inward_distances, lever_statics, \
     load_pivot, support_reaction
 from ..model import Residual, length_residual
-from ..stroke import STEPS, rot, tip_over_angle
+from ..shared_geometry import tip_over_angle, tip_top_corners
+from ..stroke import STEPS, rot
 from ..tolerances import TOL
-from .clearance import tip_top_corners
-from . import Template
+from .base import Template
 
 
 def lever_geometry(model, bottom, edge_f, lift):

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from ..model import length_residual
 from ..tolerances import TOL
-from . import Template
+from .base import Template
 from .contact import resolve_point
 
 

@@ -17,7 +17,7 @@ from ..model import Residual, length_residual
 from ..robots.kinematics import centre_of_mass, hand_point, spheres
 from ..robots.reach import hand_height_range, highest_hand
 from ..tolerances import TOL
-from . import Template
+from .base import Template
 
 def _home_offset(chain) -> np.ndarray:
     """Where the hand is, in the base frame, at the home stance (numpy forward kinematics)."""

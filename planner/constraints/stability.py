@@ -6,7 +6,7 @@ import casadi as ca
 from ..mechanics import face_inward_distances
 from ..model import length_residual
 from ..tolerances import TOL
-from . import Template
+from .base import Template
 
 
 class ComOverFace(Template):

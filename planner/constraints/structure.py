@@ -12,10 +12,13 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ..domain import TYPES
 from ..model import Residual, length_residual
+from ..shared_geometry import end_edge
 from ..tolerances import TOL
-from . import Feature, Template
-from .contact import add_inside
+from .base import Feature, Template
+from .clearance import corners_beyond_plane
+from .contact import EdgeOnFace, add_inside, plane_distance
 
 
 def is_constant(R) -> bool:
@@ -325,7 +328,6 @@ def _ledge_gap(model, a: str, c: str, u: np.ndarray) -> float:
     la, lc = (model.problem.object(s) for s in ends)
     xa = float(np.max((la.body.vertices_O @ la.R_WO.T + la.p_WO) @ u))
     xc = float(np.min((lc.body.vertices_O @ lc.R_WO.T + lc.p_WO) @ u))
-    from ..domain import TYPES
     boxes = sum(float(max(o.body.extents_m)) / 2 for o in model.problem.objects
                 if TYPES["box"](o) and (o.name not in model.placements
                                         or model.placements[o.name].kind == "on"))
@@ -411,13 +413,6 @@ def facing_edge(model, s: str, u: np.ndarray, side: int) -> str:
                ).name
 
 
-def end_edge(body, bottom: str, end: str) -> list:
-    """The two corners (object frame) where a plank's underside meets one of its ends."""
-    f = body.faces[bottom]
-    return [v for v in body.faces[end].vertices_O
-            if abs(float((v - f.center_O) @ f.normal_O)) < 1e-9]
-
-
 def leaning_plank(model, label: str, plank: str, bottom, end, u: np.ndarray, z_low: float,
                   up_point, min_overlap: float, slope_limit: float) -> dict:
     """The conditions shared by a ramp and a sloped bridge: a plank whose ``end`` rests on a
@@ -440,7 +435,6 @@ def leaning_plank(model, label: str, plank: str, bottom, end, u: np.ndarray, z_l
     model.add(length_residual(label, "slope (sin)", d[2], ">=", 0.0))
     model.add(length_residual(label, "slope (sin)", d[2], "<=", float(np.sin(slope_limit)),
                               TOL.margin_m))
-    from .contact import plane_distance
     model.add(length_residual(label, "upper edge on the plank's underside",
                               plane_distance(model, bottom, up_point), "==", 0.0))
     low_mid = (corners[0] + corners[1]) / 2
@@ -466,8 +460,6 @@ def plank_on_edge(model, label: str, args: dict, owner: str, below: list[str],
     that edge on the plank's underside and across it, no corner of ``below`` above the
     underside, and ``leaning_plank``'s conditions with the slope within the friction angle.
     Returns ``leaning_plank``'s symbols and the edge."""
-    from .clearance import corners_beyond_plane
-    from .contact import EdgeOnFace
     e = facing_edge(model, owner, -rise, +1)
     EdgeOnFace.build(model, {"edge": Feature(owner, e, "edge"), "face": args["bottom"],
                              "across": 1.0}, label)

@@ -83,3 +83,15 @@ def _load_robot(path: Path, mtime_ns: int) -> Robot:
                              m.number("max_push_force", positive=True))
     return Robot(r.str("name", default=path.stem), r.str("description", default=""), path,
                  mass, r.number("max_hand_force", positive=True), band, chain, manip)
+
+
+def robot_config(plan: dict):
+    """The robot of a plan and its push pose as the plan states it: (robot, chain, base
+    (x, y, yaw), lean, joint values in the chain's order). The re-check, the stroke, the
+    pictures and the viewer all read the pose from here."""
+    rb = plan["robot"]
+    robot = load_robot(Path(rb["file"]))
+    chain = robot.chain
+    base = (rb["base"]["x"], rb["base"]["y"], rb["base"]["yaw"])
+    q = [rb["joints"][n] for n in chain.names]
+    return robot, chain, base, rb.get("lean_rad", 0.0), q

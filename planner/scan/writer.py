@@ -12,6 +12,7 @@ from functools import lru_cache
 import numpy as np
 import yaml
 
+from ..constraints import TEMPLATES
 from ..domain import load_domain
 from ..resources import domains_dir
 from ..yamlio import did_you_mean
@@ -28,7 +29,7 @@ def required_goal(domain: str) -> tuple[str, ...]:
     path = domains_dir() / f"{domain}.yaml"
     if not path.is_file():
         return ()
-    return tuple(k for k, v in load_domain(path).goal_keys.items() if v.required)
+    return tuple(k for k, v in load_domain(path, TEMPLATES).goal_keys.items() if v.required)
 
 
 @dataclass(frozen=True)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..robots import robot_config
 from ..robots.kinematics import frames
-from ..verify_robot import robot_config
 from .poses import rounded
 
 

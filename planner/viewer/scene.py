@@ -1,5 +1,5 @@
 """The scene description of a plan: everything the viewer draws, computed from the plan's
-numbers as ``smplan check`` rebuilds them (``verify.plan_scene``), never by re-planning.
+numbers as ``smplan check`` rebuilds them (``scene.Scene``), never by re-planning.
 
 ``describe(plan)`` returns a JSON-ready dict (format ``smplan/view@1``):
 
@@ -24,7 +24,7 @@ import numpy as np
 import trimesh
 
 from ..render import ROLE_COLORS
-from ..verify import plan_scene
+from ..scene import Scene
 from .poses import from_pose7, plan_pose, pose7, rounded
 from .robot import push_pose
 from .steps import step_frames
@@ -182,7 +182,7 @@ def _bounds(objects: list[dict], robot: dict | None, extra: list) -> list[list[f
 
 def describe(plan: dict) -> dict:
     """The scene description of a solved plan (see the module's docstring)."""
-    sc = plan_scene(plan)
+    sc = Scene(plan)
     kind = _kind(plan)
     objects = _objects(plan, sc)
     robot = push_pose(plan)

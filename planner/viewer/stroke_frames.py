@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from .. import stroke
+from ..robots import robot_config
 from ..verify import lever_setup
-from ..verify_robot import robot_config
 from .poses import pose7, rounded, turned
 from .robot import capsules, has_chain
 
@@ -33,7 +33,7 @@ def stroke_frames(plan: dict, sc) -> dict | None:
     ``hand_force_N``, ``poses`` of load and lever, the ``hand`` point, the load's ``com``,
     the tip's ``contact`` point and its kind, ``pushing`` (false once the load goes on by
     itself), and the ``robot`` capsules (None without a kinematic robot). ``sc`` is the plan's
-    scene (``verify.plan_scene``)."""
+    scene (``scene.Scene``)."""
     use = lever_use(plan)
     mech = plan.get("mechanics") or {}
     st = mech.get("stroke")
