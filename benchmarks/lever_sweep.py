@@ -4,7 +4,7 @@ Each problem is generated from one seed: a box load (20–200 kg, 0.35–0.7 m d
 tall) with a slot under its near side (6–15 cm high, 10–25 cm deep), one fulcrum box of
 random size (every face is a candidate base), two planks (1.5–3.0 m). The robot is
 ``benchmarks/robots/strong_arm.yaml``, whose limits never bind, so what is measured is the
-lever mechanics. Each solved design is run in MuJoCo (``planner.simulate``) and its
+lever mechanics. Each solved design is run in MuJoCo (``planner.physics.simulate``) and its
 simulated threshold found by bisection; the prediction is the plan's peak hand force over
 the stroke. The target (issue #4): within 15 % of the simulated threshold, never below it.
 
@@ -52,7 +52,7 @@ def problem(seed: int) -> dict:
 
 def run_one(seed: int, timeout_s: float) -> dict:
     from planner.api import load, solve
-    from planner.simulate import simulate
+    from planner.physics.simulate import simulate
     data = problem(seed)
     rec = {"seed": seed, "load_kg": data["objects"][0]["mass"],
            "load_size": data["objects"][0]["size"],

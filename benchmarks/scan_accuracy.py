@@ -19,8 +19,8 @@ import numpy as np
 from planner.api import load
 from planner.scan.fixtures import render_example, write_user_catalog, yaw_of
 from planner.scan.match import catalog
-from planner.scan.scene import SceneSettings, recognise
 from planner.scan.render import VIEWS
+from planner.scan.scene import SceneSettings, recognise
 
 ROOT = Path(__file__).resolve().parent.parent
 DENSITY = {"ramp_platform": 470.0}

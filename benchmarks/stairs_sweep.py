@@ -1,4 +1,4 @@
-"""Random stairs problems (``planner.generate.random_stairs``, 2-6 boxes): each solved with the LP path and with
+"""Random stairs problems (``planner.bench.generate.random_stairs``, 2-6 boxes): each solved with the LP path and with
 LM only, every LP design re-checked and run in MuJoCo (2 s, a 20 kg vehicle per tread).
 
     python benchmarks/stairs_sweep.py [-n 40] [--start 0] [-o results.jsonl]
@@ -19,8 +19,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from planner.api import load, solve                   # noqa: E402
-from planner.generate import random_stairs             # noqa: E402
-from planner.simulate import simulate_structure       # noqa: E402
+from planner.bench.generate import random_stairs             # noqa: E402
+from planner.physics.simulate import simulate_structure       # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 

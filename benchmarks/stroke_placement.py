@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from planner.api import load, solve                   # noqa: E402
-from planner.resources import domains_dir             # noqa: E402
+from planner.core.resources import domains_dir             # noqa: E402
 
 EXAMPLES = ["krang_lever_50kg", "krang_lever_100kg", "pedestal_arm_lever",
             "prism_lever_mesh_log"]

@@ -14,16 +14,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .constraints import TEMPLATES
-from .executor import check_executor
-from .ground import check_static_args
-from .plan import build_plan, partial_plan
-from .problem import Problem, Status, load_problem
-from .scene import Check
-from .search import VARIANTS, SearchResult, plan_search
-from .solve import Refusal, SolveResult, solve_held, solve_node
-from .tolerances import TOL
-from .verify import verify_plan
+from .checks.scene import Check
+from .checks.verify import verify_plan
+from .core.tolerances import TOL
+from .inputs.problem import Problem, Status, load_problem
+from .model.constraints import TEMPLATES
+from .output.executor import check_executor
+from .output.plan import build_plan, partial_plan
+from .search.algorithm import VARIANTS, SearchResult, plan_search
+from .search.ground import check_static_args
+from .search.solve import Refusal, SolveResult, solve_held, solve_node
 
 log = logging.getLogger(__name__)
 

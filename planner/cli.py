@@ -20,9 +20,9 @@ import click
 
 from . import __version__
 from .api import EXIT_CODES, check_plan, load, solve
-from .errors import InputError
-from .plan import dumps, read_plan
-from .problem import Status
+from .core.errors import InputError
+from .inputs.problem import Status
+from .output.plan import dumps, read_plan
 
 EXIT_BAD_INPUT, EXIT_INTERNAL = 31, 35
 # Panels in ``smplan simulate --frames``'s strip of the MuJoCo run.
@@ -153,7 +153,7 @@ def solve_cmd(ctx, problem, output, seed, timeout, png, glb):
     outcome = _run(ctx, problem, seed, timeout)
     text = dumps(outcome.plan)
     if png and outcome.status is Status.SOLVED:
-        from .render import render
+        from .output.render import render
         render(outcome.plan, Path(png))
     if glb and outcome.status is Status.SOLVED:
         _write_glb(outcome.plan, glb)
@@ -222,8 +222,8 @@ def explain_cmd(ctx, problem, seed, timeout):
 @_guard
 def validate_cmd(file):
     """Check a problem, domain, object, robot or plan file."""
-    from .constraints import TEMPLATES
-    from .problem import load_any_input
+    from .model.constraints import TEMPLATES
+    from .inputs.problem import load_any_input
     if file.endswith(".json"):
         read_plan(Path(file))
         kind = "plan"
@@ -240,7 +240,7 @@ def validate_cmd(file):
 @_guard
 def check_cmd(ctx, plan):
     """Re-verify a plan from its numbers alone."""
-    from .verify import mesh_files_exist
+    from .checks.verify import mesh_files_exist
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         click.echo(f"{plan}: status {data['status']}: no design to check")
@@ -272,7 +272,7 @@ def check_cmd(ctx, plan):
 def show_cmd(plan, png, forces, glb):
     """Draw a plan: side and top views, robot, contacts and the push; or its forces; or
     export its scene as glTF."""
-    from .render import render, render_forces
+    from .output.render import render, render_forces
     if not png and not forces and not glb:
         raise click.UsageError("give --png, --forces and/or --glb")
     data = _solved_plan(plan, "draw")
@@ -286,7 +286,7 @@ def show_cmd(plan, png, forces, glb):
 
 def _solved_plan(plan: str, what: str) -> dict:
     """A solved plan read from ``plan``, its mesh files present (bad input otherwise)."""
-    from .verify import mesh_files_exist
+    from .checks.verify import mesh_files_exist
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         raise BadInput(f"{plan}: status {data['status']}: no design to {what}")
@@ -349,8 +349,8 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output):
     ramp, bridge: does the structure stand still for 2 s with a test vehicle on it? Exit 0 if
     it does, 1 if not."""
     import json
-    from .render import render_sim_frames
-    from .simulate import simulate, simulate_structure, vehicles
+    from .output.render import render_sim_frames
+    from .physics.simulate import simulate, simulate_structure, vehicles
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         raise BadInput(f"{plan}: status {data['status']}: no design to simulate")
@@ -421,7 +421,8 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output):
 @_guard
 def bench_cmd(ctx, suite, output, n_jobs, scheduler, csv_path, plots_dir, no_plots, compare):
     """Batch-run a suite file (or a folder of problems); summary, CSV and plots at the end."""
-    from . import bench, report
+    from . import bench
+    from .bench import report
     if compare:
         click.echo(report.compare(bench.latest(bench.read_records(Path(compare[0]))),
                                   bench.latest(bench.read_records(Path(compare[1])))))
@@ -541,10 +542,10 @@ def scene_cmd(ctx, scans, output, domain, goals, cameras, catalogs, density, fix
 @main.command("list")
 def list_cmd():
     """Built-in domains, objects and robots."""
-    from .constraints import TEMPLATES
-    from .domain import builtin_domains, load_domain
-    from .objects import builtin_catalog
-    from .resources import domains_dir, robots_dir
+    from .model.constraints import TEMPLATES
+    from .inputs.domain import builtin_domains, load_domain
+    from .inputs.objects import builtin_catalog
+    from .core.resources import domains_dir, robots_dir
     from .robots import builtin_robots, load_robot
     click.echo("domains:")
     for d in builtin_domains():

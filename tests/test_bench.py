@@ -12,7 +12,8 @@ from pathlib import Path
 import pytest
 
 from conftest import EXAMPLES, ROOT
-from planner import bench, report
+from planner import bench
+from planner.bench import report
 
 def _suite(tmp_path, text):
     p = tmp_path / "suite.yaml"

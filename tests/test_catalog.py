@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from planner.catalog import make_body
-from planner.objects import builtin_catalog
+from planner.inputs.catalog import make_body
+from planner.inputs.objects import builtin_catalog
 
 
 def test_cinder_block_has_three_heights():
@@ -31,7 +31,7 @@ def test_prism_faces_include_single_triangle_ends():
 
 def test_mesh_faces_are_numbered_facets():
     import trimesh
-    from planner.resources import objects_dir
+    from planner.core.resources import objects_dir
     m = trimesh.load(objects_dir() / "meshes" / "hex_log.obj", force="mesh")
     b = make_body("mesh", m.extents, 10.0, file_mesh=m)
     assert len(b.faces) == 8 and all(n.startswith("facet") for n in b.faces)

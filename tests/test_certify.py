@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES
-from planner import lever_bound
 from planner.api import load, solve
-from planner.ground import applicable, apply, constants, initial_state
-from planner.model import Model
-from planner.search import extend
+from planner.model import lever_bound
+from planner.model.continuous import Model
+from planner.search.algorithm import extend
+from planner.search.ground import applicable, apply, constants, initial_state
 
 
 def _nodes(name):

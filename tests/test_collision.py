@@ -4,9 +4,9 @@ import fcl
 import numpy as np
 import pytest
 
-from planner.catalog import make_body
-from planner.collision import collision_object, signed_distance
-from planner.geometry import rpy_to_R
+from planner.core.geometry import rpy_to_R
+from planner.inputs.catalog import make_body
+from planner.physics.collision import collision_object, signed_distance
 
 
 def _box(size, R, p):

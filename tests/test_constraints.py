@@ -5,9 +5,9 @@ import pytest
 
 from conftest import EXAMPLES
 from planner.api import load
-from planner.constraints import TEMPLATES, Feature
-from planner.model import Model
-from planner.solve import BATCH_ROWS, compiled
+from planner.model.constraints import TEMPLATES, Feature
+from planner.model.continuous import Model
+from planner.search.solve import BATCH_ROWS, compiled
 
 
 def _values(model):

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import EXAMPLES
 from planner.api import check_plan, solve_file
-from planner.executor import build_executor, overturn_force_curve
+from planner.output.executor import build_executor, overturn_force_curve
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +54,7 @@ def test_carry_puts_the_centre_of_mass_midway(plan100):
 
 
 def test_no_reorient_when_an_equivalent_face_is_down(plan100):
-    from planner.geometry import R_to_quat, quat_to_R
+    from planner.core.geometry import R_to_quat, quat_to_R
     plan = copy.deepcopy(plan100)
     o = plan["design"]["objects"]["block1"]
     n = {"x": 0, "y": 1, "z": 2}[o["base_face"][1]]

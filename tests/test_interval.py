@@ -3,7 +3,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planner.interval import Interval, atan2
+from planner.core.interval import Interval, atan2
 
 finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
 

@@ -85,7 +85,7 @@ def test_an_lp_proof_does_not_use_the_search_box(tmp_path, monkeypatch):
     """The floor box squeezed to 5 cm around the sill's point: no crate fits in it, yet the
     stairs' linear programs leave the box out and still find the design — a box never makes
     a node "proven infeasible"."""
-    monkeypatch.setattr("planner.model.SCENE_MARGIN_M", 0.05)
+    monkeypatch.setattr("planner.model.continuous.SCENE_MARGIN_M", 0.05)
     data = yaml.safe_load((EXAMPLES / "stairs_two_step_window.yaml").read_text())
     data["objects"] = [o for o in data["objects"] if o["name"] != "wall"]
     out = solve_file(_write(tmp_path, "squeezed", data), seed=0)

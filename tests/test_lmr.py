@@ -3,7 +3,7 @@ friction, loads added during the carry, and a load that cannot be equalized."""
 import numpy as np
 import pytest
 
-from planner.lmr import (LMRParams, LockMoveRelease, State, TwoSupportBeam, com_from_loads,
+from planner.output.lmr import (LMRParams, LockMoveRelease, State, TwoSupportBeam, com_from_loads,
                          outward_distance, run)
 
 

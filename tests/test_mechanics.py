@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from planner.mechanics import LeverInput, lever_statics
+from planner.physics.mechanics import LeverInput, lever_statics
 
 
 def _horizontal(m_M=50.0, a=0.5, lift_x=-0.25, fulcrum_x=-0.6, hand_x=-2.0, m_L=0.0, mu=0.0):

@@ -10,10 +10,10 @@ import pytest
 
 from conftest import EXAMPLES, ROOT
 from planner.api import solve_file
-from planner.collision import penetrations
+from planner.checks.verify import verify_plan
+from planner.physics.collision import penetrations
 from planner.robots import load_robot
 from planner.robots.kinematics import hand_point, numeric_jacobian
-from planner.verify import verify_plan
 
 KRANG = ROOT / "planner" / "robots" / "krang.yaml"
 
@@ -111,7 +111,7 @@ def test_show_writes_a_picture(plan100, run, tmp_path):
 
 def test_fcl_reject_sees_interpenetration():
     from planner.api import load
-    from planner.model import Model
+    from planner.model.continuous import Model
     p = load(EXAMPLES / "krang_lever_50kg.yaml")
     m = Model(p)
     m.place_on_ground("block1", "-z")

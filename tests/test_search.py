@@ -5,8 +5,8 @@ import json
 
 from conftest import EXAMPLES
 from planner.api import load, solve, solve_file
-from planner.ground import applicable, initial_state
-from planner.problem import Status
+from planner.inputs.problem import Status
+from planner.search.ground import applicable, initial_state
 
 EX50 = EXAMPLES / "krang_lever_50kg.yaml"
 
@@ -44,8 +44,8 @@ def test_lm_answer_does_not_depend_on_the_heap_layout():
     intermittent determinism failure); the snapped answer must not."""
     import numpy as np
 
-    import planner.solve as S
-    from planner.search import plan_search
+    import planner.search.solve as S
+    from planner.search.algorithm import plan_search
     caught = []
     real = S._lm
 
@@ -88,7 +88,7 @@ def test_identical_blocks_are_one_class():
 
 
 def test_cache_skips_supersets_of_failed_sets():
-    from planner.search import plan_search
+    from planner.search.algorithm import plan_search
     p = load(EXAMPLES / "krang_lever_400kg_no_design.yaml")
     with_cache = plan_search(p)
     assert with_cache.status is Status.INFEASIBLE

@@ -7,11 +7,11 @@ import pytest
 import yaml
 
 from conftest import EXAMPLES
-from planner import stroke
 from planner.api import load, solve_file
-from planner.shared_geometry import tip_over_angle
-from planner.simulate import LeverSim, planned_force, simulate
-from planner.verify import verify_plan
+from planner.checks.verify import verify_plan
+from planner.physics import stroke
+from planner.physics.shared_geometry import tip_over_angle
+from planner.physics.simulate import LeverSim, planned_force, simulate
 
 SOLVED = [p for p in sorted(EXAMPLES.glob("*.yaml"))
           if yaml.safe_load(p.read_text())["expect"] == "solved"
@@ -95,7 +95,7 @@ def test_simulate_command_exit_codes(plans, run, tmp_path):
 def _without_stroke_domain(tmp_path):
     """The lever domain with its stroke constraints cut out: the seed's initial-moment
     planner."""
-    from planner.resources import domains_dir
+    from planner.core.resources import domains_dir
     text = (domains_dir() / "lever.yaml").read_text()
     start = text.index("      # The lever can finish the stroke")
     end = text.index("  - name: push")
@@ -114,8 +114,8 @@ def test_the_stroke_rejects_what_the_initial_moment_accepts(tmp_path):
     data = yaml.safe_load(LOW.read_text())
     data["domain"] = str(_without_stroke_domain(tmp_path))
     seed_planner = load(LOW, data=data)
-    from planner.plan import partial_plan
-    from planner.search import plan_search
+    from planner.output.plan import partial_plan
+    from planner.search.algorithm import plan_search
     found = plan_search(seed_planner)             # no re-check: the seed's planner
     assert found.status.value == "solved"
     plan = partial_plan(seed_planner, found.model, found.x, found.path)

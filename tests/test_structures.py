@@ -9,12 +9,12 @@ import yaml
 
 from conftest import EXAMPLES
 from planner.api import load, solve, solve_file
-from planner.ground import applicable, initial_state
-from planner.model import Model, length_residual
-from planner.problem import Status
-from planner.simulate import simulate_structure, vehicles
-from planner.solve import affine_form, solve_linear
-from planner.verify import verify_plan
+from planner.checks.verify import verify_plan
+from planner.inputs.problem import Status
+from planner.model.continuous import Model, length_residual
+from planner.physics.simulate import simulate_structure, vehicles
+from planner.search.ground import applicable, initial_state
+from planner.search.solve import affine_form, solve_linear
 
 STRUCTURES = [p for p in sorted(EXAMPLES.glob("*.yaml"))
               if yaml.safe_load(p.read_text())["domain"] in ("stairs", "ramp", "bridge")]
@@ -260,7 +260,7 @@ def test_krang_builds_the_stairs_bottom_up(plans):
 
 
 def test_descent_bound():
-    from planner.constraints.structure import descent
+    from planner.model.constraints.structure import descent
     # Below a 0.9 m step with rises of 0.3 m: steps at >= 0.6 and >= 0.3 m (0.9 m of columns).
     assert descent(0.9, 0.3) == pytest.approx(0.9)
     assert descent(0.3, 0.3) == 0.0 and descent(0.31, 0.3) == pytest.approx(0.01)
@@ -271,7 +271,7 @@ RANDOM = [(2 + s % 5, s) for s in (3, 9, 13, 23, 29)]
 
 @pytest.mark.parametrize("n,seed", RANDOM)
 def test_random_stairs_lp_and_lm_agree_and_lp_designs_stand(n, seed):
-    from planner.generate import random_stairs
+    from planner.bench.generate import random_stairs
     p = load(EXAMPLES / "generated.yaml", data=random_stairs(n, seed))
     lp, lm = solve(p, timeout_s=120), solve(p, timeout_s=120, variant="no_lp")
     # The LP is exact on every node and the search the same: whatever LM finds, it finds.

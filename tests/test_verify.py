@@ -6,7 +6,7 @@ import pytest
 
 from conftest import EXAMPLES
 from planner.api import solve_file
-from planner.verify import verify_plan
+from planner.checks.verify import verify_plan
 
 
 @pytest.fixture(scope="module")

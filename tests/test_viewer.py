@@ -22,11 +22,11 @@ import trimesh
 
 from conftest import EXAMPLES
 from planner.api import solve_file
-from planner.geometry import quat_to_R
-from planner.plan import dumps
+from planner.checks.scene import Scene
+from planner.core.geometry import quat_to_R
+from planner.output.plan import dumps
 from planner.robots import robot_config
 from planner.robots.kinematics import frames
-from planner.scene import Scene
 from planner.viewer.glb import Y_UP
 from planner.viewer.page import MODULES, STATIC, page_html
 from planner.viewer.poses import from_pose7

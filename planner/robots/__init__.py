@@ -1,5 +1,5 @@
 """Robot model files: a hand-force limit, and either a kinematic chain (``kinematics``: the
-push pose is solved with the design, see ``constraints/robot.py``) or only a band of hand
+push pose is solved with the design, see ``model/constraints/robot.py``) or only a band of hand
 heights at which the robot can push (checked as ``reach_band``)."""
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import functools
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import RobotError
-from ..resources import builtin_names, robots_dir
-from ..validate import Reader
-from ..yamlio import load_yaml
+from ..core.errors import RobotError
+from ..core.resources import builtin_names, robots_dir
+from ..core.validate import Reader
+from ..core.yamlio import load_yaml
 from .model import Chain, read_chain
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..geometry import Rz
+from ..core.geometry import Rz
 from .model import Chain
 
 

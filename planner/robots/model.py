@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry import rpy_to_R
-from ..validate import Reader
+from ..core.geometry import rpy_to_R
+from ..core.validate import Reader
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from ..errors import InputError
+from ..core.errors import InputError
 from .pose import pose, quat_to_R, rpy_to_R, R_to_quat, transform
 
 log = logging.getLogger(__name__)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..problem import Problem, SceneObject
+from ..inputs.problem import Problem, SceneObject
 from .cloud import write_pcd
 from .pose import look_at
 from .render import VIEWS, Camera, render

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..objects import CatalogEntry, builtin_catalog, load_entry
+from ..inputs.objects import CatalogEntry, builtin_catalog, load_entry
 from .cloud import ScanError
 from .fit import Fit
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from ..problem import Problem
+from ..inputs.problem import Problem
 from .pose import pose
 
 

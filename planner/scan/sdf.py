@@ -1,6 +1,6 @@
 """Signed distances (m) of points to smplan's shapes in their own frames: negative inside.
 
-Shapes and frames as in ``planner.catalog``: a box of extents ``size`` centred at the origin; a
+Shapes and frames as in ``planner.inputs.catalog``: a box of extents ``size`` centred at the origin; a
 prism whose isosceles triangle (base along x, apex up along z) is extruded along y, centred on
 its bounding box; a cylinder of ``[diameter, length]`` along z. Used to judge and refine fits.
 """

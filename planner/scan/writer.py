@@ -12,10 +12,10 @@ from functools import lru_cache
 import numpy as np
 import yaml
 
-from ..constraints import TEMPLATES
-from ..domain import load_domain
-from ..resources import domains_dir
-from ..yamlio import did_you_mean
+from ..core.resources import domains_dir
+from ..core.yamlio import did_you_mean
+from ..inputs.domain import load_domain
+from ..model.constraints import TEMPLATES
 from .cloud import ScanError
 from .scene import Found, Scene
 

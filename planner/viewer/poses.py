@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry import R_to_quat, quat_to_R
+from ..core.geometry import R_to_quat, quat_to_R
 
 # Digits kept in the page's numbers: 0.1 µm and 1e-7 of a unit quaternion, far below
 # anything drawn, and it keeps the page's JSON small.

@@ -23,8 +23,8 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from ..render import ROLE_COLORS
-from ..scene import Scene
+from ..checks.scene import Scene
+from ..output.render import ROLE_COLORS
 from .poses import from_pose7, plan_pose, pose7, rounded
 from .robot import push_pose
 from .steps import step_frames

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import stroke
+from ..checks.verify import lever_setup
+from ..physics import stroke
 from ..robots import robot_config
-from ..verify import lever_setup
 from .poses import pose7, rounded, turned
 from .robot import capsules, has_chain
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..simulate import vehicles
-from ..verify_structure import facing_edge
+from ..checks.verify_structure import facing_edge
+from ..physics.simulate import vehicles
 from .poses import rounded
 
 TREAD_COLOR = "#2e9e5b"

@@ -1,0 +1,333 @@
+"""Problem files (format 1) -> frozen dataclasses, validated once, here.
+
+Everything downstream trusts a ``Problem``: names are unique, masses and sizes positive, every
+``from:`` entry and mesh file exists, fixed objects have poses, the goal names real objects.
+"""
+from __future__ import annotations
+
+import enum
+import hashlib
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import trimesh
+
+from ..core.errors import InputError, ProblemError
+from ..core.geometry import rpy_to_R
+from ..core.resources import robots_dir
+from ..core.validate import Reader, in_range
+from ..core.yamlio import Marks, did_you_mean, load_yaml
+from ..robots import Robot, builtin_robots, load_robot
+from .catalog import Body, make_body
+from .domain import Domain, load_domain, resolve_domain, builtin_domains
+from .objects import SHAPE_KEYS, builtin_catalog, load_entry, read_shape_fields
+from .slot import Slot, make_slot
+
+
+class Status(enum.Enum):
+    SOLVED = "solved"
+    INFEASIBLE = "infeasible"
+    INCOMPLETE = "incomplete"
+    TIMEOUT = "timeout"
+
+
+TOP_KEYS = ("smplan", "name", "description", "domain", "robot", "seed", "world", "objects",
+            "goal", "expect", "solver")
+OBJECT_KEYS = ("name", "from", "fixed", "pose", "lift", "lift_depth") + SHAPE_KEYS
+
+
+@dataclass(frozen=True)
+class World:
+    gravity_mps2: float = 9.81
+    friction: float = 0.6
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    restarts: int = 12          # MAX_COUNT of Algorithm 1: restarts per node
+    max_nodes: int = 10_000     # past this many expanded nodes the search gives up: incomplete
+
+
+@dataclass(frozen=True, eq=False)
+class SceneObject:
+    name: str
+    shape: str
+    size: tuple[float, ...]
+    mass_kg: float
+    fixed: bool
+    body: Body = field(repr=False)
+    source: str | None                    # catalog entry it came from
+    file: Path | None                     # mesh file
+    friction: float | None
+    R_WO: np.ndarray | None               # pose when fixed (or where it lies now)
+    p_WO: np.ndarray | None
+    lift_O: np.ndarray | None             # lever domain: where a lever tip may push up on it
+    slot: Slot | None = None              # the notch under the lift point (``lift_depth``)
+    class_id: int = 0                     # objects with equal shape, size and mass share one
+    line: int | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    name: str
+    file: Path
+    sha256: str
+    domain: Domain
+    robot: Robot | None
+    seed: int
+    world: World
+    objects: tuple[SceneObject, ...]
+    goal: dict                            # goal key -> value (object name or number)
+    expect: Status | None
+    solver: SolverSettings
+    description: str = ""
+
+    def object(self, name: str) -> SceneObject:
+        return next(o for o in self.objects if o.name == name)
+
+    @property
+    def by_name(self) -> dict[str, SceneObject]:
+        return {o.name: o for o in self.objects}
+
+
+def load_problem(path: Path | str, templates: Mapping[str, Any],
+                 data: dict | None = None) -> Problem:
+    """Read and validate a problem file, its domain's constraint uses against ``templates``
+    (see ``domain.load_domain``). With ``data``, validate that instead of the file's contents
+    (a benchmark's generated or swept variant); relative paths still resolve against
+    ``path``'s folder and errors name ``path``."""
+    path = Path(path)
+    if data is None:
+        data, marks = load_yaml(path, ProblemError)
+        raw = path.read_bytes()
+    else:
+        marks = Marks(str(path))
+        raw = json.dumps(data, sort_keys=True, default=str).encode()
+    r = Reader(data, (), marks, ProblemError)
+    r.only(TOP_KEYS, required=("smplan", "domain", "objects", "goal"))
+    if r.int("smplan") != 1:
+        raise r.error(f"unsupported format {data['smplan']}; this smplan reads format 1", "smplan")
+    folder = path.parent
+
+    dname = r.str("domain")
+    dpath = resolve_domain(dname, folder)
+    if dpath is None:
+        raise r.error(f"unknown domain '{dname}'{did_you_mean(dname, builtin_domains())}; "
+                      f"built-in: {', '.join(builtin_domains())}, or give a file path", "domain")
+    domain = load_domain(dpath, templates)
+
+    robot = None
+    if r.has("robot"):
+        rname = r.str("robot")
+        if rname in builtin_robots():
+            robot = load_robot(robots_dir() / f"{rname}.yaml")
+        elif (folder / rname).is_file():
+            robot = load_robot(folder / rname)
+        else:
+            raise r.error(f"unknown robot '{rname}'{did_you_mean(rname, builtin_robots())}; "
+                          f"built-in: {', '.join(builtin_robots())}, or give a file path", "robot")
+
+    world = World()
+    if r.has("world"):
+        w = r.sub("world")
+        w.only(("gravity", "friction"))
+        world = World(w.number("gravity", 9.81, positive=True, within="gravity"),
+                      w.number("friction", 0.6, nonnegative=True, within="friction"))
+
+    solver = SolverSettings()
+    if r.has("solver"):
+        s = r.sub("solver")
+        s.only(("restarts", "max_nodes"))
+        solver = SolverSettings(s.int("restarts", solver.restarts, minimum=1, within="restarts"),
+                                s.int("max_nodes", solver.max_nodes, minimum=1,
+                                      within="max_nodes"))
+
+    objects = _objects(r, folder)
+    goal = _goal(r, domain, robot, {o.name for o in objects},
+                 {o.name for o in objects if o.fixed})
+    expect = None
+    if r.has("expect"):
+        expect = Status(r.str("expect", choices=[s.value for s in Status]))
+    return Problem(r.str("name", default=path.stem), path, hashlib.sha256(raw).hexdigest(),
+                   domain, robot, r.int("seed", 0, minimum=0, within="seed"), world, tuple(objects), goal,
+                   expect, solver, r.str("description", default=""))
+
+
+def _objects(r: Reader, folder: Path) -> list[SceneObject]:
+    catalog = builtin_catalog()
+    out: list[SceneObject] = []
+    names: dict[str, int] = {}
+    items = r.items("objects")
+    if not items:
+        raise r.error("needs at least one object", "objects")
+    for o in items:
+        o.only(OBJECT_KEYS, required=("name",))
+        name = o.str("name")
+        if name in names:
+            raise o.error(f"duplicate object name '{name}' (first on line {names[name]})", "name")
+        names[name] = o.marks.line(o.path + ("name",))
+        fields: dict = {}
+        source = None
+        if o.has("from"):
+            source = o.str("from")
+            if source not in catalog:
+                raise o.error(f"unknown catalog object '{source}'{did_you_mean(source, catalog)}; "
+                              f"the catalog has {', '.join(catalog)}", "from")
+            fields.update(catalog[source].fields)
+        own = read_shape_fields(o, folder)
+        if "shape" in own and source and own["shape"] != fields.get("shape"):
+            fields.pop("size", None)
+            fields.pop("file", None)
+        if "mass" in own:
+            fields.pop("density", None)
+        if "density" in own:
+            fields.pop("mass", None)
+        fields.update(own)
+        if "shape" not in fields:
+            raise o.error("needs 'shape' (box, prism, cylinder, mesh) or 'from' a catalog entry")
+        shape = fields["shape"]
+        file_mesh = None
+        if shape == "mesh":
+            if "file" not in fields:
+                raise o.error("a mesh object needs 'file'")
+            file_mesh = _load_mesh(fields["file"], o)
+        elif "size" not in fields:
+            raise o.error(f"a {shape} needs 'size'")
+        else:
+            want = 2 if shape == "cylinder" else 3
+            if len(fields["size"]) != want:
+                raise o.error(f"a {shape} takes {want} sizes, got {len(fields['size'])}", "size")
+        size = fields.get("size") or tuple(float(x) for x in file_mesh.extents)
+        if file_mesh is not None and "size" not in fields:
+            for x in size:
+                in_range(x, "size", lambda m: o.error(f"the mesh's extent {m}", "file"))
+        if "mass" not in fields and "density" not in fields:
+            raise o.error("needs 'mass' or 'density'")
+        body = make_body(shape, size, 1.0, fields.get("com"), file_mesh)
+        mass = fields["mass"] if "mass" in fields else fields["density"] * float(body.mesh.volume)
+        body = make_body(shape, size, mass, fields.get("com"), file_mesh)
+        fixed = o.bool("fixed", False)
+        R = p = None
+        if o.has("pose"):
+            pr = o.sub("pose")
+            pr.only(("xyz", "rpy"), required=("xyz",))
+            p = np.array(pr.vector("xyz", 3, within="position"))
+            R = rpy_to_R(pr.vector("rpy", 3, within="angle")) if pr.has("rpy") else np.eye(3)
+        elif fixed:
+            raise o.error(f"fixed object '{name}' needs a pose: {{xyz: [x, y, z], rpy: [r, p, y]}}")
+        lift = None
+        if o.has("lift"):
+            lift = np.array(o.vector("lift", 3))
+            half = body.extents_m / 2 + 1e-9
+            if np.any(np.abs(lift) > half):
+                raise o.error(f"lift point {[float(v) for v in lift]} lies outside the object's extents "
+                              f"±{[round(float(h), 4) for h in half]}", "lift")
+        slot = None
+        if o.has("lift_depth"):
+            if lift is None:
+                raise o.error("'lift_depth' needs a 'lift' point", "lift_depth")
+            if shape != "box":
+                raise o.error(f"a slot ('lift_depth') needs a box load, not a {shape}",
+                              "lift_depth")
+            try:
+                slot = make_slot(size, lift, o.number("lift_depth", nonnegative=True))
+            except ValueError as exc:
+                raise o.error(str(exc), "lift_depth") from None
+        out.append(SceneObject(name, shape, tuple(size), float(mass), fixed, body, source,
+                               fields.get("file"), fields.get("friction"), R, p, lift,
+                               slot, line=o.marks.line(o.path)))
+    return _with_classes(out)
+
+
+def _with_classes(objs: list[SceneObject]) -> list[SceneObject]:
+    keys: dict[tuple, int] = {}
+    out = []
+    for i, o in enumerate(objs):
+        key = (o.shape, tuple(round(s, 9) for s in o.size), round(o.mass_kg, 9), o.fixed,
+               tuple(np.round(o.body.com_O, 9)), str(o.file), o.friction)
+        cid = keys.setdefault(key, i)
+        out.append(SceneObject(**{**o.__dict__, "class_id": cid}))
+    return out
+
+
+def _load_mesh(path: Path, o: Reader) -> trimesh.Trimesh:
+    try:
+        mesh = trimesh.load(str(path), force="mesh")
+    except Exception as exc:   # trimesh raises many types for unreadable files
+        raise o.error(f"cannot read mesh {path.name}: {exc}", "file") from None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        raise o.error(f"mesh {path.name} has no triangles", "file")
+    if not mesh.is_watertight:
+        raise o.error(f"mesh {path.name} is not watertight (its volume and mass are undefined)",
+                      "file")
+    return mesh
+
+
+def _goal(r: Reader, domain: Domain, robot: Robot | None, names: set[str],
+          fixed: set[str]) -> dict:
+    g = r.sub("goal")
+    g.only(tuple(domain.goal_keys), required=[k for k, v in domain.goal_keys.items() if v.required])
+    out: dict = {}
+    for k, spec in domain.goal_keys.items():
+        if k in g.data:
+            if spec.kind == "object":
+                v = g.str(k)
+                if v not in names:
+                    raise g.error(f"no object named '{v}'{did_you_mean(v, names)}", k)
+                out[k] = v
+            elif spec.kind == "number":
+                out[k] = g.number(k, positive=True, within="goal")
+            elif spec.kind == "reach":
+                t = g.sub(k)
+                t.only(("height", "at"), required=("height", "at"))
+                at = t.sub("at")
+                at.only(("x",), required=("x",))
+                out[k] = {"height": t.number("height", positive=True, within="length"),
+                          "at": {"x": at.number("x", within="position")}}
+            elif spec.kind == "span":
+                t = g.sub(k)
+                t.only(("from", "to"), required=("from", "to"))
+                for end in ("from", "to"):
+                    v = t.str(end)
+                    if v not in fixed:
+                        raise t.error(f"no fixed object named '{v}'{did_you_mean(v, fixed)}"
+                                      f" (a span runs between two fixed objects)", end)
+                if t.data["from"] == t.data["to"]:
+                    raise t.error("a span runs between two different objects", "to")
+                out[k] = {"from": t.data["from"], "to": t.data["to"]}
+            else:
+                out[k] = g.raw(k)
+        elif isinstance(spec.default, float):
+            out[k] = spec.default
+        elif spec.default:
+            head, _, key = spec.default.partition(".")
+            if head == "robot":
+                if robot is None:
+                    raise g.error(f"give '{k}' or a robot to take it from")
+                out[k] = {"max_hand_force": robot.max_hand_force_N}[key]
+    return out
+
+
+def load_any_input(path: Path, templates: Mapping[str, Any]) -> str:
+    """Validate a problem, domain, object or robot file by its format key; return its kind.
+    ``templates``: as for ``load_problem``."""
+    data, _ = load_yaml(path, InputError)
+    if isinstance(data, dict):
+        if "smplan" in data:
+            load_problem(path, templates)
+            return "problem"
+        if "smplan_domain" in data:
+            load_domain(path, templates)
+            return "domain"
+        if "smplan_object" in data:
+            load_entry(path)
+            return "object"
+        if "smplan_robot" in data:
+            load_robot(path)
+            return "robot"
+    raise InputError("not a smplan file: expected one of the keys smplan, smplan_domain, "
+                     "smplan_object, smplan_robot", file=str(path))

@@ -1,0 +1,601 @@
+"""A certificate that a lever node has no design: its lift-off conditions refuted over every
+placement of the lever, by interval branch and bound.
+
+A lever placed across its fulcrum's edge (``Model.place_across``) has three continuous
+degrees of freedom that its statics depend on: how far the edge lies from the lift point
+(``contact``), how far the lift point lies from the lever's tip (``bite``) and where the
+hand pushes (``hand_offset``). In the vertical plane through the lift point every force of
+the lift-off statics lies, and every moment is about an axis across it; there the
+conditions of ``lever_moment`` are a few closed-form expressions in those three numbers
+(below). Their interval enclosures over a box of the three refute the box when some
+condition fails everywhere in it; splitting what is not refuted, a node none of whose boxes
+survive has no design: the search's certificate "bound" (DESIGN §1, exit 10).
+
+What it proves and what it takes for granted: the conditions are those of the node's own
+model (the same numbers: ``_check`` compares the planar expressions with the model's
+residuals at sample points before any certificate is given, and gives none if they differ);
+inequalities are refuted when violated by more than the re-check's slack; the placement is
+the domain's (the lever square to the lift face, across the edge, centred on the lift point:
+sideways offsets change none of the in-plane statics). It applies where the load's pivot
+edge runs across that plane and the push is vertical; elsewhere it gives no certificate and
+the node's failure stays unproven.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+from scipy.spatial import ConvexHull
+
+from ..core.interval import Interval, atan2
+from ..core.tolerances import TOL
+from ..physics.mechanics import contact_friction, load_pivot
+from ..physics.shared_geometry import tip_over_angle
+
+# Boxes examined before giving up (no certificate): a node that survives that many is near
+# feasible, where a proof would cost more than it is worth. The shipped proofs take up to
+# 13 271 (the 400 kg example's stroke ends); a failing one run to the limit costs ~0.9 s
+# (9 s of the prism example's solve): 5 000 lost the 400 kg proof.
+MAX_BOXES = 20000
+BATCH = 4096
+# Sample placements at which the planar expressions are compared with the model's residuals.
+CHECK_POINTS = 64
+
+
+@dataclass(frozen=True)
+class Section:
+    """A lever node's statics in the vertical plane through the lift point A: coordinates
+    (h, z), h along the lift face's outward normal (towards the lever), origin at A's foot."""
+    z_A: float
+    dz: float                  # fulcrum edge height above A
+    t: float                   # lever thickness across its bottom face
+    L: float                   # lever length
+    P: tuple[float, float]     # the load's pivot
+    c_M: tuple[float, float]   # the load's centre of mass
+    m_M: float
+    m_L: float
+    m_f: float
+    g: float
+    mu_tip: float
+    mu_f: float
+    mu_g: float
+    fmax: float
+    G_f: tuple[float, float]   # fulcrum's centre of mass relative to the edge C
+    base: tuple[float, float]  # the fulcrum base's extent along h relative to C
+    hand_min: float            # least hand offset from the effort end
+    ranges: tuple[tuple[float, float], ...]   # contact, bite, hand offset
+    depth: float = 0.0         # the slot's depth (0: none)
+    face_h: float = 0.0        # the lift face's plane, along h
+    theta: float = 0.0         # the load's tilt at tip-over
+    # The fulcrum's outline in the plane (its convex polygon's corners but C), relative to C,
+    # and C's two neighbours on it: where the turning lever comes down on a face its pivot
+    # moves (``stroke._next_pivot``), first at one of those.
+    corners_f: tuple[tuple[float, float], ...] = ()
+    beside_f: tuple[tuple[float, float], ...] = ()
+
+
+def lift_off(s: Section, x_c, b, s_h, slip: float | None = None) -> dict[str, tuple]:
+    """The lift-off conditions as (g, slack) with ``g <= slack`` required (intervals over
+    boxes; numbers give points), in the units of the model's residuals, written as
+    ``mechanics.lever_statics`` computes them, reduced to the plane (2-D cross product
+    cr(u, v) = u_h v_z - u_z v_h). The friction at the tip opposes the lever's slide along
+    the load: its sign jumps where the slide changes direction, so a box that straddles
+    that is taken one ``slip`` at a time (+1, -1, 0), each with the condition that the slide
+    has that sign; None takes the sign of the slide (its interval hull on a box)."""
+    x_c, b, s_h = (Interval.of(v) for v in (x_c, b, s_h))
+    m_h, m_z = _underside_normal(s, x_c)
+    # The lever's axis (tip to effort end) and its top normal; A, C, G_L, H on it.
+    d_h, d_z = m_z, -m_h
+    A = (0.0, s.z_A)
+    C = (x_c, s.z_A + s.dz)
+    G = (A[0] + (s.L / 2 - b) * d_h - (s.t / 2) * m_h,
+         A[1] + (s.L / 2 - b) * d_z - (s.t / 2) * m_z)
+    H = (A[0] + (s.L - b - s_h) * d_h, A[1] + (s.L - b - s_h) * d_z)
+
+    def cr(u, v):
+        return u[0] * v[1] - u[1] * v[0]
+
+    def sub(u, v):
+        return (u[0] - v[0], u[1] - v[1])
+    AC = sub(A, C)
+    AP = (A[0] - s.P[0], A[1] - s.P[1])
+    v_L = (AC[1], -AC[0])                    # the lever turning about the edge, tip up
+    w_M = (-AP[1], AP[0])                    # the load turning about its pivot, A up
+    k = (v_L[0] * m_h + v_L[1] * m_z) / (w_M[0] * m_h + w_M[1] * m_z)
+    along = (v_L[0] - k * w_M[0]) * d_h + (v_L[1] - k * w_M[1]) * d_z
+    consistent = {}
+    if slip is None:
+        slip = along.sign()                  # the lever slides along its axis, one way
+    else:
+        # The slide has this sign (0: none): refuted where it surely has another.
+        g = {1.0: -along, -1.0: along, 0.0: along.abs()}[slip]
+        consistent = {"the tip's slide in that direction": (g, 0.0 if slip else 0.0)}
+        slip = Interval.of(slip)
+    p_h, p_z = m_h + s.mu_tip * slip * d_h, m_z + s.mu_tip * slip * d_z
+    tau_w = -(s.c_M[0] - s.P[0]) * s.m_M * s.g
+    tau_push = cr(AP, (p_h, p_z))
+    # Where the moment arms must be at least 0.01 (their conditions below), every design has
+    # them so: divide by the arms cut to that (constraint propagation; the part of a box
+    # that the cut removes is refuted by the arm's own condition). Without it, a box where an
+    # arm's range reaches 0 gives forces of any size and is never refuted.
+    arm = 0.01 - TOL.check_slack
+    N = -tau_w / tau_push.clip(lo=arm)
+    F_A = (N * p_h, N * p_z)
+    W_L = (0.0, -s.m_L * s.g)
+    u = (0.0, -1.0)
+    tau_hand = -cr(sub(H, C), u)
+    tau_rest = -cr(AC, (-F_A[0], -F_A[1])) - cr(sub(G, C), W_L)
+    F = -tau_rest / tau_hand.clip(lo=arm)
+    R = (F_A[0] - W_L[0] - F * u[0], F_A[1] - W_L[1] - F * u[1])
+    R_n = R[0] * m_h + R[1] * m_z
+    R_t = (R[0] * d_h + R[1] * d_z).abs()
+    # The fulcrum: the lever's push -R at C, its weight at G_f; the ground's reaction where
+    # its moment balances (the centre of pressure, along h), and its friction.
+    Fg = (-R[0], -R[1] - s.m_f * s.g)
+    G_f = (x_c + s.G_f[0], s.z_A + s.dz + s.G_f[1])
+    force = TOL.check_slack * s.fmax
+    # The ground's friction condition (below) needs the fulcrum pressed down by at least
+    # |F_h| / mu_g: cut the vertical load to that before dividing by it.
+    press = Fg[1].clip(hi=-(Fg[0].abs().lo - force) / s.mu_g)
+    cop = (cr(C, (-R[0], -R[1])) + cr(G_f, (0.0, -s.m_f * s.g))) / press
+    return {**consistent,
+        "tip force's arm about the pivot": (0.01 - tau_push, TOL.check_slack),
+        "push's arm about the fulcrum": (0.01 - tau_hand, TOL.check_slack),
+        "hand force": (F - s.fmax, force),
+        "hand force not negative": (-F, force),
+        "fulcrum normal force": (-R_n, force),
+        "fulcrum friction (lever slides)": (R_t - s.mu_f * R_n, force),
+        "fulcrum centre of pressure inside its base (near)": (x_c + s.base[0] - cop,
+                                                               TOL.check_slack),
+        "fulcrum centre of pressure inside its base (far)": (cop - x_c - s.base[1],
+                                                              TOL.check_slack),
+        "fulcrum ground friction (fulcrum slides)": (Fg[0].abs() + s.mu_g * Fg[1], force),
+    }
+
+
+def _touches(s: Section, x_c: Interval) -> tuple:
+    """Where the edge lies closer to the lift point than the lever is thick, no lever lies
+    on the edge under the point (the placement's contact, ``edge_on_face``, fails by the
+    difference): refuted past the re-check's contact tolerance."""
+    return (s.t - (x_c.square() + s.dz ** 2).sqrt(), TOL.contact_m)
+
+
+def _underside_normal(s: Section, x_c: Interval) -> tuple[Interval, Interval]:
+    """The lever's bottom-to-top normal m in the plane, as ``Model.place_across`` computes
+    it: at the angle of the edge-to-point direction less acos(t / rho). The direction's
+    angle is atan2(-dz, -contact), away from atan2's branch cut unless the edge is level
+    with the lift point (dz = 0), where it is pi itself (the same cos and sin as -pi)."""
+    rho = (x_c.square() + s.dz ** 2).sqrt()
+    turn = (s.t / rho).min(1.0).acos()
+    if s.dz != 0:
+        beta = atan2(Interval(np.full_like(x_c.lo, -s.dz)), -x_c) - turn
+    else:
+        beta = np.pi - turn
+    return beta.cos(), beta.sin()
+
+
+def _wrap(x: Interval) -> Interval:
+    """Angles into (-pi, pi]: exact where the interval does not straddle a branch point."""
+    k = np.floor((x.lo + np.pi) / (2 * np.pi))
+        # the same turn count at both ends: shift; else the whole circle
+    same = k == np.floor((x.hi + np.pi) / (2 * np.pi))
+    shift = -2 * np.pi * k
+    return Interval(np.where(same, x.lo + shift, -np.pi), np.where(same, x.hi + shift, np.pi))
+
+
+def stroke_end(s: Section, x_c, b, clearance: float) -> dict[str, tuple]:
+    """``lever_stroke``'s conditions (a load with a slot) and ``in_slot``'s and
+    ``above_ground``'s at lift-off, as (g, slack) with g <= slack required: at the load's
+    tip-over the lever, turned about the edge until its tip's top corner meets the tilted
+    ceiling — or, where it comes down on a face of the fulcrum first, about that face's far
+    corner from there (``stroke._next_pivot``) — still has that corner inside the slot and
+    every corner above the ground. Where it is not certain which of the two happens, a
+    condition is refuted only where it fails either way."""
+    x_c, b = Interval.of(x_c), Interval.of(b)
+    m_h, m_z, C, corners = _lever_in_plane(s, x_c, b)
+    X = corners[0]                                      # the tip's top corner
+    g1, phi1, cp, sp = _end(s, C, X, corners, clearance)
+    reach1 = g1["lever reaches the load at tip-over"]
+    # Per fulcrum corner: surely on the fulcrum's side at rest, surely on the lever's (a
+    # lever through the fulcrum: a corner it never comes down on, as stroke._next_pivot),
+    # and whether the turned lever keeps it on the far side surely, or surely not (a
+    # corner's side changes once per half turn: the rest and the turned end hold the whole
+    # way).
+    mt_h, mt_z = cp * m_h - sp * m_z, sp * m_h + cp * m_z
+    sure = reach1.hi <= 0            # about the edge all the way
+    passed = reach1.lo > 0           # surely not
+    for w in s.corners_f:
+        a = m_h * w[0] + m_z * w[1]
+        d1 = -(mt_h * w[0] + mt_z * w[1])
+        sure &= (a.lo > 0) | (d1.lo > 0)
+        passed |= (a.hi < 0) & (d1.hi < 0)
+    out = {"the lever touches the edge": _touches(s, x_c)}
+    need = np.flatnonzero(~np.atleast_1d(sure))
+    if len(need):
+        pick = lambda v: Interval(np.broadcast_to(v.lo, sure.shape)[need],  # noqa: E731
+                                  np.broadcast_to(v.hi, sure.shape)[need])
+        g_sw = _switched(s, pick(x_c), pick(b), clearance)
+    for k, v in g1.items():
+        lo = np.array(np.broadcast_to(v.lo, np.shape(sure)), float)
+        if len(need):
+            p_ = np.atleast_1d(passed)[need]
+            lo_n = np.atleast_1d(lo)[need]
+            lo_n = np.where(p_, g_sw[k], np.minimum(lo_n, g_sw[k]))
+            lo = np.atleast_1d(lo)
+            lo[need] = lo_n
+            lo = lo.reshape(np.shape(sure))
+        out[k] = (Interval(lo, np.maximum(lo, v.hi)), TOL.check_slack)
+    for i, Z in enumerate(corners):
+        out[f"lever corner {i} above the ground"] = (-Z[1], TOL.check_slack)
+        out[f"lever corner {i} no deeper than the slot"] = (s.face_h - s.depth - Z[0],
+                                                            TOL.check_slack)
+    out["tip under the slot's ceiling"] = (X[1] - s.z_A, TOL.check_slack)
+    return out
+
+
+def _lever_in_plane(s: Section, x_c: Interval, b: Interval):
+    """The lever at rest in the plane: its top normal m, the edge point C and its corners
+    (tip and effort end, top (through A) and bottom; the tip's top corner first)."""
+    m_h, m_z = _underside_normal(s, x_c)
+    d_h, d_z = m_z, -m_h
+    C = (x_c, s.z_A + s.dz)
+    corners = []
+    for along in (-b, s.L - b):
+        for across in (0.0, -s.t):
+            corners.append((along * d_h + across * m_h, s.z_A + along * d_z + across * m_z))
+    return m_h, m_z, C, corners
+
+
+def _end(s: Section, C, X, corners, clearance):
+    """The end-state conditions (g, with g <= slack required) with the lever's tip corner X
+    turned about C onto the ceiling at tip-over, and the turn, its cosine and sine."""
+    c, sn = np.cos(s.theta), np.sin(s.theta)
+    rot = lambda p: (s.P[0] + c * (p[0] - s.P[0]) - sn * (p[1] - s.P[1]),  # noqa: E731
+                     s.P[1] + sn * (p[0] - s.P[0]) + c * (p[1] - s.P[1]))
+    A1 = rot((0.0, s.z_A))
+    up = (-sn, c)                                       # the ceiling's normal at tip-over
+    h1 = (c, sn)                                        # the lift face's normal
+    face1 = rot((s.face_h, 0.0))
+    phi, reach = _turn_to_ceiling(C, X, up, A1)
+    cp, sp = phi.cos(), phi.sin()
+    turn = _turned(C, cp, sp)
+    Y = turn(X)
+    depth = -(h1[0] * (Y[0] - face1[0]) + h1[1] * (Y[1] - face1[1]))
+    g = {"lever reaches the load at tip-over": reach,
+         "tip corner inside the slot at tip-over": -depth,
+         "tip corner within the slot's depth at tip-over": depth - s.depth}
+    for i, Z in enumerate(corners):
+        g[f"lever corner {i} height at tip-over"] = clearance - turn(Z)[1]
+    return g, phi, cp, sp
+
+
+def _switched(s: Section, x_c: Interval, b: Interval, clearance) -> dict[str, np.ndarray]:
+    """The end-state conditions' lower bounds where the lever comes down on the fulcrum's
+    face at a corner W beside the edge first (the least turn at which the bottom face's line
+    reaches one) and turns on about W: the least over the corners that can be first, +inf
+    where none can be (or the lever's end went through the ground on the way), -inf where a
+    further corner is passed after W (not followed)."""
+    m_h, m_z, C, corners = _lever_in_plane(s, x_c, b)
+    X = corners[0]
+    # In the plane a positive turn lowers the tip: the tip rises (the hand goes down) at
+    # negative turns, and corner w is reached at the root of -(m_turned . w) in (-pi, 0).
+    cands = []
+    for w in s.beside_f:
+        a = m_h * w[0] + m_z * w[1]
+        cands.append((w, atan2(-a, m_h * w[1] - m_z * w[0]) - np.pi, ~(a.lo > 0)))
+    first = np.max([np.where(u, p.lo, -np.inf) for _, p, u in cands], axis=0)
+    g_sw: dict[str, np.ndarray] = {}
+    for w, phi_w, usable in cands:
+        possible = usable & (phi_w.hi >= first)
+        cw, sw_ = phi_w.cos(), phi_w.sin()
+        on = _turned(C, cw, sw_)
+        C2 = (C[0] + w[0], C[1] + w[1])
+        g2, _, cq, sq = _end(s, C2, on(X), [on(Z) for Z in corners], clearance)
+        # A corner surely under the ground by then went through it on the way: that stroke
+        # ends on the ground (``stroke.run`` fails it), the path is no design.
+        for Z in corners:
+            possible &= ~(on(Z)[1].hi < -1e-4)
+        mh2, mz2 = cw * m_h - sw_ * m_z, sw_ * m_h + cw * m_z
+        rest = [(v[0] - w[0], v[1] - w[1]) for v in s.corners_f
+                if abs(v[0] - w[0]) + abs(v[1] - w[1]) > 1e-9]
+        ok = _clear_of(rest, (0.0, 0.0), mh2, mz2, cq, sq)
+        for k, v in g2.items():
+            cur = g_sw.get(k, np.full(np.shape(first), np.inf))
+            g_sw[k] = np.where(possible, np.minimum(cur, np.where(ok, v.lo, -np.inf)), cur)
+    return g_sw
+
+
+def _turn_to_ceiling(C, X, up, A1):
+    """The turn about C nearest 0 that brings the lever's tip corner X onto the ceiling
+    through A1 with normal ``up`` (``stroke.solve_turn``), and how far from having one
+    (<= 0 when it has)."""
+    v = (X[0] - C[0], X[1] - C[1])
+    a = up[0] * v[0] + up[1] * v[1]
+    bb = up[1] * v[0] - up[0] * v[1]
+    target = up[0] * (A1[0] - C[0]) + up[1] * (A1[1] - C[1])
+    r = (a.square() + bb.square() + TOL.norm_eps ** 2).sqrt()
+    base = atan2(bb, a)
+    half = (target / r).max(-1.0).min(1.0).acos()
+    r1, r2 = _wrap(base + half), _wrap(base - half)
+    pick1 = r1.abs().hi < r2.abs().lo
+    pick2 = r2.abs().hi < r1.abs().lo
+    both = r1.hull(r2)
+    phi = Interval(np.where(pick1, r1.lo, np.where(pick2, r2.lo, both.lo)),
+                   np.where(pick1, r1.hi, np.where(pick2, r2.hi, both.hi)))
+    return phi, target.abs() - r
+
+
+def _turned(C, cp, sp):
+    """Points turned about C by the angle of cosine cp and sine sp."""
+    return lambda p: (C[0] + cp * (p[0] - C[0]) - sp * (p[1] - C[1]),
+                      C[1] + sp * (p[0] - C[0]) + cp * (p[1] - C[1]))
+
+
+def _clear_of(ws, origin, m_h, m_z, cp, sp) -> np.ndarray:
+    """Where (per box) the lever, its top normal m turned by the angle of cosine ``cp`` and
+    sine ``sp`` about ``origin``, certainly keeps every point of ``ws`` (relative to that
+    pivot) on the far side of its bottom face."""
+    mt_h, mt_z = cp * m_h - sp * m_z, sp * m_h + cp * m_z
+    clear = np.ones(np.shape(np.asarray(Interval.of(mt_h).lo)), bool)
+    for w_h, w_z in ws:
+        clear &= (-(mt_h * (w_h - origin[0]) + mt_z * (w_z - origin[1]))).lo > 0.0
+    return clear
+
+
+def section(model, args) -> tuple[Section, list[int]] | None:
+    """The node's ``Section`` from its model and the indices of its three variables, or
+    None where the planar reduction does not
+    apply (a lever not placed across its fulcrum, a push that is not vertical, a load whose
+    pivot edge does not run across the plane)."""
+    prob = model.problem
+    bottom, edge_f = args["lever_face"], args["edge"]
+    lever, fulc = prob.object(bottom.obj), prob.object(edge_f.obj)
+    load = prob.object(args["load"])
+    pl = model.placements.get(lever.name)
+    if pl is None or pl.kind != "across" or not load.fixed or not np.allclose(
+            np.asarray(args.get("push", (0, 0, -1)), float), (0, 0, -1)):
+        return None
+    names = [v.name for v in model.vars]
+    keys = ("contact", "bite", "hand_offset") if f"{lever.name}.hand_offset" in names else \
+        ("contact", "bite")
+    try:
+        idx = [names.index(f"{lever.name}.{k}") for k in keys]
+    except ValueError:
+        return None
+    A = load.R_WO @ np.asarray(args["lift"].p_O, float) + load.p_WO
+    face = load.body.faces[load.body.nearest_face(args["lift"].p_O)]
+    n_W = load.R_WO @ face.normal_O
+    h = np.array([n_W[0], n_W[1], 0.0]) / np.hypot(n_W[0], n_W[1])
+    P, e_P = load_pivot(load, A)
+    if abs(e_P @ h) > 1e-9 or abs(e_P[2]) > 1e-9:
+        return None
+    # The fulcrum's geometry relative to the edge, read off the model at one placement.
+    x0 = np.array([(v.lo + v.hi) / 2 for v in model.vars])
+    R_f, p_f = model.pose(fulc.name)
+    C = model.point_W(fulc.name, fulc.body.edges[edge_f.name].p0_O)
+    C1 = model.point_W(fulc.name, fulc.body.edges[edge_f.name].p1_O)
+    base = fulc.body.faces[model.placements[fulc.name].face]
+    V = ca.horzcat(*[model.point_W(fulc.name, v) for v in base.vertices_O])
+    G = model.point_W(fulc.name, fulc.body.com_O)
+    W = ca.horzcat(*[model.point_W(fulc.name, v)
+                     for v in fulc.body.mesh.convex_hull.vertices])
+    f = ca.Function("geom", [model.x], [(C + C1) / 2, G, V, C1 - C, W])
+    Cn, Gn, Vn, En, Wn = (np.array(v) for v in f(x0))
+    Cn, Gn, En = Cn.ravel(), Gn.ravel(), En.ravel()
+    if abs(En @ h) > 1e-9 * np.linalg.norm(En) or abs(En[2]) > 1e-9 * np.linalg.norm(En):
+        return None             # the edge does not run square across the plane
+    hc = lambda p: float(h @ (p - A))                      # noqa: E731
+    u = [hc(Vn[:, i]) - hc(Cn) for i in range(Vn.shape[1])]
+    mu = float(args.get("friction", prob.world.friction))
+    Lb = lever.body
+    t = float(Lb.extents_m[int(np.argmax(np.abs(Lb.faces[bottom.name].normal_O)))])
+    c_M = load.R_WO @ load.body.com_O + load.p_WO
+    # The ranges every design of the node lies in (not the variables' sampling boxes): the
+    # edge on the lift face's outer side (min_distance) and under the lever (edge_on_face:
+    # within its length of the lift point), the bite within the slot (in_slot), the hand on
+    # the effort half (lever_moment).
+    L = float(Lb.extents_m[Lb.long_axis])
+    gap = float(h @ (A - (load.R_WO @ face.center_O + load.p_WO)))
+    depth = load.slot.depth_m if load.slot is not None else float(args.get("bare_bite", 0.02))
+    hand_min = float(args.get("min_hand_offset", 0.05))
+    ranges = ((max(0.0, -gap), float(np.hypot(L, t))), (0.0, depth), (hand_min, L / 2))
+    theta = tip_over_angle(P, e_P, load.R_WO @ load.body.com_O + load.p_WO)
+    return Section(
+        z_A=float(A[2]), dz=float(Cn[2] - A[2]), t=t, L=float(Lb.extents_m[Lb.long_axis]),
+        P=(hc(P), float(P[2])), c_M=(hc(c_M), float(c_M[2])), m_M=load.mass_kg,
+        m_L=lever.mass_kg, m_f=fulc.mass_kg, g=prob.world.gravity_mps2,
+        mu_tip=contact_friction(prob, lever.name, load.name, mu),
+        mu_f=contact_friction(prob, lever.name, fulc.name, mu),
+        mu_g=fulc.friction if fulc.friction is not None else mu,
+        fmax=float(args.get("max_force", np.inf)),
+        G_f=(hc(Gn) - hc(Cn), float(Gn[2] - Cn[2])), base=(min(u), max(u)),
+        hand_min=hand_min, ranges=ranges[:len(idx)],
+        depth=load.slot.depth_m if load.slot is not None else 0.0, face_h=-gap,
+        theta=float(theta),
+        **_outline([(hc(Wn[:, i]) - hc(Cn), float(Wn[2, i] - Cn[2]))
+                    for i in range(Wn.shape[1])])), idx
+
+
+def _outline(ws) -> dict:
+    """``corners_f`` and ``beside_f`` of a Section from the fulcrum's corners in the plane
+    relative to the edge: the corners of their convex polygon (the edge's own projects to
+    the origin, a corner of it) but the origin, counter-clockwise, and the origin's two
+    neighbours."""
+    P = np.vstack([np.zeros((1, 2)), np.round(np.asarray(ws, float), 12)])
+    order = list(ConvexHull(P).vertices)
+    if 0 not in order:
+        return {}
+    k = order.index(0)
+    ring = order[k + 1:] + order[:k]
+    pts = [tuple(float(v) for v in P[i]) for i in ring]
+    return {"corners_f": tuple(pts), "beside_f": (pts[0], pts[-1])}
+
+
+def certify(model, args, deadline: float | None = None) -> str | None:
+    """A message proving the node infeasible by its lift-off conditions, or None (also when
+    the ``deadline`` passes first). ``args``: a ``lever_moment`` use of the node."""
+    got = section(model, args)
+    if got is None or len(got[1]) != 3 or not _check(model, *got):
+        return None
+    s = got[0]
+    return _refute(s, lambda *box, **kw: lift_off(s, *box, **kw),
+                   [{"slip": 1.0}, {"slip": -1.0}, {"slip": 0.0}],
+                   "no lever placement meets the lift-off conditions", "contact, bite and hand "
+                   "offset", deadline)
+
+
+def certify_stroke(model, args, deadline: float | None = None) -> str | None:
+    """A message proving the node infeasible by the stroke's end (``lever_stroke``, a load
+    with a slot) with the lever's lift-off placement (``in_slot``, ``above_ground``), or
+    None. ``args``: a ``lever_stroke`` use of the node."""
+    got = section(model, args)
+    if got is None or got[0].depth <= 0 or not _check_stroke(model, args, *got):
+        return None
+    s = got[0]
+    clearance = float(args.get("clearance", 0.02))
+    return _refute(s, lambda *box, **kw: stroke_end(s, *box[:2], clearance), [{}],
+                   "no lever placement reaches the tip-over still in the slot and above the "
+                   "ground", "contact and bite", deadline)
+
+
+def _refute(s: Section, conditions, cases, claim: str, dims: str,
+            deadline: float | None = None) -> str | None:
+    """Interval branch and bound over the section's ranges: refute every box (in every one
+    of ``cases``: a box is refuted when each case is), splitting the survivors; a message
+    when none survives, None when one's centre meets every condition (nothing to refute) or
+    the boxes run out (MAX_BOXES)."""
+    lo0 = np.array([r[0] for r in s.ranges])
+    hi0 = np.array([r[1] for r in s.ranges])
+    lo, hi = lo0[None], hi0[None]
+    seen = 0
+    counts: dict[str, int] = {}
+    while len(lo):
+        if seen + len(lo) > MAX_BOXES or (deadline is not None
+                                           and time.monotonic() > deadline):
+            return None
+        seen += len(lo)
+        box = [Interval(lo[:, i], hi[:, i]) for i in range(lo.shape[1])]
+        dead = np.ones(len(lo), bool)
+        for case in cases:
+            out = np.zeros(len(lo), bool)
+            for name, (g, slack) in conditions(*box, **case).items():
+                fail = ~out & (g.lo > slack)
+                counts[name] = counts.get(name, 0) + int(fail.sum())
+                out |= fail
+            dead &= out
+        lo, hi = lo[~dead], hi[~dead]
+        if not len(lo):
+            break
+        c = (lo + hi) / 2
+        point = conditions(*[c[:, i] for i in range(c.shape[1])])
+        if np.any(np.all([g.lo <= 0 for g, _ in point.values()], axis=0)):
+            return None       # a placement meets the conditions: nothing to refute
+        k = _split_axis(conditions, lo, hi)
+        rows = np.arange(len(lo))
+        mid = (lo[rows, k] + hi[rows, k]) / 2
+        lo2, hi1 = lo.copy(), hi.copy()
+        hi1[rows, k] = mid
+        lo2[rows, k] = mid
+        lo, hi = np.vstack([lo, lo2]), np.vstack([hi1, hi])
+    top = sorted(counts.items(), key=lambda kv: -kv[1])
+    why = ", ".join(f"{k} ({v})" for k, v in top if v)
+    return f"{claim} ({seen} boxes of {dims} refuted by: {why})"
+
+
+def _split_axis(conditions, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """For each box, the side to split: where the conditions change most across it (their
+    change over half the side at the box's centre, each relative to its own change over the
+    box), so that a box is cut where its enclosures are widest, not where it merely is
+    longest (near an upright lever the geometry turns fast with the contact and barely with
+    the hand: splitting the longest side instead took 20 000 boxes where this takes 100)."""
+    c = (lo + hi) / 2
+    n = lo.shape[1]
+    base = conditions(*[c[:, i] for i in range(n)])
+    moved = []
+    for i in range(n):
+        x = c.copy()
+        x[:, i] = hi[:, i]
+        moved.append(conditions(*[x[:, j] for j in range(n)]))
+    smear = np.zeros_like(lo)
+    for name, (g, _) in base.items():
+        with np.errstate(invalid="ignore"):          # -inf - -inf: a condition standing aside
+            dg = np.stack([np.abs(m[name][0].lo - g.lo) for m in moved], axis=1)
+        dg = np.where(np.isfinite(dg), dg, 1e300)
+        smear += dg / np.maximum(dg.max(axis=1, keepdims=True), 1e-300)
+    return np.argmax(smear, axis=1)
+
+
+def _check_stroke(model, args, s: Section, idx) -> bool:
+    """As ``_check``, for ``stroke_end``: the model's depth of the tip corner in the slot and
+    its lowest corner at tip-over, at sample placements."""
+    label = f"lever_stroke[{args['lever_face'].obj}]"
+    depth = [i for i, r in enumerate(model.residuals) if r.constraint == label
+             and r.what == "tip corner inside the slot at tip-over" and r.op == ">="]
+    heights = [i for i, r in enumerate(model.residuals) if r.constraint == label
+               and r.what.startswith("lever corner") and "tip-over" in r.what]
+    if not depth or not heights:
+        return False
+    reach = [i for i, r in enumerate(model.residuals) if r.constraint == label
+             and r.what == "lever cannot reach the load at tip-over"]
+    if not reach:
+        return False
+    f = ca.Function("chk", [model.x], [model.residuals[depth[0]].value,
+                                       ca.mmin(ca.vertcat(*[model.residuals[i].value
+                                                             for i in heights])),
+                                       model.residuals[reach[0]].value])
+    rng = np.random.default_rng(0)
+    lo = np.array([v.lo for v in model.vars])
+    hi = np.array([v.hi for v in model.vars])
+    X = lo + rng.random((CHECK_POINTS, len(lo))) * (hi - lo)
+    d_model, z_model, r_model = (np.array(v).ravel() for v in f.map(CHECK_POINTS)(X.T))
+    conds = stroke_end(s, X[:, idx[0]], X[:, idx[1]], 0.0)
+    r_mine = conds["lever reaches the load at tip-over"][0].lo
+    # Where the lever may come down on the fulcrum's face the planar conditions stand aside
+    # (-inf) and the model's pivot moves: compared only where it surely does not.
+    clear = np.isfinite(r_mine)
+    if not clear.any() or not np.allclose(r_mine[clear], r_model[clear], atol=1e-7):
+        return False
+    d_mine = -conds["tip corner inside the slot at tip-over"][0].lo
+    z_mine = -np.max([conds[f"lever corner {i} height at tip-over"][0].lo for i in range(4)],
+                     axis=0)
+    # The turned lever is compared where its turn exists (else both are fallback values).
+    use = clear & (r_mine < -1e-6)
+    return bool(np.allclose(d_mine[use], d_model[use], atol=1e-7) and
+                np.allclose(z_mine[use], z_model[use], atol=1e-7))
+
+
+def _check(model, s: Section, idx) -> bool:
+    """Whether the planar expressions give the model's own residual values (hand force, the
+    moment arms, the fulcrum's friction) at sample placements: a certificate is given only
+    for conditions it has been seen to reproduce."""
+    want = {"hand force": "hand force", "lever arm of the tip force about the load's pivot":
+            "tip force's arm about the pivot",
+            "lever arm of the push about the fulcrum": "push's arm about the fulcrum"}
+    rows = {}
+    for i, r in enumerate(model.residuals):
+        if r.constraint.startswith("lever_moment[") and r.what in want and r.op in (">=", "<="):
+            rows.setdefault(want[r.what], i)
+    if len(rows) < 3:
+        return False
+    f = ca.Function("chk", [model.x], [ca.vertcat(*[model.residuals[i].value
+                                                    for i in rows.values()])])
+    rng = np.random.default_rng(0)
+    lo = np.array([v.lo for v in model.vars])
+    hi = np.array([v.hi for v in model.vars])
+    X = lo + rng.random((CHECK_POINTS, len(lo))) * (hi - lo)
+    got = np.array(f.map(CHECK_POINTS)(X.T)).reshape(len(rows), CHECK_POINTS)
+    got = dict(zip(rows, got))
+    conds = lift_off(s, X[:, idx[0]], X[:, idx[1]], X[:, idx[2]])
+    arms = {k: 0.01 - conds[k][0].lo for k in ("tip force's arm about the pivot",
+                                               "push's arm about the fulcrum")}
+    for k, v in arms.items():
+        if not np.allclose(v, got[k], rtol=1e-6, atol=1e-9, equal_nan=True):
+            return False
+    # The forces are compared where the arms hold (see ``lift_off``).
+    use = (np.minimum(*arms.values()) >= 0.01) & np.isfinite(got["hand force"])
+    mine = conds["hand force"][0].lo[use] + s.fmax
+    want = got["hand force"][use]
+    return use.sum() >= 3 and bool(np.all(np.abs(mine - want) <= 1e-6 * np.maximum(
+        1.0, np.abs(want))))

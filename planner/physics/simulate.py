@@ -1,0 +1,310 @@
+"""The physics check of a lever plan in MuJoCo (DESIGN §5 "Physics check").
+
+The scene is rebuilt from the plan's numbers: the ground; the load, free, at its pose, with its
+slot cut out of its collision shape (``slot.Slot``) but the declared box's mass and inertia;
+the fulcrum and the lever, free, at their planned poses. The robot is not simulated: its push
+is a force along the planned direction at the planned hand point, fixed in the lever (the hand
+follows the lever down). The scene first settles without the push; the push then ramps up
+and is held. The load "tipped" when its tilt passes the tip-over angle the plan states. The
+simulated threshold force is found by bisection on the held force.
+
+Contact settings follow ENGINEERING.md (stiff, low-slip): elliptic cones, impratio 10, a 2 ms
+solref time constant, a 1 ms step. Frames, on request, are side views drawn with matplotlib
+from the simulated poses (no OpenGL context needed on a headless machine).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+import trimesh
+
+from ..core.geometry import R_to_quat
+from ..inputs.catalog import make_mesh
+from ..inputs.slot import make_slot
+from .shared_geometry import tip_over_angle
+
+TIMESTEP = 1e-3
+SETTLE_S = 0.5
+# The push: the hand point is driven along the push direction at PUSH_SPEED by a stiff PD
+# servo whose force is capped at the force under test, so the push is quasi-static (a held
+# force would throw the load through the stroke's hard part on momentum gained in its easy
+# part, and find a threshold below what a slow robot needs). It goes on for the planned
+# stroke.s length twice over and 0.1 m more, plus HOLD_S.
+PUSH_SPEED = 0.05        # m/s
+SERVO_KP = 2.0e4         # N/m
+SERVO_KD = 1.0e3         # N·s/m
+HOLD_S = 1.0
+# A tilt this far past the tip-over angle means the load went over (it then falls freely).
+TIPPED_PAST_RAD = 0.05
+BISECTION_STEPS = 10
+
+
+@dataclass
+class Run:
+    force_N: float
+    tipped: bool
+    max_tilt_rad: float
+    frames: list = field(default_factory=list)      # (t, {body: (R, p)}) when recorded
+
+
+def _geoms(name: str, spec: dict, friction: float) -> str:
+    mu = spec.get("friction", friction)
+    fr = f'friction="{mu} 0.005 0.0001"'
+    if spec["shape"] == "box" and spec.get("lift_depth"):
+        slot = make_slot(spec["size"], spec["lift"], spec["lift_depth"])
+        return "".join(f'<geom type="box" size="{_v(np.asarray(s) / 2)}" pos="{_v(c)}" {fr}/>'
+                       for c, s in slot.parts)
+    if spec["shape"] == "box":
+        return f'<geom type="box" size="{_v(np.asarray(spec["size"]) / 2)}" {fr}/>'
+    return f'<geom type="mesh" mesh="{name}_mesh" {fr}/>'
+
+
+def _v(a) -> str:
+    return " ".join(f"{float(x):.9g}" for x in np.ravel(a))
+
+
+def build_xml(plan: dict, static_fixed: bool = False, extra: list[dict] = ()) -> str:
+    """The plan's scene as MJCF. ``static_fixed``: fixed objects are part of the world (a
+    wall, a platform) rather than free bodies (a lever's load); ``extra``: more free boxes
+    ({name, size, mass, position}), such as test vehicles."""
+    scene = plan["scene"]
+    design = plan["design"]["objects"]
+    mu = scene["friction"]
+    assets, bodies = [], []
+    used = [n for n, s in scene["objects"].items() if s.get("fixed") or n in design]
+    for name in used:
+        spec = scene["objects"][name]
+        pose = spec if spec.get("fixed") else design[name]
+        mesh = make_mesh(spec["shape"], spec["size"], trimesh.load(spec["file"], force="mesh")
+                         if spec["shape"] == "mesh" else None)
+        if spec["shape"] != "box":
+            assets.append(f'<mesh name="{name}_mesh" vertex="{_v(mesh.convex_hull.vertices)}"/>')
+        if static_fixed and spec.get("fixed"):
+            bodies.append(f'<body name="{name}" pos="{_v(pose["position"])}" '
+                          f'quat="{_v(pose["quaternion_wxyz"])}">{_geoms(name, spec, mu)}</body>')
+            continue
+        m = spec["mass_kg"]
+        I = np.asarray(mesh.moment_inertia) * (m / float(mesh.mass))
+        full = _v([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
+        bodies.append(
+            f'<body name="{name}" pos="{_v(pose["position"])}" '
+            f'quat="{_v(pose["quaternion_wxyz"])}">'
+            f'<freejoint/><inertial pos="{_v(spec["com"])}" mass="{m}" fullinertia="{full}"/>'
+            f'{_geoms(name, spec, mu)}</body>')
+    for e in extra:
+        bodies.append(
+            f'<body name="{e["name"]}" pos="{_v(e["position"])}" '
+            f'quat="{_v(e.get("quaternion_wxyz", [1, 0, 0, 0]))}"><freejoint/>'
+            f'<geom type="box" size="{_v(np.asarray(e["size"]) / 2)}" mass="{e["mass"]}" '
+            f'friction="{mu} 0.005 0.0001"/></body>')
+    return (f'<mujoco model="smplan"><compiler angle="radian"/>'
+            f'<option timestep="{TIMESTEP}" gravity="0 0 {-scene["gravity"]}" cone="elliptic" '
+            f'impratio="10" integrator="implicitfast"/>'
+            f'<default><geom solref="0.002 1" condim="4"/></default>'
+            f'<asset>{"".join(assets)}</asset><worldbody>'
+            f'<geom name="ground" type="plane" size="20 20 0.1" friction="{mu} 0.005 0.0001"/>'
+            f'{"".join(bodies)}</worldbody></mujoco>')
+
+
+class LeverSim:
+    """One plan's scene, reset and pushed with a given force as many times as asked."""
+
+    def __init__(self, plan: dict):
+        self.plan = plan
+        self.model = mujoco.MjModel.from_xml_string(build_xml(plan))
+        self.data = mujoco.MjData(self.model)
+        lever = next(n for n, o in plan["design"]["objects"].items() if o["role"] == "lever")
+        self.load = next(n for n, s in plan["scene"]["objects"].items() if s.get("fixed"))
+        mech = plan["mechanics"]
+        self.lever_id = self.model.body(lever).id
+        self.load_id = self.model.body(self.load).id
+        o = plan["design"]["objects"][lever]
+        R = _quat_R(o["quaternion_wxyz"])
+        self.hand_L = R.T @ (np.array(mech["hand_point"]) - np.array(o["position"]))
+        self.u = np.array(mech["push_direction"], float)
+        st = mech.get("stroke") or {}
+        self.tilt_needed = float(st.get("tilt_needed_rad") or _tip_over(plan, self.load))
+        self.names = [self.model.body(i).name for i in range(1, self.model.nbody)]
+        self.stroke_m = float(st.get("stroke_m") or 0.3)
+
+    def run(self, force_N: float, record: int = 0) -> Run:
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        mujoco.mj_forward(m, d)
+        z0 = d.xmat[self.load_id].reshape(3, 3)[:, 2].copy()
+        n_settle = int(SETTLE_S / TIMESTEP)
+        push_s = (2.0 * self.stroke_m + 0.1) / PUSH_SPEED
+        n_total = n_settle + int((push_s + HOLD_S) / TIMESTEP)
+        every = int(0.05 / TIMESTEP) if record else 0        # 20 frames a second, thinned below
+        tipped_at = None
+        out = Run(force_N, False, 0.0)
+        start = None
+        jac = np.zeros((3, m.nv))
+        for k in range(n_total):
+            d.qfrc_applied[:] = 0.0
+            R = d.xmat[self.lever_id].reshape(3, 3)
+            point = d.xpos[self.lever_id] + R @ self.hand_L
+            if k >= n_settle:
+                if start is None:
+                    start = point @ self.u
+                mujoco.mj_jac(m, d, jac, None, point, self.lever_id)
+                s, v = point @ self.u - start, float(self.u @ (jac @ d.qvel))
+                target = min((k - n_settle) * TIMESTEP, push_s) * PUSH_SPEED
+                F = float(np.clip(SERVO_KP * (target - s) - SERVO_KD * v, 0.0, force_N))
+                mujoco.mj_applyFT(m, d, F * self.u, np.zeros(3), point, self.lever_id,
+                                  d.qfrc_applied)
+            mujoco.mj_step(m, d)
+            z = d.xmat[self.load_id].reshape(3, 3)[:, 2]
+            tilt = float(np.arccos(np.clip(z @ z0, -1.0, 1.0)))
+            out.max_tilt_rad = max(out.max_tilt_rad, tilt)
+            if every and k % every == 0:
+                out.frames.append((k * TIMESTEP, self.poses()))
+            if tilt > self.tilt_needed + TIPPED_PAST_RAD and not out.tipped:
+                out.tipped, tipped_at = True, k
+            if out.tipped and (not record or k > tipped_at + int(1.0 / TIMESTEP)):
+                break                        # recording: one second of the fall, then stop
+        if record and len(out.frames) > record:
+            pick = np.linspace(0, len(out.frames) - 1, record).round().astype(int)
+            out.frames = [out.frames[i] for i in pick]
+        return out
+
+    def poses(self) -> dict:
+        d = self.data
+        return {n: (d.xmat[i + 1].reshape(3, 3).copy(), d.xpos[i + 1].copy())
+                for i, n in enumerate(self.names)}
+
+    def threshold(self, hi_N: float) -> float | None:
+        """The smallest held force that tips the load (bisection to 0.1 % of ``hi_N``), or None
+        if even 3x ``hi_N`` does not."""
+        hi = hi_N
+        while not self.run(hi).tipped:
+            hi *= 1.5
+            if hi > 3 * hi_N:
+                return None
+        lo = 0.0
+        if self.run(lo).tipped:
+            return 0.0
+        for _ in range(BISECTION_STEPS):
+            mid = (lo + hi) / 2
+            lo, hi = (lo, mid) if self.run(mid).tipped else (mid, hi)
+        return hi
+
+
+def _quat_R(q) -> np.ndarray:
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, np.asarray(q, float))
+    return R.reshape(3, 3)
+
+
+def _tip_over(plan: dict, load: str) -> float:
+    mech = plan["mechanics"]
+    spec = plan["scene"]["objects"][load]
+    c = _quat_R(spec["quaternion_wxyz"]) @ np.array(spec["com"]) + np.array(spec["position"])
+    return tip_over_angle(np.array(mech["pivot_point"]), np.array(mech["pivot_axis"]), c)
+
+
+def planned_force(plan: dict) -> float:
+    """The force the plan tells the robot to push with: the stroke's peak, else lift-off's."""
+    mech = plan["mechanics"]
+    st = mech.get("stroke") or {}
+    return float(st.get("peak_hand_force_N") or mech["hand_force_N"])
+
+
+def simulate(plan: dict, bisect: bool = True, n_frames: int = 0) -> tuple[dict, list]:
+    """Run the planned push; report whether the load tipped, the simulated threshold force and
+    the predicted one. Returns the report and ``n_frames`` poses of the planned push, (time,
+    {body: (R, p)}), for the caller to draw (``render.render_sim_frames``)."""
+    if plan.get("status") != "solved" or not plan.get("mechanics"):
+        raise ValueError("simulate needs a solved lever plan")
+    sim = LeverSim(plan)
+    F = planned_force(plan)
+    at_plan = sim.run(F, record=n_frames)
+    less = sim.run(0.85 * F)
+    out = {"load": sim.load, "tilt_needed_rad": sim.tilt_needed, "planned_force_N": F,
+           "tipped_with_planned_force": at_plan.tipped,
+           "max_tilt_with_planned_force_rad": at_plan.max_tilt_rad,
+           "tipped_with_85_percent": less.tipped,
+           "predicted_initial_force_N": plan["mechanics"]["hand_force_N"]}
+    if bisect:
+        thr = sim.threshold(F)
+        out["simulated_threshold_N"] = thr
+        out["prediction_error"] = None if not thr else (F - thr) / thr
+    return out, at_plan.frames
+
+
+# --- structures: does it stand? ------------------------------------------------------------
+
+STAND_S = 2.0
+# "Stood still": no object (test vehicles included) moved more than this from where it was
+# placed, nor turned more than STILL_RAD. The contacts' softness sinks a box a fraction of a
+# millimetre under load; a box that slides or tips moves centimetres within the 2 s.
+STILL_M = 5e-3
+STILL_RAD = 0.02
+VEHICLE_SIZE = (0.25, 0.25, 0.1)      # the test vehicle's box, shrunk to fit a small tread
+VEHICLE_FILL = 0.8
+
+
+def vehicles(plan: dict) -> list[dict]:
+    """A test vehicle (a box of ``structure.vehicle_mass_kg``) resting on each tread's
+    exposed part (stairs) or on the middle of the plank (ramp, bridge)."""
+    st = plan.get("structure") or {}
+    m = float(st.get("vehicle_mass_kg") or 0.0)
+    if m <= 0:
+        return []
+    out = []
+    for k, spot in enumerate(st.get("vehicle_spots") or []):
+        sx = min(VEHICLE_SIZE[0], VEHICLE_FILL * spot["depth_m"])
+        sy = min(VEHICLE_SIZE[1], VEHICLE_FILL * spot["width_m"])
+        c = np.asarray(spot["point"], float)
+        R = np.asarray(spot.get("axes", np.eye(3)), float).T      # columns: along, across, up
+        out.append({"name": f"vehicle{k}", "size": [sx, sy, VEHICLE_SIZE[2]], "mass": m,
+                    "position": (c + R[:, 2] * (VEHICLE_SIZE[2] / 2 + 1e-4)).tolist(),
+                    "quaternion_wxyz": R_to_quat(R).tolist()})
+    return out
+
+
+def simulate_structure(plan: dict, n_frames: int = 0,
+                       duration_s: float = STAND_S) -> tuple[dict, list]:
+    """Build the design in MuJoCo with the fixed objects as part of the world and a test
+    vehicle on each tread (``vehicles``), run ``duration_s`` from rest, and report whether it
+    stood still. Returns the report and ``n_frames`` poses over the run, (time, {body:
+    (R, p)}), for the caller to draw (``render.render_sim_frames``)."""
+    if plan.get("status") != "solved" or not plan.get("structure"):
+        raise ValueError("simulate_structure needs a solved stairs, ramp or bridge plan")
+    extra = vehicles(plan)
+    model = mujoco.MjModel.from_xml_string(build_xml(plan, static_fixed=True, extra=extra))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    free = [i for i in range(1, model.nbody) if model.body_jntnum[i] > 0]
+    names = [model.body(i).name for i in free]
+    p0 = {i: data.xpos[i].copy() for i in free}
+    R0 = {i: data.xmat[i].reshape(3, 3).copy() for i in free}
+    moved = dict.fromkeys(names, 0.0)
+    turned = dict.fromkeys(names, 0.0)
+    n = int(duration_s / TIMESTEP)
+    every = max(1, n // max(1, n_frames - 1)) if n_frames else 0
+    recorded = []
+    for k in range(n + 1):
+        if k:
+            mujoco.mj_step(model, data)
+        for i, name in zip(free, names):
+            moved[name] = max(moved[name], float(np.linalg.norm(data.xpos[i] - p0[i])))
+            dR = R0[i].T @ data.xmat[i].reshape(3, 3)
+            turned[name] = max(turned[name], float(np.arccos(np.clip(
+                (np.trace(dR) - 1) / 2, -1.0, 1.0))))
+        if every and k % every == 0:
+            recorded.append((k * TIMESTEP, {model.body(i).name: (
+                data.xmat[i].reshape(3, 3).copy(), data.xpos[i].copy())
+                for i in range(1, model.nbody)}))
+    worst = max(names, key=lambda nm: moved[nm] / STILL_M + turned[nm] / STILL_RAD)
+    stood = all(moved[nm] <= STILL_M and turned[nm] <= STILL_RAD for nm in names)
+    out = {"kind": plan["structure"]["kind"], "duration_s": duration_s, "stood": stood,
+           "vehicle_mass_kg": plan["structure"].get("vehicle_mass_kg"),
+           "vehicles": len(extra), "max_displacement_m": max(moved.values()),
+           "max_rotation_rad": max(turned.values()), "worst_object": worst,
+           "still_limits": {"displacement_m": STILL_M, "rotation_rad": STILL_RAD},
+           "objects": {nm: {"displacement_m": moved[nm], "rotation_rad": turned[nm]}
+                       for nm in names}}
+    return out, recorded

@@ -1,0 +1,739 @@
+"""Feasibility of one node: the residual vector r(x) of its constraints, driven to zero by
+Levenberg–Marquardt (``lm.py``; scipy's MINPACK only for the naive baseline) with CasADi's
+exact Jacobian, from a warm start and seeded random restarts (seed 002, eq. 1 and
+Algorithm 1 lines 7–9).
+
+ENGINEERING.md measured LM as reliable (100 % on its toy problem) at ~1.7 ms a solve with
+MINPACK when r and J come from one CasADi Function evaluated once per x, which is what
+``_Compiled`` does; ``lm.py`` says why smplan's own LM replaced MINPACK.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+import zlib
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import least_squares, linprog
+from scipy.stats import qmc
+
+from ..core.lm import levenberg_marquardt
+from ..core.tolerances import TOL, Tolerances
+from ..model.continuous import Model, Residual
+
+
+@dataclass(frozen=True)
+class Worst:
+    """The condition farthest from being met at a node's best point."""
+    residual: Residual
+    value: float
+
+    @property
+    def message(self) -> str:
+        return self.residual.describe(self.value)
+
+    @property
+    def violation(self) -> float:
+        return self.residual.violation(self.value)
+
+
+class Refusal:
+    """What ``accept`` returns to refuse a design: false, with the reason."""
+
+    def __init__(self, reason: str):
+        self.reason = reason
+
+    def __bool__(self) -> bool:
+        return False
+
+
+@dataclass
+class SolveResult:
+    feasible: bool
+    x: np.ndarray | None           # the best point found (feasible or not)
+    E: float                       # its total squared scaled violation
+    restarts: int                  # LM runs
+    seed: int | None               # the seed of the candidates that produced x
+    seeds: list[int] = field(default_factory=list)
+    worst: Worst | None = None     # set at once for the LP and constants; else see diagnose()
+    timed_out: bool = False
+    refusal: str | None = None      # why the re-check refused the last design that met r(x)=0
+    method: str = "lm"              # lm | lp (solve_linear) | constant (a constant failed)
+    # What proves the node infeasible, when something does: "constant" (a condition decided
+    # by the discrete choices fails), "lp" (HiGHS: the linear program has no solution). None
+    # when its restarts merely failed, or the re-check refused what they found: evidence,
+    # not proof.
+    certificate: str | None = None
+    alternatives: list = field(default_factory=list)   # other designs found (``collect``)
+    _diagnosis: object = field(default=None, repr=False)
+
+    def diagnose(self) -> Worst | None:
+        """The condition the node cannot meet, computed on demand (a search that ends with a
+        design never asks): see ``_Diagnosis``."""
+        if self.worst is None and self._diagnosis is not None:
+            self.worst = self._diagnosis()
+            self._diagnosis = None
+        return self.worst
+
+
+# LM evaluations allowed per variable: converging runs of the lever examples need under 10
+# per variable; the rest are stalled runs better spent on another start.
+MAX_EVALS_PER_VAR = 30
+# LM results are snapped to a grid of this fraction of each variable's range. scipy's MINPACK
+# (C, self-contained) returns results that differ in the last bits with the process's heap
+# layout: 300 identical calls under allocation churn gave 2 distinct answers 5.6e-16 apart;
+# an ill-conditioned node's answer varied by 2e-9 of its range. Left alone, that noise
+# decided between restarts of equal E and, about once in eight solves, led the search to
+# another design. On a 1e-7 grid (0.5 µm on a 5 m range) such answers coincide unless they
+# straddle a grid line, and every later step (E, the re-check, FCL) is deterministic in x.
+SNAP_FRACTION = 1e-7
+# A design that meets its constraints but fails the independent re-check earns its node
+# REFUSED_EXTRA more LM runs, up to REFUSED_RESTARTS_FACTOR times its own on top of them: the
+# whole stroke and the robot following it are checked only there (see README).
+REFUSED_EXTRA = 3
+REFUSED_RESTARTS_FACTOR = 3
+# Weight of the parent's constraints in a failed node's diagnosis solve.
+DIAGNOSIS_WEIGHT = 100.0
+# Candidate starts scored per LM run: LM runs from the best of them (lowest E), so a restart
+# starts where the constraints are nearly met rather than anywhere in the box. Scoring costs
+# one batched CasADi call (a few ns per operation and point); an LM run costs hundreds of
+# single calls plus Python per iteration.
+CANDIDATES_PER_VAR = 96
+MIN_CANDIDATES = 512            # a power of two (Sobol); a small box is still sampled densely
+MAX_CANDIDATES = 4096
+BATCH_ROWS = 512                # candidates evaluated at once, between looks at the deadline
+# Two starts closer than this (in units of each variable's range, max norm) are one basin:
+# the next start is the best candidate at least this far from every start already run.
+MIN_START_SEPARATION = 0.05
+
+
+class _Compiled:
+    """r(x) and J(x) from one CasADi Function call, cached per x (scipy asks for them apart).
+    Evaluated through ``Function.buffer()`` into preallocated numpy arrays, which avoids the
+    per-call DM conversions (half the time of a plain call in ENGINEERING.md's measurement).
+    ``batch`` scores many points with one call of the residuals mapped over them."""
+
+    def __init__(self, model: Model, params: list[ca.SX] | None = None):
+        """``params``: symbols the residuals depend on besides the model's variables, held at
+        values set with ``set_params`` (a part of a node solved with the rest held)."""
+        x = model.x
+        p = ca.vertcat(*params) if params else ca.SX(0, 1)
+        r = ca.vertcat(*[res.expr() for res in model.residuals])
+        self.n, self.m = x.numel(), r.numel()
+        span = np.array([v.hi - v.lo for v in model.vars], dtype=float)
+        # A power-of-two grid ~SNAP_FRACTION of each variable's range (see ``_lm``).
+        self.grid = np.exp2(np.floor(np.log2(np.maximum(span, 1e-6) * SNAP_FRACTION)))
+        self.f = ca.Function("rj", [x, p], [r, ca.densify(ca.jacobian(r, x))])
+        self._r = ca.Function("r", [x, p], [r])
+        self._maps: dict[int, ca.Function] = {}
+        self._values = ca.Function("values", [x, p], [ca.vertcat(*[res.value for res in
+                                                                   model.residuals])])
+        self.w = np.ones(self.m)
+        self._xbuf = np.zeros(self.n)
+        self._pbuf = np.zeros(p.numel())
+        self._rbuf = np.zeros(self.m)
+        self._Jbuf = np.zeros(self.m * self.n)          # column-major, as CasADi stores it
+        self._buf, self._run = self.f.buffer()
+        self._buf.set_arg(0, memoryview(self._xbuf))
+        self._buf.set_arg(1, memoryview(self._pbuf))
+        self._buf.set_res(0, memoryview(self._rbuf))
+        self._buf.set_res(1, memoryview(self._Jbuf))
+        self._x = None
+        self.calls = 0
+        pad = max(0, self.n - self.m)                   # MINPACK's LM (the baseline) needs m >= n
+        self._r_out = np.zeros(self.m + pad)
+        self._J_out = np.zeros((self.m + pad, self.n))
+
+    def set_params(self, values) -> None:
+        self._pbuf[:] = values
+        self._x = None
+
+    def values(self, x):
+        return self._values(x, self._pbuf)
+
+    def weighted(self, w: np.ndarray) -> "_Compiled":
+        """The same residuals, each multiplied by its weight (the diagnosis solves): the
+        CasADi Function is shared, the weights are applied to its numbers."""
+        out = object.__new__(_Compiled)
+        out.__dict__.update(self.__dict__)
+        out.w = np.asarray(w, float)
+        out._x = None
+        out._r_out, out._J_out = self._r_out.copy(), self._J_out.copy()
+        return out
+
+    def _eval(self, x):
+        if self._x is None or not np.array_equal(x, self._x):
+            self._xbuf[:] = x
+            self._run()
+            self._x = x.copy()
+            self._r_out[: self.m] = self._rbuf * self.w
+            self._J_out[: self.m] = self._Jbuf.reshape(self.n, self.m).T * self.w[:, None]
+            self.calls += 1
+
+    def r(self, x):
+        self._eval(x)
+        return self._r_out.copy()
+
+    def J(self, x):
+        self._eval(x)
+        return self._J_out.copy()
+
+    def batch_E(self, X: np.ndarray, deadline: float | None = None) -> np.ndarray:
+        """E (sum of squared residuals) at each row of X (k, n); inf where not finite, and
+        for the rows not reached by the ``deadline`` (evaluated BATCH_ROWS at a time: 4096
+        candidates of a robot's model took ~1 s, which ``--timeout`` overran)."""
+        E = np.full(len(X), np.inf)
+        for i in range(0, len(X), BATCH_ROWS):
+            if deadline is not None and i and time.monotonic() > deadline:
+                break
+            chunk = X[i:i + BATCH_ROWS]
+            k = len(chunk)
+            if k not in self._maps:
+                self._maps[k] = self._r.map(k, [False, True], [False])   # params shared
+            R = np.array(self._maps[k](chunk.T, self._pbuf)).reshape(self.m, k) * self.w[:, None]
+            with np.errstate(over="ignore", invalid="ignore"):
+                e = np.sum(R * R, axis=0)
+            e[~np.isfinite(e)] = np.inf
+            E[i:i + k] = e
+        return E
+
+
+# How far inside its limit the robust pass of a design (``robust_model``) aims each
+# inequality: lengths (m), and forces as a fraction of their scale (the force limit's tenth).
+ROBUST_MARGIN_M = 0.005
+ROBUST_MARGIN_SCALE = 0.2
+
+
+def push_inside(model: Model, x: np.ndarray, tol: Tolerances = TOL) -> np.ndarray:
+    """A design moved inside its conditions where it can be, from one on their edge: one LM
+    run on the model with every inequality's margin raised to ROBUST_MARGIN_M (lengths) or
+    ROBUST_MARGIN_SCALE of its scale (other units), whose least-squares compromise is kept if
+    it still meets the model's own conditions. The conditions the design stage samples (the
+    stroke's every sixth step) then hold between the samples too, where the re-check looks
+    (measured: most of the 100 kg example's refusals were a centre of pressure a few
+    millimetres out between samples)."""
+    robust = getattr(model, "_robust", None)
+    if robust is None:
+        robust = model.child()
+        robust.residuals = [dataclasses.replace(
+            r, margin=max(r.margin, ROBUST_MARGIN_M if r.unit == "m"
+                          else ROBUST_MARGIN_SCALE * r.scale)) if r.op != "==" else r
+            for r in model.residuals]
+        model._robust = robust
+    x_r, _ = _lm(compiled(robust), x)
+    r = compiled(model).r(x_r)
+    return x_r if np.all(np.isfinite(r)) and math.fsum(r * r) <= tol.feasible_E else x
+
+
+def compiled(model: Model) -> _Compiled:
+    """The model's compiled residuals, built once per model (a node solved in stages, or
+    tried with several designs, asks again)."""
+    c = getattr(model, "_compiled", None)
+    if c is None or c.m != len(model.residuals) or c.n != len(model.vars):
+        c = _Compiled(model)
+        model._compiled = c
+    return c
+
+
+def restart_seed(problem_seed: int, node_key: str, k: int) -> int:
+    """A restart's seed depends only on the problem seed, the node and the restart index, so a
+    node gets the same starts whatever order the search reaches it in."""
+    ss = np.random.SeedSequence(entropy=problem_seed,
+                                spawn_key=(zlib.crc32(node_key.encode()), k + 1))
+    return int(ss.generate_state(1)[0])
+
+
+def sample(model: Model, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.array([rng.uniform(v.lo, v.hi) for v in model.vars])
+
+
+# Relative sizes of the perturbations of the warm start in the candidate pool.
+LOCAL_SCALES = (0.02, 0.05, 0.1, 0.2, 0.4)
+
+
+def candidates(model: Model, seed: int, warm: dict[str, float] | None, count: int
+               ) -> np.ndarray:
+    """``count`` candidate starts (rows), drawn with one seeded generator: half spread over
+    the variables' sampling box (a scrambled Sobol sequence: a thin feasible region is hit
+    as often by every seed, where independent uniform draws leave gaps); with a warm start
+    (the parent's solution, by variable name), the warm point itself, a quarter with the
+    parent's values and the new variables drawn (the parent's design is often nearly
+    right), and a quarter with the parent's values perturbed by a growing fraction of each
+    range (which keeps the search from depending on the parent's particular solution)."""
+    rng = np.random.default_rng(seed)
+    lo = np.array([v.lo for v in model.vars])
+    hi = np.array([v.hi for v in model.vars])
+    n = len(lo)
+    m = int(np.ceil(np.log2(max(count, 2))))
+    spread = qmc.Sobol(n, scramble=True, seed=rng).random_base2(m)[:count]
+    X = lo + spread * (hi - lo)
+    if warm:
+        known = np.array([v.name in warm for v in model.vars])
+        x_w = np.array([warm.get(v.name, 0.0) for v in model.vars])
+        quarter = count // 4
+        cond = X[count // 2: count // 2 + quarter]
+        cond[:, known] = x_w[known]
+        pert = X[count // 2 + quarter:]
+        scale = np.array(LOCAL_SCALES)[rng.integers(0, len(LOCAL_SCALES), len(pert))]
+        pert[:, known] = x_w[known] + rng.normal(0.0, 1.0, (len(pert), known.sum())) * \
+            scale[:, None] * (hi - lo)[known]
+        if known.all():
+            X[-1] = x_w
+    return X
+
+
+def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
+               warm: dict[str, float] | None = None, deadline: float | None = None,
+               tol: Tolerances = TOL, accept=None, inherited: int = 0,
+               finite_differences: bool = False, linear: bool = True,
+               scored: bool = True, by_parts: bool = False, parts_only: bool = False,
+               collect: int = 1, hint: dict[str, float] | None = None) -> SolveResult:
+    """LM runs from the best of many scored candidate starts (``candidates``), at most
+    ``1 + restarts`` of them; stop at the first whose E <= tol.feasible_E and which
+    ``accept`` (the final design's independent re-check, at goal nodes) does not refuse.
+    ``warm`` maps variable names to the parent's solution. Without ``scored`` (the naive
+    baseline) the starts are the seed's plain restarts: the warm start, then uniform samples.
+    With ``by_parts``, the variables ``warm`` does not give are first solved in independent
+    groups with the warm ones held (``_solve_parts``: the robot's two poses, each alone),
+    and the whole from what they give; with ``parts_only`` too, nothing else is tried.
+    ``collect`` > 1 keeps going after the first design, up to that many distinct ones
+    (``SolveResult.alternatives``), within the same LM runs. ``hint`` (by name) seeds the
+    parts' starts with an earlier solution of theirs (a design being polished).
+
+    First, the cheap part: a residual that is a constant (a height fixed by the discrete
+    choices) and fails makes the node infeasible with no solve. With ``linear``, a node whose
+    residuals are all affine in x is solved as a linear program instead (``solve_linear``)."""
+    if model.dead is not None:
+        r = model.residuals[model.dead]
+        return SolveResult(False, None, np.inf, 0, None, worst=Worst(r, float(ca.DM(r.value))),
+                           method="constant", certificate="constant")
+    form = affine_form(model)
+    if form.failed_constant is not None:
+        i = form.failed_constant
+        return SolveResult(False, None, np.inf, 0, None, worst=Worst(
+            model.residuals[i], float(form.c[i])), method="constant", certificate="constant")
+    if linear and form.A is not None:
+        return solve_linear(model, form, accept, inherited, tol)
+    comp = compiled(model)
+    best = SolveResult(False, None, np.inf, 0, None)
+    if not comp.n:
+        return _no_variables(model, comp, best, accept, tol)
+    pool_seed = restart_seed(problem_seed, node_key, -1)
+    best.seeds = [pool_seed]
+    x_p = None
+    if by_parts and warm:
+        # The groups' solutions first (also when a group failed: its best point is still a
+        # start near the rest's solution).
+        x_p = _solve_parts(model, warm, problem_seed, node_key, restarts, deadline, tol,
+                           hint)
+        if parts_only:
+            if x_p is not None:
+                x_p = np.round(x_p / comp.grid) * comp.grid
+                r = comp.r(x_p)
+                best.x, best.E = x_p, math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf
+                if best.E <= tol.feasible_E:
+                    verdict = True if accept is None else accept(x_p)
+                    best.feasible = bool(verdict)
+                    best.refusal = None if verdict else getattr(verdict, "reason", None)
+            return best
+    if scored:
+        count = min(MAX_CANDIDATES, max(MIN_CANDIDATES, CANDIDATES_PER_VAR * comp.n))
+        X = candidates(model, pool_seed, warm, count)
+        E = comp.batch_E(X, deadline)
+        if comp.n <= REFINE_MAX_VARS:
+            X, E = _refine(model, comp, X, E, pool_seed, deadline)
+        order = list(np.argsort(E, kind="stable"))
+    else:
+        X = np.array([sample(model, restart_seed(problem_seed, node_key, k))
+                      for k in range(1 + restarts * (1 + REFUSED_RESTARTS_FACTOR))])
+        if warm:
+            X[0] = [warm.get(v.name, X[0, i]) for i, v in enumerate(model.vars)]
+        order = list(range(len(X)))
+    if x_p is not None:
+        X = np.vstack([x_p, X])
+        order = [0] + [i + 1 for i in order]
+    span = np.array([max(v.hi - v.lo, 1e-12) for v in model.vars])
+    # A node of few variables has its box covered by the scored candidates: LM from the best
+    # few distinct ones decides it as well as from many (2 + 2n runs; all of them for the
+    # unscored baseline).
+    budget = 1 + restarts if not scored else min(1 + restarts, 2 + 2 * comp.n)
+    used: list[np.ndarray] = []
+    found: list[tuple[np.ndarray, float]] = []
+    while order and best.restarts < budget:
+        if deadline is not None and time.monotonic() > deadline:
+            best.timed_out = True
+            break
+        i = order.pop(0)
+        if scored and any(np.max(np.abs(X[i] - u) / span) < MIN_START_SEPARATION for u in used):
+            continue
+        used.append(X[i])
+        x, E = _lm(comp, X[i], finite_differences)
+        best.restarts += 1
+        if E < best.E:
+            best.x, best.E, best.seed = x, E, pool_seed
+        if E <= tol.feasible_E:
+            if any(np.max(np.abs(x - y) / span) < MIN_START_SEPARATION for y, _ in found):
+                continue
+            verdict = True if accept is None else accept(x)
+            if verdict:
+                found.append((x, E))
+                if len(found) >= collect:
+                    break
+                continue
+            # The constraints hold but the re-check (the stroke, FCL) refused: that check
+            # gets LM runs of its own.
+            best.refusal = getattr(verdict, "reason", None) or best.refusal
+            budget = min(budget + REFUSED_EXTRA, (1 + REFUSED_RESTARTS_FACTOR) * (1 + restarts))
+    if found:
+        best.feasible, (best.x, best.E) = True, found[0]
+        best.alternatives = [x for x, _ in found[1:]]
+        return best
+    if best.x is None:
+        return best
+    x0 = X[0] if warm else best.x
+    best._diagnosis = _Diagnosis(model, comp, best.x, x0 if warm and inherited else None,
+                                 inherited)
+    return best
+
+
+def solve_held(model: Model, held: dict[str, float], problem_seed: int, node_key: str,
+               restarts: int, deadline: float | None = None, tol: Tolerances = TOL,
+               hint: dict[str, float] | None = None) -> tuple[np.ndarray | None, float]:
+    """The variables ``held`` does not give (a design's robot poses), solved in their
+    independent groups with those held (``_solve_parts``): the whole point on the variables'
+    grid and its E, or (None, inf) when there is nothing to split."""
+    x = _solve_parts(model, held, problem_seed, node_key, restarts, deadline, tol, hint)
+    if x is None:
+        return None, np.inf
+    comp = compiled(model)
+    x = np.round(x / comp.grid) * comp.grid
+    r = comp.r(x)
+    return x, (math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf)
+
+
+def _solve_parts(model: Model, warm: dict[str, float], problem_seed: int, node_key: str,
+                 restarts: int, deadline, tol, hint: dict[str, float] | None = None
+                 ) -> np.ndarray | None:
+    """The variables ``warm`` does not give, with those it gives held, split into groups no
+    residual joins (the Jacobian's sparsity), each solved on its own: a small problem each
+    instead of one large one (the push node's two robot poses are 6 variables and ~160
+    residuals apiece against 15 and ~600 together). Returns the whole point (a group that
+    found no solution gives its best), or None if there is nothing to split."""
+    names = [v.name for v in model.vars]
+    x = np.array([warm.get(n, 0.0) for n in names])
+    held = [i for i, n in enumerate(names) if n in warm]
+    parts = _parts(model, tuple(n in warm for n in names))
+    if parts is None:
+        return None
+    for g, (idx, part) in enumerate(parts):
+        comp = compiled(part)
+        comp.set_params(x[held])
+        part_hint = {v.name: hint[v.name] for v in part.vars if v.name in hint} if hint \
+            else None
+        sol = solve_node(part, f"{node_key} ; part {g}", problem_seed, restarts,
+                         warm=part_hint or None, deadline=deadline, tol=tol, linear=False)
+        if sol.x is not None:
+            x[idx] = sol.x
+    return x
+
+
+def _parts(model: Model, known: tuple[bool, ...]):
+    """The groups of ``_solve_parts`` for the variables not ``known``, built once per model:
+    [(variable indices, a Model of the group's variables and residuals whose compiled form
+    takes the known variables as parameters)]."""
+    cache = model.__dict__.setdefault("_parts_cache", {})
+    if known in cache:
+        return cache[known]
+    free = [i for i, k in enumerate(known) if not k]
+    held = [i for i, k in enumerate(known) if k]
+    if not free or not held:
+        cache[known] = None
+        return None
+    r = ca.vertcat(*[res.value for res in model.residuals])
+    xf = ca.vertcat(*[model.syms[i] for i in free])
+    rows, cols = ca.jacobian_sparsity(r, xf).get_triplet()
+    # Union-find over the free variables, joined by every residual that uses two of them.
+    parent = list(range(len(free)))
+
+    def root(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+    by_row: dict[int, list[int]] = {}
+    for i, j in zip(rows, cols):
+        by_row.setdefault(i, []).append(j)
+    for js in by_row.values():
+        for j in js[1:]:
+            parent[root(j)] = root(js[0])
+    groups: dict[int, list[int]] = {}
+    for j in range(len(free)):
+        groups.setdefault(root(j), []).append(j)
+    params = [model.syms[i] for i in held]
+    out = []
+    for g, js in sorted(groups.items()):
+        idx = [free[j] for j in js]
+        part = Model(model.problem)
+        part.vars = [model.vars[i] for i in idx]
+        part.syms = [model.syms[i] for i in idx]
+        part.residuals = [model.residuals[i] for i in sorted(by_row)
+                          if root(by_row[i][0]) == g]
+        part._compiled = _Compiled(part, params)
+        out.append((idx, part))
+    cache[known] = out
+    return out
+
+
+# A node of at most this many variables gets its candidates refined (``_refine``).
+REFINE_MAX_VARS = 4
+REFINE_SPREADS = (0.1, 0.03, 0.01)
+REFINE_KEEP = 24
+
+
+def _refine(model: Model, comp: _Compiled, X: np.ndarray, E: np.ndarray, seed: int,
+            deadline: float | None = None):
+    """More candidates around the best ones, in rounds of shrinking spread (10 %, 3 %, 1 %
+    of each range), all scored: a node of few variables whose conditions meet only in a thin
+    region (a lever whose stroke, robot and fulcrum all bind) has few candidates in it, and
+    LM from the nearest ones finds the nearer local minimum of the violation instead."""
+    rng = np.random.default_rng([seed, 1])
+    span = np.array([v.hi - v.lo for v in model.vars])
+    for spread in REFINE_SPREADS:
+        best = X[np.argsort(E, kind="stable")[:REFINE_KEEP]]
+        per = len(X) // (2 * REFINE_KEEP) or 1
+        new = np.repeat(best, per, axis=0) + rng.normal(0.0, 1.0, (len(best) * per,
+                                                                  len(span))) * spread * span
+        X, E = np.vstack([X, new]), np.concatenate([E, comp.batch_E(new, deadline)])
+    return X, E
+
+
+def _no_variables(model, comp, best, accept, tol) -> SolveResult:
+    """A node with every variable fixed by its choices: its residuals are numbers."""
+    x = np.zeros(0)
+    r = comp.r(x)
+    best.x, best.E, best.restarts = x, float(np.sum(r * r)), 0
+    if best.E <= tol.feasible_E:
+        verdict = True if accept is None else accept(x)
+        if verdict:
+            best.feasible = True
+            return best
+        best.refusal = getattr(verdict, "reason", None)
+    best.worst = worst_condition(model, comp, x)
+    return best
+
+
+class _Diagnosis:
+    """What a failed node cannot meet: the condition farthest from met at its best point, or,
+    with the parent's conditions held (``inherited`` of them, weighted DIAGNOSIS_WEIGHT), what
+    the new action's conditions cannot meet while the parent's design holds: the least-squares
+    compromise of the restarts bends the parent's geometry instead. Run only when asked (an
+    explanation is written), never on a search that finds a design."""
+
+    def __init__(self, model, comp, x_best, x_warm, inherited):
+        self.model, self.comp, self.x_best = model, comp, x_best
+        self.x_warm, self.inherited = x_warm, inherited
+
+    def __call__(self) -> Worst | None:
+        model, comp = self.model, self.comp
+        best = worst_condition(model, comp, self.x_best)
+        if self.x_warm is None:
+            return best
+        w = np.ones(comp.m)
+        w[: self.inherited] = DIAGNOSIS_WEIGHT
+        # A joint's range is held too: a robot can fall short of torque, never of a range.
+        w[[i for i, r in enumerate(model.residuals) if r.hard]] = DIAGNOSIS_WEIGHT
+        caps = [i for i, r in enumerate(model.residuals) if r.capacity]
+        x0 = self.x_warm
+        if caps:
+            # Is it what the robot can give, or where it can be? Without its capacity limits
+            # (torques): if the rest can be met, hold all of it and bend only the torques.
+            w0 = w.copy()
+            w0[caps] = 0.0
+            x1, E1 = _lm(comp.weighted(w0), x0)
+            if E1 <= TOL.feasible_E:
+                w = np.full(comp.m, DIAGNOSIS_WEIGHT)
+                w[caps] = 1.0
+                x0 = x1
+        x, E = _lm(comp.weighted(w), x0)
+        worst = worst_condition(model, comp, x) if np.isfinite(E) else None
+        return worst if worst is not None and np.isfinite(worst.value) else best
+
+
+def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
+        ) -> tuple[np.ndarray, float]:
+    method = "lm" if comp.m >= comp.n else "trf"
+    if not np.all(np.isfinite(comp.r(x0))):
+        return x0, np.inf
+    if finite_differences:          # the naive baseline: MINPACK with 2-point derivatives
+        try:
+            x = least_squares(comp.r, x0, jac="2-point", method=method, xtol=1e-12,
+                              ftol=1e-12, gtol=1e-12,
+                              max_nfev=MAX_EVALS_PER_VAR * (comp.n + 1)).x
+        except (ValueError, np.linalg.LinAlgError):
+            x = x0
+    else:
+        x = levenberg_marquardt(lambda z: (comp.r(z), comp.J(z)), x0,
+                                max_evals=MAX_EVALS_PER_VAR * (comp.n + 1),
+                                target=TOL.feasible_E)
+    x = np.round(x / comp.grid) * comp.grid
+    r = comp.r(x)
+    E = math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf   # exact, order-independent
+    return x, (E if np.isfinite(E) else np.inf)     # a NaN anywhere is no solution
+
+
+def worst_condition(model: Model, comp: _Compiled, x: np.ndarray) -> Worst | None:
+    if not comp.m:
+        return None
+    vals = np.array(comp.values(x)).ravel()
+    r = comp.r(x)[: comp.m]
+    i = int(np.argmax(np.abs(r)))
+    return Worst(model.residuals[i], float(vals[i]))
+
+
+# --- the linear path (seed 002 §2.1: "an efficient simplex algorithm" for convex designs) ---
+
+@dataclass
+class AffineForm:
+    """values(x) = A x + c when every residual is affine in x (A None otherwise); the index of
+    a constant residual that fails, if any (checked either way)."""
+    A: np.ndarray | None
+    c: np.ndarray
+    failed_constant: int | None
+
+
+def affine_form(model: Model) -> AffineForm:
+    if model.nonlinear_placement:
+        # Not affine, whatever the templates; a failing constant was caught by Model.add.
+        return AffineForm(None, np.zeros(0), None)
+    x = model.x
+    n = x.numel()
+    if not model.residuals:
+        return AffineForm(np.zeros((0, n)), np.zeros(0), None)
+    vals = ca.vertcat(*[r.value for r in model.residuals])
+    if n:
+        # Per residual: does it depend on x at all, and beyond first order?
+        uses = ca.which_depends(vals, x, 1, True)
+        nonlinear = ca.which_depends(vals, x, 2, True)
+    else:
+        uses = nonlinear = [False] * vals.numel()
+    constant = [not u for u in uses]
+    affine = not any(nonlinear)
+    if not any(constant) and not affine:
+        return AffineForm(None, np.zeros(0), None)
+    if affine:
+        f = ca.Function("affine", [x], [vals, ca.densify(ca.jacobian(vals, x))])
+        c, A = (np.array(v, dtype=float) for v in f(np.zeros(n)))
+    else:
+        c, A = np.array(ca.Function("affine", [x], [vals])(np.zeros(n)), dtype=float), None
+    c = c.ravel()
+    for i, r in enumerate(model.residuals):
+        if constant[i] and r.violation(float(c[i])) > TOL.check_slack:
+            return AffineForm(None, c, i)
+    return AffineForm(A.reshape(len(c), n) if affine else None, c, None)
+
+
+# How far the LP pushes each inequality inside its limit, in units of the residual's scale
+# (1 cm for a length): past that, slack buys nothing, so the design is centred where it can be
+# (a box over the middle of its support) without one row's slack crowding out the others'.
+LP_SLACK_CAP = 0.1
+LP_PULL = 1e-3
+
+
+def solve_linear(model: Model, form: AffineForm, accept=None, inherited: int = 0,
+                 tol: Tolerances = TOL) -> SolveResult:
+    """Feasibility of an affine node as one linear program (SciPy's HiGHS): the variables and
+    a slack per inequality, capped at LP_SLACK_CAP of its scale; maximise the total slack. An
+    optimum is a design (every slack >= 0 means every condition met, exactly); HiGHS' verdict
+    "infeasible" is a proof that no design of this node exists. On infeasibility an elastic LP
+    (the parent's conditions held, the node's own ones allowed to bend at a cost) names the
+    condition that cannot be met."""
+    A, c = form.A, form.c
+    res = model.residuals
+    n = A.shape[1]
+    # A search device's range (where an object is on the floor) is left out: HiGHS' verdict
+    # "infeasible" is then a proof for the whole floor, not for the box the search samples.
+    bounds = [(None, None) if v.search else (v.lo, v.hi) for v in model.vars]
+    eq = [i for i, r in enumerate(res) if r.op == "=="]
+    ineq = [i for i, r in enumerate(res) if r.op != "=="]
+    # Every inequality as  sign * (A x + c) <= sign * limit.
+    sign = np.array([1.0 if res[i].op == "<=" else -1.0 for i in ineq])
+    G = sign[:, None] * A[ineq] if ineq else np.zeros((0, n))
+    h = sign * (np.array([res[i].limit for i in ineq]) - c[ineq]) if ineq else np.zeros(0)
+    scale = np.array([res[i].scale for i in ineq])
+    A_eq = A[eq] if eq else None
+    b_eq = (np.array([res[i].limit for i in eq]) - c[eq]) if eq else None
+    m = len(ineq)
+    # Columns: x, slacks s_i in [0, cap_i] with G x + s <= h, and d_j >= |x_j - mid_j|.
+    # Maximise the total scaled slack; among designs as good, take the one nearest the middle
+    # of the scene (LP_PULL per metre, far below a slack's worth), not a corner of the box.
+    mid = np.array([(v.lo + v.hi) / 2 for v in model.vars])
+    obj = np.concatenate([np.zeros(n), -1.0 / scale, np.full(n, LP_PULL)])
+    I_n = np.eye(n)
+    A_ub = np.vstack([np.hstack([G, np.eye(m), np.zeros((m, n))]),
+                      np.hstack([I_n, np.zeros((n, m)), -I_n]),
+                      np.hstack([-I_n, np.zeros((n, m)), -I_n])])
+    b_ub = np.concatenate([h, mid, -mid])
+    A_eq_full = np.hstack([A_eq, np.zeros((len(eq), m + n))]) if eq else None
+    lp = linprog(obj, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq_full, b_eq=b_eq,
+                 bounds=bounds + [(0.0, LP_SLACK_CAP * s) for s in scale] + [(0.0, None)] * n,
+                 method="highs")
+    out = SolveResult(False, None, np.inf, 0, None, method="lp")
+    if lp.status == 0:
+        x = np.asarray(lp.x[:n], dtype=float)
+        vals = A @ x + c
+        E = math.fsum((r.violation(float(v)) / r.scale) ** 2 for r, v in zip(res, vals))
+        out.x, out.E = x, E
+        if E <= tol.feasible_E:
+            verdict = True if accept is None else accept(x)
+            if verdict:
+                out.feasible = True
+                return out
+            out.refusal = getattr(verdict, "reason", None) or "refused by the re-check"
+        out.worst = _worst_of(res, vals)
+        return out
+    if lp.status != 2:          # not a proof either way (iteration limit, numerics)
+        raise ArithmeticError(f"HiGHS could not decide the node's LP: {lp.message}")
+    out.x, out.worst = _elastic(A, c, res, bounds, eq, ineq, inherited)
+    out.certificate = "lp"
+    return out
+
+
+def _elastic(A, c, res, bounds, eq, ineq, inherited):
+    """The least total scaled violation of the node's own conditions (index >= inherited)
+    with the parent's held: which one cannot be met, and by how much."""
+    n = A.shape[1]
+    rows = eq + ineq
+    soft = [k for k, i in enumerate(rows) if i >= inherited] or list(range(len(rows)))
+    # Each row: sign*(A x + c - limit) <= e_row (and >= -e_row for equalities), e >= 0 for
+    # soft rows, e = 0 for held ones; minimise sum e / scale.
+    ub_rows, ub_rhs = [], []
+    ne = len(rows)
+    for k, i in enumerate(rows):
+        r = res[i]
+        lim = r.limit - c[i]
+        e = np.zeros(ne)
+        e[k] = -1.0
+        signs = (1.0, -1.0) if r.op == "==" else ((1.0,) if r.op == "<=" else (-1.0,))
+        for sg in signs:
+            ub_rows.append(np.concatenate([sg * A[i], e]))
+            ub_rhs.append(sg * lim)
+    e_bounds = [(0.0, None) if k in soft else (0.0, 0.0) for k in range(ne)]
+    obj = np.concatenate([np.zeros(n), [1.0 / res[i].scale for i in rows]])
+    lp = linprog(obj, A_ub=np.array(ub_rows), b_ub=np.array(ub_rhs), bounds=bounds + e_bounds,
+                 method="highs")
+    if lp.status != 0:
+        return None, None
+    x = np.asarray(lp.x[:n], dtype=float)
+    return x, _worst_of(res, A @ x + c)
+
+
+def _worst_of(res, vals) -> Worst | None:
+    v = [r.violation(float(x)) / r.scale for r, x in zip(res, vals)]
+    if not v:
+        return None
+    i = int(np.argmax(v))
+    return Worst(res[i], float(vals[i]))
