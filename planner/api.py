@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .checks.scene import Check
-from .checks.verify import verify_plan
+from .checks.verify import Analysis, analyse, verify_plan
 from .core.tolerances import TOL
 from .inputs.problem import Problem, Status, load_problem
 from .model.constraints import TEMPLATES
@@ -60,14 +60,15 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
     t0 = time.monotonic() if started is None else started
     t_search = time.monotonic()
     deadline = None if timeout_s is None else t0 + timeout_s
-    verdicts: dict[int, dict] = {}
+    verdicts: dict[int, tuple[np.ndarray, Analysis]] = {}
     recheck = [0.0]
 
     def accept(model, x, path) -> bool:
         t = time.monotonic()
-        v = verify_plan(partial_plan(problem, model, x, path, with_stroke=False))
+        a = analyse(partial_plan(problem, model, x, path))
         recheck[0] += time.monotonic() - t
-        verdicts[id(x)] = (x, v)       # holding x keeps its id from being reused
+        verdicts[id(x)] = (x, a)       # holding x keeps its id from being reused
+        v = a.verification
         if not v["ok"]:
             bad = [c for c in v["checks"] if not c["ok"]]
             log.info("re-check refused a design: %s", "; ".join(c["name"] for c in bad[:3]))
@@ -82,10 +83,10 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
             r.polish for r in result.model.residuals):
         polish_margin(problem, result, accept, deadline)
     t_out = time.monotonic()
-    verification = None
+    analysis = None
     if result.status is Status.SOLVED:
-        _, verification = verdicts[id(result.x)]
-    plan = build_plan(problem, result, time.monotonic() - t0, verification,
+        _, analysis = verdicts[id(result.x)]      # the accepted design, analysed once
+    plan = build_plan(problem, result, time.monotonic() - t0, analysis,
                       problem_file or str(problem.file))
     t_end = time.monotonic()
     timings = {"load_s": t_search - t0, "search_s": t_polish - t_search,

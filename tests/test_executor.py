@@ -1,18 +1,28 @@
 """Executor steps: complete for the lever examples, within Krang's limits, re-checked."""
 import copy
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
 from conftest import EXAMPLES
-from planner.api import check_plan, solve_file
+from planner.api import check_plan, load, solve
+from planner.checks.verify import analyse
 from planner.output.executor import build_executor, overturn_force_curve
+from planner.output.plan import build_plan, partial_plan, round_floats
+
+LEVER_100KG = EXAMPLES / "krang_lever_100kg.yaml"
 
 
 @pytest.fixture(scope="module")
-def plan100():
-    return solve_file(EXAMPLES / "krang_lever_100kg.yaml").plan
+def out100():
+    return solve(load(LEVER_100KG))
+
+
+@pytest.fixture(scope="module")
+def plan100(out100):
+    return out100.plan
 
 
 def test_lever_plan_carries_every_primitive(plan100):
@@ -86,3 +96,16 @@ def test_forces_plot(plan100, run, tmp_path):
 def test_rebuilding_is_deterministic(plan100):
     bare = {k: v for k, v in plan100.items() if k != "executor"}
     assert json.dumps(build_executor(bare)) == json.dumps(build_executor(copy.deepcopy(bare)))
+
+
+def test_the_plan_and_the_push_state_the_stroke_the_recheck_computed(out100):
+    """The accepted design's analysis is handed on whole: the plan builder writes its stroke
+    and the executor's push reads that one, neither computes its own."""
+    problem, r = load(LEVER_100KG), out100.search
+    a = analyse(partial_plan(problem, r.model, r.x, r.path))
+    assert round_floats(a.stroke) == out100.plan["mechanics"]["stroke"]
+    assert a.verification["ok"] and out100.plan["verification"]["ok"]
+    marked = dataclasses.replace(a, stroke={**a.stroke, "stroke_m": 1.25})
+    plan = build_plan(problem, r, 0.0, marked, str(LEVER_100KG))
+    assert plan["mechanics"]["stroke"]["stroke_m"] == 1.25
+    assert next(s for s in plan["executor"] if s["primitive"] == "push")["stroke_m"] == 1.25

@@ -8,6 +8,7 @@ with the forces the plan states.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -253,7 +254,9 @@ def _lever_moment(sc, a, label):
     mu_g = spec[fulc].get("friction", mu)
     out.append(Check(f"{label}: fulcrum ground friction needed / available",
                      horiz / max(-F[2], 1e-12), "<=", mu_g, t.check_slack))
-    return out + _stroke_checks(sc, a, label, stroke_of(sc, a, setup), setup)
+    st = stroke_of(sc, a, setup)
+    sc.cache.setdefault("stroke", st)            # the design's lever: its first lever_moment
+    return out + _stroke_checks(sc, a, label, st, setup)
 
 
 def _lever_stroke(sc, a, label):
@@ -371,16 +374,34 @@ def _global_checks(sc: Scene) -> tuple[list[Check], list[dict], float]:
     return checks, collisions, clearance
 
 
-def verify_plan(plan: dict) -> dict:
-    """Re-check every constraint of a plan's design; returns the ``verification`` block."""
+@dataclass(frozen=True)
+class Analysis:
+    """One design as the re-check saw it, handed on whole so that nothing after the search
+    analyses it again: the plan it was read from (scene, design, mechanics, the robot's push
+    pose; no stroke stated), its ``verification`` block, and the whole stroke of its lever as
+    the robot follows it (``stroke.run``: forces, reach error and torques along it; None
+    without a lever), which the written plan states and the executor's push reads."""
+    plan: dict
+    verification: dict
+    stroke: dict | None
+
+
+def analyse(plan: dict) -> Analysis:
+    """Re-check every constraint of a plan's design, keeping what the checks computed."""
     sc = Scene(plan)
     checks, collisions, clearance = _global_checks(sc)
     for use in plan["design"]["constraints"]:
         checks.extend(VERIFIERS[use["template"]](sc, use["args"], use["label"]))
     stable = all(c.ok for c in checks if c.name.startswith(("com_over_face", "lever_moment")))
-    return {"ok": bool(all(c.ok for c in checks)), "stable": bool(stable),
-            "min_clearance_m": None if not np.isfinite(clearance) else clearance,
-            "collisions": collisions, "checks": [c.json() for c in checks]}
+    return Analysis(plan, {"ok": bool(all(c.ok for c in checks)), "stable": bool(stable),
+                           "min_clearance_m": None if not np.isfinite(clearance) else clearance,
+                           "collisions": collisions, "checks": [c.json() for c in checks]},
+                    sc.cache.get("stroke"))
+
+
+def verify_plan(plan: dict) -> dict:
+    """Re-check every constraint of a plan's design; returns the ``verification`` block."""
+    return analyse(plan).verification
 
 
 def mesh_files_exist(plan: dict) -> list[str]:

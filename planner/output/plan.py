@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import __version__
 from ..checks.scene import Scene
-from ..checks.verify import stroke_of
+from ..checks.verify import Analysis
 from ..checks.verify_structure import structure_figures
 from ..core.errors import PlanFileError
 from ..core.geometry import R_to_quat
@@ -159,22 +159,22 @@ def robot_flags(plan: dict) -> None:
         rb[flag] = bool(mine) and all(mine) if flag != "balance_ok" or mine else True
 
 
-def partial_plan(problem: Problem, model, x, path, with_stroke: bool = True) -> dict:
-    """The parts of a plan the verifier reads: scene, design, mechanics, goal, robot. Without
-    ``with_stroke`` the mechanics lack their stroke block (the re-check of a candidate design
-    computes the stroke itself; the written plan states it and ``smplan check`` compares)."""
+def partial_plan(problem: Problem, model, x, path) -> dict:
+    """The parts of a plan the re-check reads: scene, design, mechanics, robot. The mechanics
+    lack their stroke block: the re-check of a candidate design computes the stroke itself
+    (``checks.verify.Analysis``), the written plan states that one and ``smplan check``
+    compares."""
     mech = mechanics_block(model, x)
-    plan = {"format": FORMAT, "scene": scene_block(problem),
+    return {"format": FORMAT, "scene": scene_block(problem),
             "design": design_block(problem, model, x, path), "mechanics": mech,
             "robot": robot_block(problem, model, x, mech), "tolerances": TOL.as_dict()}
-    if mech is not None and with_stroke:
-        use = next(u for u in plan["design"]["constraints"] if u["template"] == "lever_moment")
-        mech["stroke"] = stroke_of(Scene(plan), use["args"])
-    return plan
 
 
 def build_plan(problem: Problem, result: SearchResult, time_s: float,
-               verification: dict | None, problem_file: str) -> dict:
+               analysis: Analysis | None, problem_file: str) -> dict:
+    """The plan JSON of a search's outcome. A solved one comes with the re-check's
+    ``analysis`` of the accepted design (its ``partial_plan``, verdict and stroke), which is
+    written as it is, not computed again."""
     plan = {"format": FORMAT, "smplan_version": __version__,
             "problem": {"name": problem.name, "file": problem_file, "sha256": problem.sha256},
             "status": result.status.value, "seed": problem.seed,
@@ -182,10 +182,12 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
             "verification": None,
             "executor": [], "scene": scene_block(problem), "tolerances": TOL.as_dict()}
     if result.status is Status.SOLVED:
-        part = partial_plan(problem, result.model, result.x, result.path)
-        plan.update({k: part[k] for k in ("design", "mechanics", "robot")})
+        part, mech, rb = analysis.plan, analysis.plan["mechanics"], analysis.plan["robot"]
+        plan.update({"design": part["design"],
+                     "mechanics": None if mech is None else {**mech, "stroke": analysis.stroke},
+                     "robot": None if rb is None else dict(rb)})     # robot_flags adds to it
         plan["structure"] = structure_block(problem, plan)
-        plan["verification"] = {"residual": result.solve.E, **(verification or {})}
+        plan["verification"] = {"residual": result.solve.E, **analysis.verification}
         robot_flags(plan)
         plan["executor"] = build_executor(round_floats(plan))
     s = result.stats
