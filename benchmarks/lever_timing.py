@@ -6,7 +6,7 @@ measured in the same run, and the whole commands' times.
 For each example and seed: the status and the time of ``planner.api.solve`` (search,
 independent re-check, plan JSON; loading excluded), in this checkout and, with
 ``--baseline``, in a git worktree of REV made for the run (the same worker code imported
-from there). Prints one JSON record per (tree, example) with the per-seed times and the
+from there, solving this checkout's problem files). Prints one JSON record per (tree, example) with the per-seed times and the
 median, then a table with the ratios. ``--commands`` also times whole commands (median of 5:
 ``smplan solve`` on the 50 kg example, ``smplan --help``, ``smplan validate``). Never asserts
 on time.
@@ -25,7 +25,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ["krang_lever_50kg.yaml", "krang_lever_100kg.yaml", "pedestal_arm_lever.yaml",
-            "krang_lever_400kg_no_design.yaml"]
+            "krang_lever_400kg_no_design.yaml", "krang_lever_50kg_yawed.yaml"]
 
 # Run inside the tree measured (this checkout or the baseline's worktree), one process per
 # example, so that one tree's caches never help the other.
@@ -36,7 +36,7 @@ from planner.api import load, solve
 name, seeds = sys.argv[2], [int(s) for s in sys.argv[3].split(",")]
 out = []
 for seed in seeds:
-    p = load(sys.argv[1] + "/examples/" + name, seed)
+    p = load(sys.argv[4] + "/" + name, seed)
     t = time.perf_counter()
     o = solve(p)
     out.append({"seed": seed, "status": o.status.value, "time_s": time.perf_counter() - t})
@@ -46,9 +46,11 @@ print(json.dumps(out))
 
 def measure(tree: Path, name: str, seeds: list[int]) -> list[dict]:
     env = dict(os.environ, PYTHONPATH=str(tree))
+    # Both trees solve this checkout's problem files: the same problems, whatever the
+    # baseline's examples were then.
     res = subprocess.run([sys.executable, "-c", WORKER, str(tree), name,
-                          ",".join(map(str, seeds))], capture_output=True, text=True, env=env,
-                         cwd=tree, check=True)
+                          ",".join(map(str, seeds)), str(ROOT / "examples")],
+                         capture_output=True, text=True, env=env, cwd=tree, check=True)
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 

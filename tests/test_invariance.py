@@ -131,3 +131,41 @@ def test_every_example_moved(tmp_path, name, shift):
     want = solve_file(EXAMPLES / f"{name}.yaml", seed=0)
     got = solve_file(_write(tmp_path, name, moved(data, *shift)), seed=0)
     _same_answer(got, want)
+
+
+def _renamed(data: dict, prefix: str) -> tuple[dict, dict]:
+    d = yaml.safe_load(yaml.safe_dump(data))
+    names = {o["name"]: prefix + o["name"] for o in d["objects"]}
+    for o in d["objects"]:
+        o["name"] = names[o["name"]]
+    for v in d["goal"].values():
+        if isinstance(v, dict):
+            for k, x in v.items():
+                if isinstance(x, str) and x in names:
+                    v[k] = names[x]
+    d["goal"] = {k: names.get(v, v) if isinstance(v, str) else v for k, v in d["goal"].items()}
+    return d, names
+
+
+@pytest.mark.parametrize("name", SOLVABLE)
+def test_renamed_and_reordered_objects_give_the_same_answer(tmp_path, name):
+    """Names and order are labels: the status and the roles (renamed with them; among
+    identical objects, any one of them) stay. A lever's forces are held to the goal's limit
+    only: the restarts' seeds come from the node's key, which holds the names, and the polish
+    improves the design it was given, not the node's best — the 50 kg peak is 99.4 N as
+    shipped, 108.5 N with its objects renamed (issue 14, open)."""
+    data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
+    want = solve_file(EXAMPLES / f"{name}.yaml", seed=0)
+    renamed, names = _renamed(data, "zz_")
+    reordered = yaml.safe_load(yaml.safe_dump(data))
+    reordered["objects"] = reordered["objects"][::-1]
+    classes = {o["name"]: o.get("from", o["name"]) for o in data["objects"]}
+    for variant, back in ((renamed, {v: k for k, v in names.items()}), (reordered, {})):
+        got = solve_file(_write(tmp_path, name, variant), seed=0)
+        assert got.status.value == want.status.value
+        roles = {r: back.get(o, o) for r, o in got.plan["design"]["roles"].items()}
+        assert {r: classes[o] for r, o in roles.items()} == \
+            {r: classes[o] for r, o in want.plan["design"]["roles"].items()}
+        if got.plan.get("mechanics"):
+            m = got.plan["mechanics"]
+            assert m["stroke"]["peak_hand_force_N"] <= m["max_hand_force_N"]
