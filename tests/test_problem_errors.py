@@ -30,6 +30,8 @@ CASES = [
      r"goal\.overturn: no object named 'lode' \(did you mean 'load'\?\)"),
     ("unknown domain", GOOD.replace("domain: lever", "domain: levr"), r"domain: unknown domain 'levr' \(did you mean 'lever'\?\)"),
     ("unknown robot", GOOD.replace("robot: krang", "robot: krung"), r"robot: unknown robot 'krung' \(did you mean 'krang'\?\)"),
+    ("control character in a value", GOOD.replace("domain: lever", 'domain: "lev\\r\\u2028er"'),
+     r"domain: unknown domain 'lev\\r\\u2028er'"),
     ("broken yaml", GOOD.replace("goal:\n", "goal: [\n"), r"p\.yaml:\d+: broken YAML"),
     ("no lift point", GOOD.replace("    lift: [-0.225, 0.0, -0.3]\n    lift_depth: 0.15\n", ""), r"objects\.load: object 'load' needs a 'lift' point"),
     ("lift outside the load", GOOD.replace("lift: [-0.225, 0.0, -0.3]", "lift: [-0.5, 0.0, -0.3]"), r"objects\[0\]\.lift: lift point"),
