@@ -139,18 +139,26 @@ class LeverMoment(Template):
                                         "pivot_axis": e_P}
 
 
-def _turn_to(e, v, m, target):
-    """CasADi: the angle φ nearest 0 with m · Rot(e, φ) v = target (``stroke.solve_turn``),
-    and how far the equation is from having a solution (<= 0 when it has one)."""
+def _turn_roots(e, v, m, target):
+    """CasADi: the two angles φ (unwrapped) with m · Rot(e, φ) v = target, and how far the
+    equation is from having a solution (<= 0 when it has one): m · Rot v = a cos φ + b sin φ
+    + (e·v)(e·m)."""
     a = ca.dot(m, v) - ca.dot(e, v) * ca.dot(e, m)
     b = ca.dot(m, ca.cross(e, v))
     c = target - ca.dot(e, v) * ca.dot(e, m)
     r = ca.sqrt(a ** 2 + b ** 2 + TOL.norm_eps ** 2)
     base = ca.atan2(b, a)
     half = ca.acos(ca.fmin(ca.fmax(c / r, -1.0), 1.0))
+    return base + half, base - half, ca.fabs(c) - r
+
+
+def _turn_to(e, v, m, target):
+    """CasADi: the angle φ nearest 0 with m · Rot(e, φ) v = target (``stroke.solve_turn``),
+    and how far the equation is from having a solution (<= 0 when it has one)."""
+    r1, r2, miss = _turn_roots(e, v, m, target)
     wrap = lambda x: ca.atan2(ca.sin(x), ca.cos(x))              # noqa: E731
-    r1, r2 = wrap(base + half), wrap(base - half)
-    return ca.if_else(ca.fabs(r1) < ca.fabs(r2), r1, r2), ca.fabs(c) - r
+    r1, r2 = wrap(r1), wrap(r2)
+    return ca.if_else(ca.fabs(r1) < ca.fabs(r2), r1, r2), miss
 
 
 def _rot_sx(e, phi):
@@ -161,17 +169,12 @@ def _rot_sx(e, phi):
 
 def _first_turn(e, v, m, target):
     """CasADi: the least positive angle φ with m · Rot(e, φ) v = target, or _NO_TURN."""
-    a = ca.dot(m, v) - ca.dot(e, v) * ca.dot(e, m)
-    b = ca.dot(m, ca.cross(e, v))
-    c = target - ca.dot(e, v) * ca.dot(e, m)
-    r = ca.sqrt(a ** 2 + b ** 2 + TOL.norm_eps ** 2)
-    base = ca.atan2(b, a)
-    half = ca.acos(ca.fmin(ca.fmax(c / r, -1.0), 1.0))
+    r1, r2, miss = _turn_roots(e, v, m, target)
     up = lambda x: ca.fmod(ca.fmod(x, 2 * np.pi) + 2 * np.pi, 2 * np.pi)  # noqa: E731
-    r1, r2 = up(base + half), up(base - half)
+    r1, r2 = up(r1), up(r2)
     r1 = ca.if_else(r1 > 1e-12, r1, _NO_TURN)
     r2 = ca.if_else(r2 > 1e-12, r2, _NO_TURN)
-    return ca.if_else(ca.fabs(c) <= r, ca.fmin(r1, r2), _NO_TURN)
+    return ca.if_else(miss <= 0, ca.fmin(r1, r2), _NO_TURN)
 
 
 def _switch(e_C, C, n_b, V):
