@@ -341,31 +341,41 @@ def view_cmd(plan, port, html):
 @click.option("--no-bisect", is_flag=True, help="Skip the search for the threshold force.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False),
               help="Also write the report as JSON here.")
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True),
+              help="Wall-clock budget in seconds; past it, exit 23 and no report.")
 @_verbosity
 @click.pass_context
 @_guard
-def simulate_cmd(ctx, plan, frames, no_bisect, output):
+def simulate_cmd(ctx, plan, frames, no_bisect, output, timeout):
     """Run a plan in MuJoCo. A lever: does the load tip with the planned push force? Stairs,
     ramp, bridge: does the structure stand still for 2 s with a test vehicle on it? Exit 0 if
     it does, 1 if not."""
     import json
     from .output.render import render_sim_frames
-    from .physics.simulate import simulate, simulate_structure, vehicles
+    from .physics.simulate import Timeout, simulate, simulate_structure, vehicles
+    started = process_started() if ctx.obj.get("own_process") else time.monotonic()
+    deadline = None if timeout is None else started + timeout
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         raise BadInput(f"{plan}: status {data['status']}: no design to simulate")
     structure = bool(data.get("structure"))
     n_frames = SIM_FRAMES if frames else 0
+    try:
+        rep, recorded = (simulate_structure(data, n_frames, deadline=deadline) if structure
+                         else simulate(data, not no_bisect, n_frames, deadline)
+                         if data.get("mechanics") else (None, None))
+    except Timeout:
+        click.echo(f"{plan}: the time budget (--timeout {timeout:g} s) ran out before the "
+                   "simulation ended", err=True)
+        ctx.exit(EXIT_CODES[Status.TIMEOUT])
     if structure:
-        rep, recorded = simulate_structure(data, n_frames)
         if frames:
             render_sim_frames(data, recorded, Path(frames), extra=vehicles(data),
                               title=f"{data['problem']['name']}: MuJoCo, {rep['duration_s']:g} s "
                                     f"with a {rep['vehicle_mass_kg'] or 0:g} kg vehicle "
                                     + ("on each tread" if rep["kind"] == "stairs"
                                        else "on the plank"))
-    elif data.get("mechanics"):
-        rep, recorded = simulate(data, not no_bisect, n_frames)
+    elif rep is not None:
         if frames:
             render_sim_frames(data, recorded, Path(frames))
     else:

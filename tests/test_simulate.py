@@ -11,7 +11,7 @@ from planner.api import load, solve_file
 from planner.checks.verify import verify_plan
 from planner.physics import stroke
 from planner.physics.shared_geometry import tip_over_angle
-from planner.physics.simulate import LeverSim, planned_force, simulate
+from planner.physics.simulate import LeverSim, Timeout, planned_force, simulate
 
 SOLVED = [p for p in sorted(EXAMPLES.glob("*.yaml"))
           if yaml.safe_load(p.read_text())["expect"] == "solved"
@@ -90,6 +90,19 @@ def test_simulate_command_exit_codes(plans, run, tmp_path):
     bad = tmp_path / "inf.json"
     bad.write_text(json.dumps({**plans["pedestal_arm_lever"], "status": "infeasible"}))
     assert run("simulate", bad).exit_code == 31
+
+
+def test_simulate_keeps_its_timeout(plans, run, tmp_path):
+    """`--timeout` bounds the MuJoCo runs too: a budget gone before the first run's first
+    look at the clock ends the command with exit 23 and no report (no timing asserted)."""
+    p = tmp_path / "plan.json"
+    p.write_text(json.dumps(plans["pedestal_arm_lever"]))
+    res = run("simulate", p, "--timeout", "1e-9", "-o", tmp_path / "rep.json")
+    assert res.exit_code == 23
+    assert "ran out before the simulation ended" in res.stderr
+    assert not (tmp_path / "rep.json").exists()
+    with pytest.raises(Timeout):
+        simulate(plans["pedestal_arm_lever"], deadline=0.0)
 
 
 def _without_stroke_domain(tmp_path):

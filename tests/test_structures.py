@@ -12,7 +12,7 @@ from planner.api import load, solve, solve_file
 from planner.checks.verify import verify_plan
 from planner.inputs.problem import Status
 from planner.model.continuous import Model, length_residual
-from planner.physics.simulate import simulate_structure, vehicles
+from planner.physics.simulate import Timeout, simulate_structure, vehicles
 from planner.search.ground import applicable, initial_state
 from planner.search.solve import affine_form, solve_linear
 
@@ -312,3 +312,9 @@ def test_a_bad_placement_in_a_domain_file_is_an_input_error(run, tmp_path):
     assert res.exit_code == 31
     assert "mystairs.yaml" in res.stderr and "base" in res.stderr
     assert "Traceback" not in res.stderr
+
+
+def test_a_structure_simulation_stops_at_its_deadline(plans):
+    """The structures' MuJoCo run looks at the deadline as the lever's does (`--timeout`)."""
+    with pytest.raises(Timeout):
+        simulate_structure(plans["bridge_gap"], deadline=0.0)

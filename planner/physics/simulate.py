@@ -14,6 +14,7 @@ from the simulated poses (no OpenGL context needed on a headless machine).
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import mujoco
@@ -128,8 +129,10 @@ class LeverSim:
         self.tilt_needed = float(st.get("tilt_needed_rad") or _tip_over(plan, self.load))
         self.names = [self.model.body(i).name for i in range(1, self.model.nbody)]
         self.stroke_m = float(st.get("stroke_m") or 0.3)
+        self.deadline: float | None = None
 
     def run(self, force_N: float, record: int = 0) -> Run:
+        """One push held at ``force_N``; raises ``Timeout`` past ``self.deadline``."""
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         mujoco.mj_forward(m, d)
@@ -143,6 +146,7 @@ class LeverSim:
         start = None
         jac = np.zeros((3, m.nv))
         for k in range(n_total):
+            _check(self.deadline, k)
             d.qfrc_applied[:] = 0.0
             R = d.xmat[self.lever_id].reshape(3, 3)
             point = d.xpos[self.lever_id] + R @ self.hand_L
@@ -192,6 +196,19 @@ class LeverSim:
         return hi
 
 
+class Timeout(Exception):
+    """The caller's deadline (``time.monotonic``) passed during a MuJoCo run."""
+
+
+# MuJoCo steps between looks at the deadline (a step is ~10-50 µs).
+DEADLINE_EVERY = 500
+
+
+def _check(deadline: float | None, k: int) -> None:
+    if deadline is not None and k % DEADLINE_EVERY == 0 and time.monotonic() > deadline:
+        raise Timeout("the time budget ran out during a MuJoCo run")
+
+
 def _quat_R(q) -> np.ndarray:
     R = np.zeros(9)
     mujoco.mju_quat2Mat(R, np.asarray(q, float))
@@ -212,13 +229,16 @@ def planned_force(plan: dict) -> float:
     return float(st.get("peak_hand_force_N") or mech["hand_force_N"])
 
 
-def simulate(plan: dict, bisect: bool = True, n_frames: int = 0) -> tuple[dict, list]:
+def simulate(plan: dict, bisect: bool = True, n_frames: int = 0,
+             deadline: float | None = None) -> tuple[dict, list]:
     """Run the planned push; report whether the load tipped, the simulated threshold force and
     the predicted one. Returns the report and ``n_frames`` poses of the planned push, (time,
-    {body: (R, p)}), for the caller to draw (``render.render_sim_frames``)."""
+    {body: (R, p)}), for the caller to draw (``render.render_sim_frames``). Raises
+    ``Timeout`` once ``deadline`` (``time.monotonic``) passes."""
     if plan.get("status") != "solved" or not plan.get("mechanics"):
         raise ValueError("simulate needs a solved lever plan")
     sim = LeverSim(plan)
+    sim.deadline = deadline
     F = planned_force(plan)
     at_plan = sim.run(F, record=n_frames)
     less = sim.run(0.85 * F)
@@ -265,12 +285,13 @@ def vehicles(plan: dict) -> list[dict]:
     return out
 
 
-def simulate_structure(plan: dict, n_frames: int = 0,
-                       duration_s: float = STAND_S) -> tuple[dict, list]:
+def simulate_structure(plan: dict, n_frames: int = 0, duration_s: float = STAND_S,
+                       deadline: float | None = None) -> tuple[dict, list]:
     """Build the design in MuJoCo with the fixed objects as part of the world and a test
     vehicle on each tread (``vehicles``), run ``duration_s`` from rest, and report whether it
     stood still. Returns the report and ``n_frames`` poses over the run, (time, {body:
-    (R, p)}), for the caller to draw (``render.render_sim_frames``)."""
+    (R, p)}), for the caller to draw (``render.render_sim_frames``). Raises ``Timeout`` once
+    ``deadline`` (``time.monotonic``) passes."""
     if plan.get("status") != "solved" or not plan.get("structure"):
         raise ValueError("simulate_structure needs a solved stairs, ramp or bridge plan")
     extra = vehicles(plan)
@@ -287,6 +308,7 @@ def simulate_structure(plan: dict, n_frames: int = 0,
     every = max(1, n // max(1, n_frames - 1)) if n_frames else 0
     recorded = []
     for k in range(n + 1):
+        _check(deadline, k)
         if k:
             mujoco.mj_step(model, data)
         for i, name in zip(free, names):
