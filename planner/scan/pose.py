@@ -1,4 +1,6 @@
-"""Rotations and camera poses for scans (numpy only, so reading a scan needs no CasADi).
+"""Camera poses for scans, and roll-pitch-yaw back from a rotation. The rotations
+themselves (``rpy_to_R``, ``quat_to_R``, ``R_to_quat``) are the package's own
+(``core.geometry``), re-exported here for the scan modules.
 
 Conventions as in the rest of smplan: world frame z up, ground at z = 0, quaternions
 (w, x, y, z), ``X_WC`` the pose of frame C in W as a 4x4 matrix, ``p_W = R_WC p_C + p_WC``.
@@ -8,14 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.geometry import R_to_quat, quat_to_R, rpy_to_R
 
-def rpy_to_R(rpy) -> np.ndarray:
-    """Roll, pitch, yaw (rad, fixed axes x, y, z: R = Rz(yaw) Ry(pitch) Rx(roll))."""
-    r, p, y = (float(a) for a in rpy)
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+__all__ = ["R_to_quat", "R_to_rpy", "look_at", "pose", "quat_to_R", "rpy_to_R", "transform"]
 
 
 def R_to_rpy(R: np.ndarray) -> np.ndarray:
@@ -26,33 +23,6 @@ def R_to_rpy(R: np.ndarray) -> np.ndarray:
         return np.array([0.0, pitch, float(np.arctan2(-R[0, 1], R[1, 1]))])
     return np.array([float(np.arctan2(R[2, 1], R[2, 2])), pitch,
                      float(np.arctan2(R[1, 0], R[0, 0]))])
-
-
-def quat_to_R(q) -> np.ndarray:
-    w, x, y, z = np.asarray(q, float) / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-
-
-def R_to_quat(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) with w >= 0."""
-    R = np.asarray(R, float)
-    t = np.trace(R)
-    if t > 0:
-        s = 2.0 * np.sqrt(t + 1.0)
-        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
-    else:
-        i = int(np.argmax(np.diag(R)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
-        q = [0.0] * 4
-        q[0] = (R[k, j] - R[j, k]) / s
-        q[1 + i] = 0.25 * s
-        q[1 + j] = (R[j, i] + R[i, j]) / s
-        q[1 + k] = (R[k, i] + R[i, k]) / s
-    q = np.array(q) / np.linalg.norm(q)
-    return -q if q[0] < 0 else q
 
 
 def pose(R: np.ndarray, p) -> np.ndarray:
