@@ -3,9 +3,10 @@
 Exit codes (DESIGN §1): 0 solved · 10 proven infeasible · 12 incomplete · 23 timeout ·
 31 bad input · 35 internal error.
 
-Each command imports what only it needs inside its function (the viewer, MuJoCo, the scan
-code, Dask): not to dodge a cycle but so that ``smplan --help`` and the quick commands do not
-pay for every library's import.
+Each command imports what it needs inside its function, the library itself (``planner.api``:
+CasADi, SciPy, trimesh) as well as the viewer, MuJoCo, the scan code and Dask: not to dodge a
+cycle but so that ``smplan --help`` and the quick commands do not pay for every library's
+import. At module level only click and ``core.errors`` (which imports nothing).
 """
 from __future__ import annotations
 
@@ -19,10 +20,7 @@ from pathlib import Path
 import click
 
 from . import __version__
-from .api import EXIT_CODES, check_plan, load, solve
 from .core.errors import InputError
-from .inputs.problem import Status
-from .output.plan import dumps, read_plan
 
 EXIT_BAD_INPUT, EXIT_INTERNAL = 31, 35
 # Panels in ``smplan simulate --frames``'s strip of the MuJoCo run.
@@ -125,6 +123,7 @@ def process_started() -> float:
 
 
 def _run(ctx, problem_path: str, seed, timeout):
+    from .api import load, solve
     # In-process callers (tests, a notebook) have run long before this command: count from
     # the command, not the process, unless this process is the command.
     started = process_started() if ctx.obj.get("own_process") else time.monotonic()
@@ -150,6 +149,8 @@ def _run(ctx, problem_path: str, seed, timeout):
 @_guard
 def solve_cmd(ctx, problem, output, seed, timeout, png, glb):
     """Plan one design; the plan JSON goes to stdout or -o."""
+    from .inputs.problem import Status
+    from .output.plan import dumps
     outcome = _run(ctx, problem, seed, timeout)
     text = dumps(outcome.plan)
     if png and outcome.status is Status.SOLVED:
@@ -191,6 +192,7 @@ def _summary(plan: dict) -> str:
 @_guard
 def explain_cmd(ctx, problem, seed, timeout):
     """Why there is no design: each role assignment tried and what failed."""
+    from .inputs.problem import Status
     outcome = _run(ctx, problem, seed, timeout)
     plan = outcome.plan
     if outcome.status is Status.SOLVED:
@@ -222,12 +224,14 @@ def explain_cmd(ctx, problem, seed, timeout):
 @_guard
 def validate_cmd(file):
     """Check a problem, domain, object, robot or plan file."""
-    from .model.constraints import TEMPLATES
-    from .inputs.problem import load_any_input
     if file.endswith(".json"):
+        from .output.plan import read_plan
         read_plan(Path(file))
         kind = "plan"
     else:
+        from .api import load
+        from .inputs.problem import load_any_input
+        from .model.constraints import TEMPLATES
         kind = load_any_input(Path(file), TEMPLATES)
         if kind == "problem":
             load(file)
@@ -240,7 +244,10 @@ def validate_cmd(file):
 @_guard
 def check_cmd(ctx, plan):
     """Re-verify a plan from its numbers alone."""
+    from .api import EXIT_CODES, check_plan
     from .checks.verify import mesh_files_exist
+    from .inputs.problem import Status
+    from .output.plan import read_plan
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         click.echo(f"{plan}: status {data['status']}: no design to check")
@@ -287,6 +294,7 @@ def show_cmd(plan, png, forces, glb):
 def _solved_plan(plan: str, what: str) -> dict:
     """A solved plan read from ``plan``, its mesh files present (bad input otherwise)."""
     from .checks.verify import mesh_files_exist
+    from .output.plan import read_plan
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         raise BadInput(f"{plan}: status {data['status']}: no design to {what}")
@@ -351,6 +359,11 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output, timeout):
     ramp, bridge: does the structure stand still for 2 s with a test vehicle on it? Exit 0 if
     it does, 1 if not."""
     import json
+    # EXIT_CODES up front, not in the Timeout branch: importing planner.api past the deadline
+    # would add its import time to the overrun.
+    from .api import EXIT_CODES
+    from .inputs.problem import Status
+    from .output.plan import read_plan
     from .output.render import render_sim_frames
     from .physics.simulate import Timeout, simulate, simulate_structure, vehicles
     started = process_started() if ctx.obj.get("own_process") else time.monotonic()
