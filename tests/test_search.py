@@ -2,6 +2,7 @@
 import copy
 import json
 
+import pytest
 
 from conftest import EXAMPLES
 from planner.api import load, solve, solve_file
@@ -135,3 +136,40 @@ def test_margin_polish_leaves_headroom_and_keeps_the_limits():
     target = out.plan["stats"]["margin_target"]
     assert target is not None and m["force_margin"] >= target - 1e-3
     assert out.plan["verification"]["ok"]
+
+
+def _wedge_model():
+    """Two variables whose conditions meet only in a thin strip along x = y beyond x + y =
+    1.2."""
+    from planner.model.continuous import Model, length_residual
+    m = Model(load(EX50))
+    x, y = m.new_var("x", -1.0, 1.0), m.new_var("y", -1.0, 1.0)
+    m.add(length_residual("strip", "sum", x + y, ">=", 1.2))
+    m.add(length_residual("strip", "left", x - y, ">=", -0.005))
+    m.add(length_residual("strip", "right", x - y, "<=", 0.005))
+    return m
+
+
+def test_phase_one_reaches_a_point_meeting_every_condition():
+    import numpy as np
+
+    from planner.search.solve import compiled, phase_one
+    comp = compiled(_wedge_model())
+    x0 = np.array([0.1, -0.2])
+    assert np.sum(comp.r(x0) ** 2) > 1.0
+    x = phase_one(comp, x0)
+    assert x is not None
+    s, _, _ = comp.slack(x)
+    assert np.all(s <= 1e-9), s
+    assert np.sum(comp.r(x) ** 2) < 1e-12
+
+
+@pytest.mark.parametrize("seed", [1, 4])
+def test_100kg_example_solves_on_the_seeds_that_found_no_design(seed):
+    """Both exited 12. Seed 4 ended every LM run of the winning node (plank_short on block1's
+    +x-y edge) on the kink between the fulcrum's friction and its centre of pressure;
+    ``phase_one`` follows the kink to designs. Seed 1's design was pushed 5 mm out of its
+    fulcrum's base by ``push_inside``, leaving the robot's poses too little of feasible_E."""
+    o = solve_file(EXAMPLES / "krang_lever_100kg.yaml", seed=seed)
+    assert o.status is Status.SOLVED
+    assert o.plan["verification"]["ok"]

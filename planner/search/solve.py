@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import least_squares, linprog
+from scipy.optimize import least_squares, linprog, minimize
 from scipy.stats import qmc
 
 from ..core.lm import levenberg_marquardt
@@ -68,6 +68,7 @@ class SolveResult:
     # not proof.
     certificate: str | None = None
     alternatives: list = field(default_factory=list)   # other designs found (``collect``)
+    phase_one: int = 0              # ``phase_one`` runs after the LM runs failed
     _diagnosis: object = field(default=None, repr=False)
 
     def diagnose(self) -> Worst | None:
@@ -122,10 +123,11 @@ class _Compiled:
         x = model.x
         p = ca.vertcat(*params) if params else ca.SX(0, 1)
         r = ca.vertcat(*[res.expr() for res in model.residuals])
+        self._sym, self._residuals, self._slack_f = (x, p), model.residuals, None
         self.n, self.m = x.numel(), r.numel()
-        span = np.array([v.hi - v.lo for v in model.vars], dtype=float)
+        self.span = np.array([v.hi - v.lo for v in model.vars], dtype=float)
         # A power-of-two grid ~SNAP_FRACTION of each variable's range (see ``_lm``).
-        self.grid = np.exp2(np.floor(np.log2(np.maximum(span, 1e-6) * SNAP_FRACTION)))
+        self.grid = np.exp2(np.floor(np.log2(np.maximum(self.span, 1e-6) * SNAP_FRACTION)))
         self.f = ca.Function("rj", [x, p], [r, ca.densify(ca.jacobian(r, x))])
         self._r = ca.Function("r", [x, p], [r])
         self._maps: dict[int, ca.Function] = {}
@@ -181,6 +183,20 @@ class _Compiled:
         self._eval(x)
         return self._J_out.copy()
 
+    def slack(self, x) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s, ∂s/∂x, is_equality): each condition's signed scaled distance from its aim,
+        negative when an inequality is met with its margin (zero for a met equality); built
+        on first use (only ``phase_one`` asks, on a node whose LM runs failed)."""
+        if self._slack_f is None:
+            (xs, p), res = self._sym, self._residuals
+            s = ca.vertcat(*[(r.value - r.limit) / r.scale if r.op == "==" else
+                             (r.value - (r.limit - r.margin)) / r.scale if r.op == "<=" else
+                             ((r.limit + r.margin) - r.value) / r.scale for r in res])
+            self._slack_f = ca.Function("slack", [xs, p], [s, ca.densify(ca.jacobian(s, xs))])
+            self._is_eq = np.array([r.op == "==" for r in res], dtype=bool)
+        s, J = self._slack_f(x, self._pbuf)
+        return np.array(s).ravel(), np.array(J).reshape(self.m, self.n), self._is_eq
+
     def batch_E(self, X: np.ndarray, deadline: float | None = None) -> np.ndarray:
         """E (sum of squared residuals) at each row of X (k, n); inf where not finite, and
         for the rows not reached by the ``deadline`` (evaluated BATCH_ROWS at a time: 4096
@@ -224,8 +240,15 @@ def push_inside(model: Model, x: np.ndarray, tol: Tolerances = TOL) -> np.ndarra
             for r in model.residuals]
         model._robust = robust
     x_r, _ = _lm(compiled(robust), x)
-    r = compiled(model).r(x_r)
-    return x_r if np.all(np.isfinite(r)) and math.fsum(r * r) <= tol.feasible_E else x
+    comp = compiled(model)
+    r, r0 = comp.r(x_r), comp.r(x)
+    # Kept only if no condition is further from met than it was: the compromise may trade a
+    # margin here for a violation there (measured: a 100 kg design's fulcrum centre of
+    # pressure pushed 5 mm out, E 2e-7 -> 2.4e-5, which left the robot's poses too little of
+    # feasible_E to be found on two seeds of six).
+    worse = np.abs(r) > np.maximum(np.abs(r0), np.sqrt(tol.feasible_E) * 1e-2)
+    return x_r if np.all(np.isfinite(r)) and not worse.any() and \
+        math.fsum(r * r) <= tol.feasible_E else x
 
 
 def compiled(model: Model) -> _Compiled:
@@ -363,6 +386,7 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     budget = 1 + restarts if not scored else min(1 + restarts, 2 + 2 * comp.n)
     used: list[np.ndarray] = []
     found: list[tuple[np.ndarray, float]] = []
+    ends: list[tuple[float, np.ndarray]] = []       # every LM run's (E, end point)
     while order and best.restarts < budget:
         if deadline is not None and time.monotonic() > deadline:
             best.timed_out = True
@@ -373,6 +397,7 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
         used.append(X[i])
         x, E = _lm(comp, X[i], finite_differences)
         best.restarts += 1
+        ends.append((E, x))
         if E < best.E:
             best.x, best.E, best.seed = x, E, pool_seed
         if E <= tol.feasible_E:
@@ -388,6 +413,8 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
             # gets LM runs of its own.
             best.refusal = getattr(verdict, "reason", None) or best.refusal
             budget = min(budget + REFUSED_EXTRA, (1 + REFUSED_RESTARTS_FACTOR) * (1 + restarts))
+    if not found and ends and scored and not best.timed_out:
+        found = _phase_one_runs(comp, ends, span, best, accept, tol, collect, deadline)
     if found:
         best.feasible, (best.x, best.E) = True, found[0]
         best.alternatives = [x for x, _ in found[1:]]
@@ -398,6 +425,42 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     best._diagnosis = _Diagnosis(model, comp, best.x, x0 if warm and inherited else None,
                                  inherited)
     return best
+
+
+def _phase_one_runs(comp, ends, span, best, accept, tol, collect: int = 1,
+                    deadline: float | None = None) -> list[tuple[np.ndarray, float]]:
+    """``phase_one`` from the best distinct LM end points: the distinct designs it gives that
+    ``accept`` does not refuse, up to ``collect``, as ``solve_node``'s ``found``."""
+    found: list[tuple[np.ndarray, float]] = []
+    starts: list[np.ndarray] = []
+    for E, x in sorted(ends, key=lambda e: e[0]):
+        if len(starts) >= PHASE_ONE_RUNS or not E <= PHASE_ONE_MAX_E * tol.feasible_E:
+            break
+        if not any(np.max(np.abs(x - y) / span) < MIN_START_SEPARATION for y in starts):
+            starts.append(x)
+    for x0 in starts:
+        if deadline is not None and time.monotonic() > deadline:
+            best.timed_out = True
+            break
+        x = phase_one(comp, x0)
+        best.phase_one += 1
+        if x is None:
+            continue
+        x = np.round(x / comp.grid) * comp.grid
+        r = comp.r(x)
+        E = math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf
+        if E < best.E:
+            best.x, best.E = x, E
+        if E <= tol.feasible_E and not any(np.max(np.abs(x - y) / span) < MIN_START_SEPARATION
+                                           for y, _ in found):
+            verdict = True if accept is None else accept(x)
+            if verdict:
+                found.append((x, E))
+                if len(found) >= collect:
+                    break
+                continue
+            best.refusal = getattr(verdict, "reason", None) or best.refusal
+    return found
 
 
 def solve_held(model: Model, held: dict[str, float], problem_seed: int, node_key: str,
@@ -583,6 +646,98 @@ def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
     r = comp.r(x)
     E = math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf   # exact, order-independent
     return x, (E if np.isfinite(E) else np.inf)     # a NaN anywhere is no solution
+
+
+# Phase one: where a node's LM runs all end short of a design, the best PHASE_ONE_RUNS of
+# their end points are handed to a constrained solver that maximises the least slack t of the
+# inequalities (each g_i(x) + t <= 0, the equalities held, t <= PHASE_ONE_SLACK), the
+# textbook's way to a feasible point of a system of inequalities. Why: LM on the residuals
+# max(0, g) stops where two conditions that pull opposite ways meet at a kink — measured on
+# the 100 kg example's winning node: all 8 runs of seed 4 ended on the kink between the
+# fulcrum's friction and its centre of pressure (E 1.04e-4, just over feasible_E) while
+# designs with E = 0 lie 0.15 m further along the hand offset; SLSQP's active set follows
+# such a kink. A start like any other: what it finds is checked as every LM result is.
+PHASE_ONE_RUNS = 3
+# Only from LM ends this close to feasible (E <= PHASE_ONE_MAX_E * feasible_E): phase one is a
+# local method, and from far off it only spends time (measured: robot poses that missed by
+# E ~ 2-3 took 17 s of a 23 s search on the short-plank example's seed 1, and found nothing;
+# the 100 kg example's designs came from an end at E 4.7e-4).
+PHASE_ONE_MAX_E = 100.0
+# Where the rounds stop: every condition met with its own margin (t >= 0). Not deeper: the
+# least slack grows towards an edge of the design region that is not the robot's (measured:
+# driven to t = 0.017 the 100 kg design's hand offset went from 0.60 to 0.72 m, with 294 N
+# at lift-off, and Krang could not follow its stroke; push_inside then centres it).
+PHASE_ONE_SLACK = 0.0
+PHASE_ONE_ROUNDS = 10
+PHASE_ONE_ITERS = 30
+# The rounds' trust region, in units of each variable's range: some conditions are flat
+# penalties away from where they hold (a lever that misses the load at a tilt), which an
+# unbounded SLSQP step jumped into and could not leave (measured on the same node).
+PHASE_ONE_STEP = (0.02, 0.1, 1e-4)      # first, largest, smallest
+
+
+def phase_one(comp: _Compiled, x0: np.ndarray) -> np.ndarray | None:
+    """max t s.t. s_i(x) + t <= 0 (the inequalities x can move), s_j(x) = 0 (the equalities
+    it can move) from x0 (``_Compiled.slack``), by SLSQP in rounds within a trust region
+    that grows after a round that raised the least slack and left no more conditions failing
+    where they are flat, and shrinks otherwise. The best point (None if no round improved on x0)."""
+    n = comp.n
+    s, J, eq = comp.slack(x0)
+    if not np.all(np.isfinite(s)) or not np.all(np.isfinite(J)):
+        return None
+    moves = np.max(np.abs(J), axis=1) > 1e-10      # not a constant up to round-off
+    ineq, eqs = ~eq & moves, eq & moves
+    if not ineq.any() or eqs.sum() >= n:
+        return None
+    span = np.array([max(v, 1e-12) for v in comp.span])
+
+    def merit(x):
+        s, J, _ = comp.slack(x)
+        if not np.all(np.isfinite(s)) or not np.all(np.isfinite(J)):
+            return -np.inf, np.inf
+        # The least slack, and how many conditions fail where they are flat: a penalty's
+        # plateau (a lever that misses the load) can hold a larger least slack than the way
+        # out of it, but no round leads out of it.
+        stuck = (s > 1e-9) & ~eq & (np.max(np.abs(J), axis=1) <= 1e-10)
+        return float(np.min(-s[ineq])), float(np.sum(stuck))
+    cache: dict[bytes, tuple] = {}
+
+    def at(z):
+        k = z[:n].tobytes()
+        if k not in cache:
+            cache.clear()
+            cache[k] = comp.slack(z[:n])
+        return cache[k]
+    m_i, m_e = int(ineq.sum()), int(eqs.sum())
+    cons = [{"type": "ineq", "fun": lambda z: -at(z)[0][ineq] - z[n],
+             "jac": lambda z: np.hstack([-at(z)[1][ineq], -np.ones((m_i, 1))])}]
+    if m_e:
+        cons.append({"type": "eq", "fun": lambda z: at(z)[0][eqs],
+                     "jac": lambda z: np.hstack([at(z)[1][eqs], np.zeros((m_e, 1))])})
+    x, (t, bad) = x0, merit(x0)
+    step, grown, smallest = PHASE_ONE_STEP
+    improved = False
+    for _ in range(PHASE_ONE_ROUNDS):
+        if t >= PHASE_ONE_SLACK or step < smallest:
+            break
+        z0 = np.concatenate([x, [min(t, PHASE_ONE_SLACK)]])
+        bounds = [(a - step * w, a + step * w) for a, w in zip(x, span)] + \
+            [(None, PHASE_ONE_SLACK)]
+        with np.errstate(all="ignore"):
+            try:
+                res = minimize(lambda z: -z[n], z0, method="SLSQP", constraints=cons,
+                               jac=lambda z: np.concatenate([np.zeros(n), [-1.0]]),
+                               bounds=bounds, options={"maxiter": PHASE_ONE_ITERS})
+            except (ValueError, np.linalg.LinAlgError):
+                break
+        x_new = np.asarray(res.x[:n], float)
+        t_new, bad_new = merit(x_new) if np.all(np.isfinite(x_new)) else (-np.inf, np.inf)
+        if t_new > t and bad_new <= bad:
+            x, t, bad, improved = x_new, t_new, bad_new, True
+            step = min(2 * step, grown)
+        else:
+            step /= 4
+    return x if improved else None
 
 
 def worst_condition(model: Model, comp: _Compiled, x: np.ndarray) -> Worst | None:
