@@ -101,17 +101,24 @@ def test_moved_scene_gives_the_same_design(tmp_path, name):
     _same_answer(got, want)
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param("bridge_gap", marks=pytest.mark.xfail(strict=True, reason=(
-        "a quarter turn (the level bridge's plank lying along x) is one of the world's axes, "
-        "not the docks': turned 0.7 rad the level plank cannot lie across them and the "
-        "search takes the sloped bridge (issue 14, open)"))),
-    "krang_lever_50kg"])
+@pytest.mark.parametrize("name", ["bridge_gap", "krang_lever_50kg"])
 def test_turned_scene_gives_the_same_design(tmp_path, name):
+    """Turned 0.7 rad. The bridge's level plank lies square to the turned docks: a resting
+    object's quarter turns count from its support's yaw (``Model.square_yaw``), not the
+    world's axes, along which it could not lie across them (the search took the sloped
+    bridge)."""
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
     want = solve_file(EXAMPLES / f"{name}.yaml", seed=0)
     got = solve_file(_write(tmp_path, name, moved(data, 0.0, 0.0, yaw=0.7)), seed=0)
     _same_answer(got, want)
+
+
+@pytest.mark.parametrize("yaw", [0.3, -1.2])
+def test_turned_bridge_proof_stays_a_proof(tmp_path, yaw):
+    name = "bridge_too_wide_no_design"
+    data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
+    got = solve_file(_write(tmp_path, name, moved(data, 4.0, -3.0, yaw=yaw)), seed=0)
+    assert got.status.value == "infeasible"
 
 
 def test_moved_proof_stays_a_proof(tmp_path):

@@ -230,11 +230,32 @@ class Model:
             yaw = self.new_var(f"{name}.yaw", -np.pi, np.pi)
             R = Rz(yaw) @ ca.DM(R_align(f.normal_O, np.array([0.0, 0.0, -1.0])))
         else:
-            R = ca.DM(aligned_R(f.normal_O, turn))
+            R = aligned_R(f.normal_O, turn)
+            psi = self.square_yaw(support)
+            R = ca.DM(R if psi == 0.0 else np.array(ca.DM(Rz(psi))) @ R)
         p = ca.vertcat(c[0] + u, c[1] + v, z) - R @ ca.DM(f.center_O)
         self.poses[name] = (R, p)
         self.placements[name] = Placement("on_ground" if support == "ground" else "on", face,
                                           support, turn, z)
+
+    def square_yaw(self, support: str) -> float:
+        """The yaw from which the quarter turns of an object resting on ``support`` count, in
+        [0, pi/2): the support's own, so that a plank laid on a ledge, or a box stacked on a
+        box, can lie square to it however the scene is turned (measured: the bridge example
+        turned 0.7 rad took the sloped bridge, its level plank unable to lie along the turned
+        docks); 0 — the world's axes — on the ground, or on a support whose yaw is a
+        variable. Exactly 0 for a support square to the world, so an axis-aligned scene's
+        poses stay exactly affine."""
+        if support == "ground":
+            return 0.0
+        R = self.pose(support)[0]
+        if not (isinstance(R, ca.DM) or (isinstance(R, ca.SX) and R.is_constant())):
+            return 0.0
+        R = np.array(ca.DM(R), dtype=float)
+        # Its top face is horizontal (``top_of``): so is one of its body axes.
+        k = int(np.argmin(np.abs(R[2, :])))
+        psi = float(np.arctan2(R[1, k], R[0, k]) % (np.pi / 2))
+        return 0.0 if min(psi, np.pi / 2 - psi) < 1e-12 else psi
 
     def top_of(self, name: str) -> tuple[str, float]:
         """The upward face of an object resting on a face (or fixed), and its height."""
