@@ -674,6 +674,7 @@ PHASE_ONE_ITERS = 30
 # penalties away from where they hold (a lever that misses the load at a tilt), which an
 # unbounded SLSQP step jumped into and could not leave (measured on the same node).
 PHASE_ONE_STEP = (0.02, 0.1, 1e-4)      # first, largest, smallest
+PHASE_ONE_NEAR = 0.5                    # scaled units (5 cm; half the force scale)
 
 
 def phase_one(comp: _Compiled, x0: np.ndarray) -> np.ndarray | None:
@@ -708,18 +709,23 @@ def phase_one(comp: _Compiled, x0: np.ndarray) -> np.ndarray | None:
             cache.clear()
             cache[k] = comp.slack(z[:n])
         return cache[k]
-    m_i, m_e = int(ineq.sum()), int(eqs.sum())
-    cons = [{"type": "ineq", "fun": lambda z: -at(z)[0][ineq] - z[n],
-             "jac": lambda z: np.hstack([-at(z)[1][ineq], -np.ones((m_i, 1))])}]
-    if m_e:
-        cons.append({"type": "eq", "fun": lambda z: at(z)[0][eqs],
-                     "jac": lambda z: np.hstack([at(z)[1][eqs], np.zeros((m_e, 1))])})
+    m_e = int(eqs.sum())
     x, (t, bad) = x0, merit(x0)
     step, grown, smallest = PHASE_ONE_STEP
     improved = False
     for _ in range(PHASE_ONE_ROUNDS):
         if t >= PHASE_ONE_SLACK or step < smallest:
             break
+        # The round's subproblem holds only the inequalities within PHASE_ONE_NEAR of the
+        # least slack (a tenth of a design node's ~340, and SLSQP's work grows with their
+        # number); the round's result is judged on all of them (``merit``).
+        near = ineq & (comp.slack(x)[0] >= t - PHASE_ONE_NEAR)
+        m_i = int(near.sum())
+        cons = [{"type": "ineq", "fun": lambda z, k=near: -at(z)[0][k] - z[n],
+                 "jac": lambda z, k=near, c=m_i: np.hstack([-at(z)[1][k], -np.ones((c, 1))])}]
+        if m_e:
+            cons.append({"type": "eq", "fun": lambda z: at(z)[0][eqs],
+                         "jac": lambda z: np.hstack([at(z)[1][eqs], np.zeros((m_e, 1))])})
         z0 = np.concatenate([x, [min(t, PHASE_ONE_SLACK)]])
         bounds = [(a - step * w, a + step * w) for a, w in zip(x, span)] + \
             [(None, PHASE_ONE_SLACK)]
