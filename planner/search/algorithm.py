@@ -250,7 +250,10 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
     # constraint): a failed set can only be a subset of a node's set if that key is in it,
     # so a lookup costs the node's size, not the number of failures (a linear scan took a
     # third of an infeasible stairs search with 14000 failed nodes).
-    failed_index: dict[str, list[tuple[frozenset, str | None]]] = {}
+    failed_index: dict[str, list[_Failure]] = {}
+    # Nodes whose LM runs failed, to be offered to their templates' certificates if the
+    # search ends without a design (``_certify_late``).
+    unproven: list[tuple[_Failure, Attempt, Model, list]] = []
 
     def attempt(parent: _Node, ga: GroundAction):
         """Solve one child. Returns (node or None, is_goal); records stats and failures."""
@@ -265,14 +268,15 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             return None, False
         cset = frozenset(model.constraint_keys)
         if opt.cache:
-            hit = next(((f, cert) for k in model.constraint_keys
-                        for f, cert in failed_index.get(k, ()) if f <= cset), None)
+            hit = next((f for k in model.constraint_keys
+                        for f in failed_index.get(k, ()) if f.keys <= cset), None)
             if hit is not None:
                 stats.cache_hits += 1
-                result.attempts.append(Attempt(
-                    tuple(map(str, path)), roles_of(path), str(ga), cached=True,
-                    proof=None if hit[1] is None else f"cache: {hit[1]}",
-                    note="contains a constraint set that already failed"))
+                att = Attempt(tuple(map(str, path)), roles_of(path), str(ga), cached=True,
+                              proof=None if hit.proof is None else f"cache: {hit.proof}",
+                              note="contains a constraint set that already failed")
+                hit.cited.append(att)
+                result.attempts.append(att)
                 return None, False
         child_state = apply(parent.state, ga, consts)
         is_goal = goal <= child_state
@@ -366,27 +370,17 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             progress(stats, key)
         if sol.timed_out and not sol.feasible:
             raise _Timeout
-        if not sol.feasible and sol.certificate is None and not sol.refusal:
-            # A template that can prove its conditions unsatisfiable in this node does so:
-            # the failure of the LM runs becomes a proof (only asked once they failed, so a
-            # node that has a design never pays for it).
-            for use in model.constraint_uses[len(parent.model.constraint_uses):]:
-                msg = TEMPLATES[use["template"]].certify(model, use["args"], deadline)
-                if msg:
-                    stats.bounds += 1
-                    failed_index.setdefault(model.constraint_keys[-1], []).append(
-                        (cset, "bound"))
-                    result.attempts.append(Attempt(
-                        tuple(map(str, path)), roles_of(path), str(ga), sol, proof="bound",
-                        note=f"{use['label']}: {msg}", what=f"{use['template']}: bound"))
-                    return None, False
         if not sol.feasible:
             proof = None if sol.refusal else sol.certificate
-            failed_index.setdefault(model.constraint_keys[-1], []).append((cset, proof))
-            result.attempts.append(Attempt(
-                tuple(map(str, path)), roles_of(path), str(ga), sol,
-                design_ok=bool(sol.refusal) or held > len(parent.model.residuals),
-                proof=proof))
+            failure = _Failure(cset, proof)
+            failed_index.setdefault(model.constraint_keys[-1], []).append(failure)
+            att = Attempt(tuple(map(str, path)), roles_of(path), str(ga), sol,
+                          design_ok=bool(sol.refusal) or held > len(parent.model.residuals),
+                          proof=proof)
+            result.attempts.append(att)
+            if sol.certificate is None and not sol.refusal:
+                unproven.append((failure, att, model,
+                                 model.constraint_uses[len(parent.model.constraint_uses):]))
             log.debug("infeasible: %s (E=%.3g)", key, sol.E)
             return None, False
         if is_goal:
@@ -411,6 +405,16 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             _lazy(root, attempt, budget_left, stats, problem, opt)
     except _Timeout:
         result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
+    if result.status is not Status.SOLVED and result.status is not Status.TIMEOUT:
+        if not _certify_late(unproven, stats, deadline):
+            result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
+    if result.status is Status.TIMEOUT:
+        # Past the deadline the explanation names each node's worst condition at its best
+        # point, without the diagnosis' solves (measured: those made `--timeout 2` on the
+        # 400 kg example exit after 2.8 s).
+        for a in result.attempts:
+            if a.sol is not None:
+                a.sol.diagnose(quick=True)
     if result.status is Status.INFEASIBLE:
         unproven = [a for a in result.attempts if a.proof is None]
         if unproven:
@@ -426,6 +430,39 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
 
 class _Timeout(Exception):
     pass
+
+
+@dataclass
+class _Failure:
+    """A constraint set that failed, for the cache: what proves it (None: nothing yet), and
+    the attempts the cache skipped because they contain it (their proof is its proof)."""
+    keys: frozenset
+    proof: str | None
+    cited: list[Attempt] = field(default_factory=list)
+
+
+def _certify_late(unproven, stats, deadline) -> bool:
+    """Offer each node whose LM runs failed to the certificates of the templates its action
+    added (``Template.certify``): a template that proves its conditions unsatisfiable in
+    the node turns the failure into a proof, for the node and for every node the cache
+    skipped because it contains it. Run only when the search has ended without a design
+    (the proofs decide between exit 10 and 12, and a solved plan reports none): measured on
+    krang_lever_100kg, 14 certificates took ~1 s of a ~7 s solve that found a design. False
+    if the deadline passed first."""
+    for failure, att, model, uses in unproven:
+        if deadline is not None and time.monotonic() > deadline:
+            return False
+        for use in uses:
+            msg = TEMPLATES[use["template"]].certify(model, use["args"], deadline)
+            if msg:
+                stats.bounds += 1
+                failure.proof = att.proof = "bound"
+                att.note, att.what = f"{use['label']}: {msg}", f"{use['template']}: bound"
+                att.design_ok = False
+                for c in failure.cited:
+                    c.proof = "cache: bound"
+                break
+    return True
 
 
 def _lazy(root, attempt, budget_left, stats, problem, opt) -> None:

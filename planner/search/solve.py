@@ -71,11 +71,12 @@ class SolveResult:
     phase_one: int = 0              # ``phase_one`` runs after the LM runs failed
     _diagnosis: object = field(default=None, repr=False)
 
-    def diagnose(self) -> Worst | None:
+    def diagnose(self, quick: bool = False) -> Worst | None:
         """The condition the node cannot meet, computed on demand (a search that ends with a
-        design never asks): see ``_Diagnosis``."""
+        design never asks): see ``_Diagnosis``. ``quick``: the worst condition at the best
+        point, without the diagnosis' solves (a search out of time)."""
         if self.worst is None and self._diagnosis is not None:
-            self.worst = self._diagnosis()
+            self.worst = self._diagnosis.quick() if quick else self._diagnosis()
             self._diagnosis = None
         return self.worst
 
@@ -599,6 +600,9 @@ class _Diagnosis:
     def __init__(self, model, comp, x_best, x_warm, inherited):
         self.model, self.comp, self.x_best = model, comp, x_best
         self.x_warm, self.inherited = x_warm, inherited
+
+    def quick(self) -> Worst | None:
+        return worst_condition(self.model, self.comp, self.x_best)
 
     def __call__(self) -> Worst | None:
         model, comp = self.model, self.comp
