@@ -1,3 +1,5 @@
+import copy
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -16,3 +18,23 @@ def run():
     def _run(*args):
         return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
     return _run
+
+
+@pytest.fixture(scope="session")
+def solved():
+    """``solved(name, seed=0)``: the Outcome of ``solve_file(examples/<name>.yaml, seed)``,
+    solved once per session however many tests read it (a solve is deterministic for a problem
+    and seed: tests/test_search.py and test_structures.py check that with solves of their
+    own). Each call hands out its own deep copy of the plan, so a test may change it freely;
+    the search result (model, design, attempts) is shared and must only be read."""
+    from planner.api import solve_file
+    cache = {}
+
+    def get(name: str, seed: int = 0):
+        key = (name, seed)
+        if key not in cache:
+            cache[key] = solve_file(EXAMPLES / f"{name}.yaml", seed=seed)
+        out = cache[key]
+        return dataclasses.replace(out, plan=copy.deepcopy(out.plan),
+                                   timings=dict(out.timings))
+    return get

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES
-from planner.api import load, solve
+from planner.api import load
 from planner.model import lever_bound
 from planner.model.continuous import Model
 from planner.search.algorithm import extend
@@ -79,19 +79,19 @@ def test_stroke_end_is_the_models():
     assert lever_bound._check_stroke(m2, use["args"], s, idx)
 
 
-def test_nodes_of_found_designs_are_never_refuted():
+def test_nodes_of_found_designs_are_never_refuted(solved):
     """Soundness on the designs the search finds: neither certificate refutes the nodes of
     a solved example's design (their models have a point meeting every condition)."""
-    for name in ("krang_lever_50kg.yaml", "krang_lever_100kg.yaml"):
-        out = solve(load(EXAMPLES / name, 0))
+    for name in ("krang_lever_50kg", "krang_lever_100kg"):
+        out = solved(name, 0)
         assert out.exit_code == 0
         model = out.search.model.design_stage
         assert lever_bound.certify(model, _use(model, "lever_moment")["args"]) is None
         assert lever_bound.certify_stroke(model, _use(model, "lever_stroke")["args"]) is None
 
 
-def test_the_400kg_example_is_proven_node_by_node():
-    out = solve(load(EXAMPLES / "krang_lever_400kg_no_design.yaml", 0))
+def test_the_400kg_example_is_proven_node_by_node(solved):
+    out = solved("krang_lever_400kg_no_design", 0)
     assert out.exit_code == 10
     attempts = out.plan["explanation"]["attempts"]
     assert attempts and all(a["proof"]["certificate"] for a in attempts)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES
-from planner.api import check_plan, load, solve
+from planner.api import check_plan, load
 from planner.checks.verify import analyse
 from planner.output.executor import build_executor, overturn_force_curve
 from planner.output.plan import build_plan, partial_plan, round_floats
@@ -16,8 +16,8 @@ LEVER_100KG = EXAMPLES / "krang_lever_100kg.yaml"
 
 
 @pytest.fixture(scope="module")
-def out100():
-    return solve(load(LEVER_100KG))
+def out100(solved):
+    return solved(LEVER_100KG.stem)
 
 
 @pytest.fixture(scope="module")

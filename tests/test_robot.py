@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES, ROOT
-from planner.api import solve_file
 from planner.checks.verify import verify_plan
 from planner.physics.collision import penetrations
 from planner.robots import load_robot
@@ -45,8 +44,8 @@ def test_krang_model_numbers():
 
 
 @pytest.fixture(scope="module")
-def plan100():
-    out = solve_file(EXAMPLES / "krang_lever_100kg.yaml")
+def plan100(solved):
+    out = solved("krang_lever_100kg")
     assert out.plan["verification"]["ok"]
     return out.plan
 
@@ -81,16 +80,16 @@ def test_robot_driven_into_the_load_fails(plan100):
     assert any(": collision: robot clear" in n for n in _failed(bad))
 
 
-def test_short_plank_has_a_steep_design():
+def test_short_plank_has_a_steep_design(solved):
     # Once "proven infeasible" by restarts that all failed: a steep lever works.
-    out = solve_file(EXAMPLES / "krang_lever_short_plank_steep.yaml")
+    out = solved("krang_lever_short_plank_steep")
     assert out.exit_code == 0
     assert out.plan["verification"]["ok"]
     assert out.plan["mechanics"]["lever"]["angle_rad"] > 0.4
 
 
-def test_weak_arm_fails_on_torque_without_a_proof():
-    out = solve_file(EXAMPLES / "weak_arm_torque_bound.yaml")
+def test_weak_arm_fails_on_torque_without_a_proof(solved):
+    out = solved("weak_arm_torque_bound")
     ex = out.plan["explanation"]
     assert out.exit_code == 12
     # The closest design fails on a joint's torque: at lift-off (reachable) or later in the

@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from conftest import EXAMPLES
-from planner.api import load, solve_file
+from planner.api import load
 from planner.checks.verify import verify_plan
 from planner.physics import stroke
 from planner.physics.shared_geometry import tip_over_angle
@@ -20,8 +20,8 @@ LOW = EXAMPLES / "low_fulcrum_stroke_no_design.yaml"
 
 
 @pytest.fixture(scope="module")
-def plans():
-    return {p.stem: solve_file(p).plan for p in SOLVED}
+def plans(solved):
+    return {p.stem: solved(p.stem).plan for p in SOLVED}
 
 
 def test_solve_turn_finds_the_angle():
@@ -123,7 +123,7 @@ def _without_stroke_domain(tmp_path):
     return out
 
 
-def test_the_stroke_rejects_what_the_initial_moment_accepts(tmp_path):
+def test_the_stroke_rejects_what_the_initial_moment_accepts(tmp_path, solved):
     data = yaml.safe_load(LOW.read_text())
     data["domain"] = str(_without_stroke_domain(tmp_path))
     seed_planner = load(LOW, data=data)
@@ -138,7 +138,7 @@ def test_the_stroke_rejects_what_the_initial_moment_accepts(tmp_path):
     tilt = next(c for n, c in checks.items() if "stroke: tilt reached" in n)
     assert not tilt["ok"] and "reaches the ground" in tilt["name"]   # ... the stroke is not
     # With the stroke in the design the problem has no design, and the explanation says why.
-    out = solve_file(LOW)
+    out = solved(LOW.stem)
     assert out.exit_code == 10              # proven: every node refused by a certificate
     ex = out.plan["explanation"]
     assert all(a["proof"]["certificate"] for a in ex["attempts"])

@@ -41,8 +41,8 @@ goal:
 
 
 @pytest.fixture(scope="module")
-def plans():
-    return {p.stem: solve_file(p).plan for p in SOLVED}
+def plans(solved):
+    return {p.stem: solved(p.stem).plan for p in SOLVED}
 
 
 def test_there_are_structure_examples():
@@ -82,9 +82,8 @@ def test_six_box_stairs_uses_all_six_and_the_lp(plans):
     assert s["lp_solves"] > 0 and s["restarts"] == 0
 
 
-def test_lp_off_reaches_the_same_verdicts():
-    p = load(SIX)
-    on, off = solve(p), solve(p, variant="no_lp")
+def test_lp_off_reaches_the_same_verdicts(solved):
+    on, off = solved(SIX.stem), solve(load(SIX), variant="no_lp")
     assert on.status is off.status is Status.SOLVED
     assert off.plan["stats"]["lp_solves"] == 0 and off.plan["stats"]["restarts"] > 0
     assert verify_plan(off.plan)["ok"]
@@ -97,8 +96,8 @@ def test_same_problem_same_plan():
     assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
 
 
-def test_too_high_is_proven_from_the_heights_alone():
-    out = solve_file(EXAMPLES / "stairs_too_high_no_design.yaml")
+def test_too_high_is_proven_from_the_heights_alone(solved):
+    out = solved("stairs_too_high_no_design")
     s = out.plan["stats"]
     assert out.status is Status.INFEASIBLE
     # Every node failed a constant: no LP, no LM.
@@ -106,8 +105,8 @@ def test_too_high_is_proven_from_the_heights_alone():
     assert out.plan["explanation"]["closest"]["constraint"].startswith("column_reach")
 
 
-def test_too_wide_bridge_is_proven_from_the_lengths():
-    out = solve_file(EXAMPLES / "bridge_too_wide_no_design.yaml")
+def test_too_wide_bridge_is_proven_from_the_lengths(solved):
+    out = solved("bridge_too_wide_no_design")
     assert out.status is Status.INFEASIBLE
     assert out.plan["stats"]["restarts"] == 0
     assert out.plan["explanation"]["closest"]["constraint"].startswith("plank_length")
@@ -284,7 +283,7 @@ def test_random_stairs_lp_and_lm_agree_and_lp_designs_stand(n, seed):
         assert lp.status is Status.INFEASIBLE and lp.plan["explanation"]["closest"]
 
 
-def test_ramp_to_a_bare_sill_is_raised_on_boxes(plans):
+def test_ramp_to_a_bare_sill_is_raised_on_boxes(plans, solved):
     plan = plans["ramp_raised_window"]
     st = plan["structure"]
     assert st["support"] == ["crate_a", "crate_b"]
@@ -293,7 +292,7 @@ def test_ramp_to_a_bare_sill_is_raised_on_boxes(plans):
     names = [c["name"] for c in plan["verification"]["checks"]]
     assert any("support stands with the plank's load on its edge" in n for n in names)
     # Nothing at the sill to lean on: the plain ramp was refused on that, by a constant.
-    out = solve_file(EXAMPLES / "ramp_raised_window.yaml")
+    out = solved("ramp_raised_window")
     first = out.search.attempts[0]
     assert first.path[-1].startswith("place_ramp") and "front top edge" in first.message
 

@@ -4,14 +4,12 @@ import json
 
 import pytest
 
-from conftest import EXAMPLES
-from planner.api import solve_file
 from planner.checks.verify import verify_plan
 
 
 @pytest.fixture(scope="module")
-def plan():
-    out = solve_file(EXAMPLES / "krang_lever_50kg.yaml")
+def plan(solved):
+    out = solved("krang_lever_50kg")
     assert out.plan["verification"]["ok"]
     return out.plan
 

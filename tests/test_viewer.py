@@ -21,7 +21,6 @@ import pytest
 import trimesh
 
 from conftest import EXAMPLES
-from planner.api import solve_file
 from planner.checks.scene import Scene
 from planner.core.geometry import quat_to_R
 from planner.output.plan import dumps
@@ -41,12 +40,12 @@ BROWSER_WAIT_MS = 120_000
 
 
 @pytest.fixture(scope="module")
-def plans(tmp_path_factory):
-    """domain -> (plan dict, path of its JSON file), solved once for the module."""
+def plans(tmp_path_factory, solved):
+    """domain -> (plan dict, path of its JSON file), solved once for the session."""
     folder = tmp_path_factory.mktemp("plans")
     out = {}
     for kind, name in EXAMPLE_OF.items():
-        outcome = solve_file(EXAMPLES / f"{name}.yaml")
+        outcome = solved(name)
         assert outcome.plan["status"] == "solved", name
         path = folder / f"{name}.json"
         path.write_text(dumps(outcome.plan))
