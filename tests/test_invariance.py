@@ -94,21 +94,21 @@ def test_an_lp_proof_does_not_use_the_search_box(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("name", SOLVABLE)
-def test_moved_scene_gives_the_same_design(tmp_path, name):
+def test_moved_scene_gives_the_same_design(tmp_path, solved, name):
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
-    want = solve_file(EXAMPLES / f"{name}.yaml", seed=0)
+    want = solved(name, seed=0)
     got = solve_file(_write(tmp_path, name, moved(data, 37.0, -23.0)), seed=0)
     _same_answer(got, want)
 
 
 @pytest.mark.parametrize("name", ["bridge_gap", "krang_lever_50kg"])
-def test_turned_scene_gives_the_same_design(tmp_path, name):
+def test_turned_scene_gives_the_same_design(tmp_path, solved, name):
     """Turned 0.7 rad. The bridge's level plank lies square to the turned docks: a resting
     object's quarter turns count from its support's yaw (``Model.square_yaw``), not the
     world's axes, along which it could not lie across them (the search took the sloped
     bridge)."""
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
-    want = solve_file(EXAMPLES / f"{name}.yaml", seed=0)
+    want = solved(name, seed=0)
     got = solve_file(_write(tmp_path, name, moved(data, 0.0, 0.0, yaw=0.7)), seed=0)
     _same_answer(got, want)
 
@@ -133,9 +133,9 @@ def test_moved_proof_stays_a_proof(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("shift", [(50.0, 0.0), (-12.5, 41.0)])
 @pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.yaml")))
-def test_every_example_moved(tmp_path, name, shift):
+def test_every_example_moved(tmp_path, solved, name, shift):
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
-    want = solve_file(EXAMPLES / f"{name}.yaml", seed=0)
+    want = solved(name, seed=0)
     got = solve_file(_write(tmp_path, name, moved(data, *shift)), seed=0)
     _same_answer(got, want)
 
@@ -155,14 +155,14 @@ def _renamed(data: dict, prefix: str) -> tuple[dict, dict]:
 
 
 @pytest.mark.parametrize("name", SOLVABLE)
-def test_renamed_and_reordered_objects_give_the_same_answer(tmp_path, name):
+def test_renamed_and_reordered_objects_give_the_same_answer(tmp_path, solved, name):
     """Names and order are labels: the status and the roles (renamed with them; among
     identical objects, any one of them) stay. A lever's forces are held to the goal's limit
     only: the restarts' seeds come from the node's key, which holds the names, and the polish
     improves the design it was given, not the node's best — the 50 kg peak is 99.4 N as
     shipped, 108.5 N with its objects renamed (issue 14, open)."""
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
-    want = solve_file(EXAMPLES / f"{name}.yaml", seed=0)
+    want = solved(name, seed=0)
     renamed, names = _renamed(data, "zz_")
     reordered = yaml.safe_load(yaml.safe_dump(data))
     reordered["objects"] = reordered["objects"][::-1]

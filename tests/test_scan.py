@@ -139,12 +139,12 @@ def test_the_wall_is_a_lower_bound(run, tmp_path):
 @pytest.mark.parametrize("example,load_entry",
                          [(e, None) for e in CASES] + [("krang_lever_100kg", False)],
                          ids=list(CASES) + ["krang_lever_100kg-load_fitted"])
-def test_recovered_problem_solves_like_the_original(run, tmp_path, example, load_entry):
+def test_recovered_problem_solves_like_the_original(run, tmp_path, solved, example, load_entry):
     """The test that matters: the scene from the scan, with the original goal, gives the same
     design — roles and actions — and (levers) a hand force within 10 % of the original's, at the
     same seed. The 100 kg lever twice: its load from a catalog entry and fitted."""
     _, out, _ = recover(run, tmp_path, example, load_entry)
-    want = solve_file(EXAMPLES / f"{example}.yaml", seed=0)
+    want = solved(example, seed=0)
     got = solve_file(out, seed=0)
     assert got.status.value == want.status.value == "solved"
     assert got.plan["design"]["roles"] == want.plan["design"]["roles"]
