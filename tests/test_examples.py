@@ -5,6 +5,7 @@ import pytest
 import yaml
 
 from conftest import EXAMPLES
+from planner.output.plan import dumps
 
 EXIT = {"solved": 0, "infeasible": 10, "incomplete": 12, "timeout": 23}
 FILES = sorted(EXAMPLES.glob("*.yaml"))
@@ -15,11 +16,16 @@ def test_there_are_examples():
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.stem)
-def test_example_reaches_declared_status(path, run, tmp_path):
+def test_example_reaches_declared_status(path, run, solved, tmp_path):
+    """The example's plan at its own seed, solved once for the session (what `smplan solve
+    <example> -o plan.json` computes: the command is ``solve_file`` and ``dumps``; its exit
+    codes and -o are tested in test_cli.py and test_viewer.py), written and read back as the
+    command writes it."""
     expect = yaml.safe_load(path.read_text())["expect"]
+    outcome = solved(path.stem)
+    assert outcome.exit_code == EXIT[expect], outcome.plan["explanation"]
     out = tmp_path / "plan.json"
-    res = run("solve", path, "-o", out, "--quiet")
-    assert res.exit_code == EXIT[expect], res.stderr
+    out.write_text(dumps(outcome.plan))
     plan = json.loads(out.read_text())
     assert plan["status"] == expect
     if expect == "solved":
