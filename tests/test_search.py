@@ -173,3 +173,13 @@ def test_100kg_example_solves_on_the_seeds_that_found_no_design(seed):
     o = solve_file(EXAMPLES / "krang_lever_100kg.yaml", seed=seed)
     assert o.status is Status.SOLVED
     assert o.plan["verification"]["ok"]
+
+
+def test_short_plank_example_solves_where_no_staged_design_was_reachable():
+    """Seed 1 exited 12: the design stage's designs put the hand ~0.33 m up, where Krang
+    cannot push, and the joint solve of design and poses, started from random poses, found
+    none in its runs; started from the poses the robot's parts reached for the design
+    (``by_parts``), it finds the steeper design seed 0 finds."""
+    o = solve_file(EXAMPLES / "krang_lever_short_plank_steep.yaml", seed=1)
+    assert o.status is Status.SOLVED
+    assert o.plan["verification"]["ok"]

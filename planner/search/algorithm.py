@@ -347,7 +347,7 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
                     # Some design's robot poses failed apart: design and poses together (a
                     # design the re-check refused is not what an LM run on the model fixes).
                     warm = named(design, first.x)
-                    sol = run(model, warm, check_of(model), held)
+                    sol = run(model, warm, check_of(model), held, by_parts=True)
             else:
                 sol = first
         staged = opt.staged and model.stage_split and model.stage_split[0] > held \
