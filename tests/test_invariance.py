@@ -176,3 +176,20 @@ def test_renamed_and_reordered_objects_give_the_same_answer(tmp_path, solved, na
         if got.plan.get("mechanics"):
             m = got.plan["mechanics"]
             assert m["stroke"]["peak_hand_force_N"] <= m["max_hand_force_N"]
+
+
+@pytest.mark.parametrize("rpy, want", [
+    ([0.0, 0.0, 0.0], 0.0), ([0.0, 0.0, 0.3], 0.3), ([0.0, 0.0, -0.3], math.pi / 2 - 0.3),
+    ([math.pi / 2, 0.0, 0.3], 0.3), ([0.0, 0.0, math.pi / 2], 0.0)])
+def test_quarter_turns_count_from_the_supports_yaw(rpy, want):
+    """A fixed box lying on any face, turned by a yaw: the turns of what rests on it count
+    from that yaw, modulo a quarter turn (exactly 0 when it is square to the world)."""
+    from planner.api import load
+    from planner.model.continuous import Model
+    data = yaml.safe_load((EXAMPLES / "bridge_gap.yaml").read_text())
+    data["objects"][0]["pose"]["rpy"] = rpy
+    data["objects"][0]["size"] = [1.0, 1.0, 1.0]       # any face down keeps the top level
+    data["objects"][0]["pose"]["xyz"][2] = 0.5
+    m = Model(load(EXAMPLES / "bridge_gap.yaml", data=data))
+    assert m.square_yaw("dock_a") == pytest.approx(want, abs=1e-12)
+    assert m.square_yaw("ground") == 0.0

@@ -183,3 +183,27 @@ def test_short_plank_example_solves_where_no_staged_design_was_reachable():
     o = solve_file(EXAMPLES / "krang_lever_short_plank_steep.yaml", seed=1)
     assert o.status is Status.SOLVED
     assert o.plan["verification"]["ok"]
+
+
+def test_phase_one_keeps_the_equalities_while_it_raises_the_least_slack():
+    """With an equality among the conditions, from a point on it: the least slack rises and
+    the equality stays met (SLSQP holds it; a round that left it further off would not
+    count)."""
+    import numpy as np
+
+    from planner.search.solve import compiled, phase_one
+    m = _wedge_model()
+    x, y = m.syms
+    z = m.new_var("z", -1.0, 1.0)
+    from planner.model.continuous import length_residual
+    m.add(length_residual("sphere", "sphere", x * x + y * y + z, "==", 1.2))
+    comp = compiled(m)
+    x0 = np.array([0.1, -0.2, 1.15])            # on the sphere
+    s0, _, eq = comp.slack(x0)
+    assert np.max(np.abs(s0[eq])) < 1e-9
+    x1 = phase_one(comp, x0)
+    assert x1 is not None
+    s1, _, _ = comp.slack(x1)
+    assert np.min(-s1[~eq]) > np.min(-s0[~eq])
+    assert np.max(np.abs(s1[eq])) <= max(np.max(np.abs(s0[eq])), 1e-3)
+    assert np.sum(comp.r(x1) ** 2) < np.sum(comp.r(x0) ** 2)

@@ -232,7 +232,7 @@ class Model:
         else:
             R = aligned_R(f.normal_O, turn)
             psi = self.square_yaw(support)
-            R = ca.DM(R if psi == 0.0 else np.array(ca.DM(Rz(psi))) @ R)
+            R = ca.DM(R if psi == 0.0 else Rz(psi) @ R)
         p = ca.vertcat(c[0] + u, c[1] + v, z) - R @ ca.DM(f.center_O)
         self.poses[name] = (R, p)
         self.placements[name] = Placement("on_ground" if support == "ground" else "on", face,
@@ -252,9 +252,14 @@ class Model:
         if not (isinstance(R, ca.DM) or (isinstance(R, ca.SX) and R.is_constant())):
             return 0.0
         R = np.array(ca.DM(R), dtype=float)
-        # Its top face is horizontal (``top_of``): so is one of its body axes.
-        k = int(np.argmin(np.abs(R[2, :])))
-        psi = float(np.arctan2(R[1, k], R[0, k]) % (np.pi / 2))
+        # Square to its body axes when one of them is vertical (a box or prism on a face);
+        # otherwise (a mesh whose top facet is oblique in its frame) it has no axes to be
+        # square to: the world's.
+        k = int(np.argmax(np.abs(R[2, :])))
+        if abs(R[2, k]) < 1 - 1e-9:
+            return 0.0
+        j = (k + 1) % 3
+        psi = float(np.arctan2(R[1, j], R[0, j]) % (np.pi / 2))
         return 0.0 if min(psi, np.pi / 2 - psi) < 1e-12 else psi
 
     def top_of(self, name: str) -> tuple[str, float]:

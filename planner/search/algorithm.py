@@ -405,9 +405,11 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             _lazy(root, attempt, budget_left, stats, problem, opt)
     except _Timeout:
         result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
-    if result.status is not Status.SOLVED and result.status is not Status.TIMEOUT:
-        if not _certify_late(unproven, stats, deadline):
-            result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
+    if result.status is Status.INFEASIBLE and not _certify_late(unproven, stats, deadline):
+        # Exhausted, but out of time before every failed node was offered to its proofs.
+        # (On a node budget or a node that could not be built the answer is incomplete
+        # whatever they say: they are not asked.)
+        result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
     if result.status is Status.TIMEOUT:
         # Past the deadline the explanation names each node's worst condition at its best
         # point, without the diagnosis' solves (measured: those made `--timeout 2` on the
@@ -416,13 +418,13 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             if a.sol is not None:
                 a.sol.diagnose(quick=True)
     if result.status is Status.INFEASIBLE:
-        unproven = [a for a in result.attempts if a.proof is None]
-        if unproven:
+        no_proof = [a for a in result.attempts if a.proof is None]
+        if no_proof:
             # Exhausted, but not every refusal is a proof: restarts that all failed are
             # evidence, not a certificate (DESIGN §4).
             result.status = Status.INCOMPLETE
-            runs = sum(a.restarts for a in unproven)
-            result.reason = (f"{len(unproven)} of {len(result.attempts)} refused nodes have no "
+            runs = sum(a.restarts for a in no_proof)
+            result.reason = (f"{len(no_proof)} of {len(result.attempts)} refused nodes have no "
                              f"certificate: their {runs} LM runs found no design, which "
                              f"proves nothing")
     return result
@@ -445,8 +447,9 @@ def _certify_late(unproven, stats, deadline) -> bool:
     """Offer each node whose LM runs failed to the certificates of the templates its action
     added (``Template.certify``): a template that proves its conditions unsatisfiable in
     the node turns the failure into a proof, for the node and for every node the cache
-    skipped because it contains it. Run only when the search has ended without a design
-    (the proofs decide between exit 10 and 12, and a solved plan reports none): measured on
+    skipped because it contains it. Run only when the search has exhausted its choices
+    without a design (the proofs decide between exit 10 and 12; a solved plan, a node budget
+    spent, report none): measured on
     krang_lever_100kg, 14 certificates took ~1 s of a ~7 s solve that found a design. False
     if the deadline passed first."""
     for failure, att, model, uses in unproven:
@@ -462,7 +465,8 @@ def _certify_late(unproven, stats, deadline) -> bool:
                 for c in failure.cited:
                     c.proof = "cache: bound"
                 break
-    return True
+    # A certificate that gave up at the deadline proved nothing: out of time, not evidence.
+    return deadline is None or time.monotonic() <= deadline
 
 
 def _lazy(root, attempt, budget_left, stats, problem, opt) -> None:

@@ -443,7 +443,7 @@ def _phase_one_runs(comp, ends, span, best, accept, tol, collect: int = 1,
         if deadline is not None and time.monotonic() > deadline:
             best.timed_out = True
             break
-        x = phase_one(comp, x0)
+        x = phase_one(comp, x0, deadline)
         best.phase_one += 1
         if x is None:
             continue
@@ -679,13 +679,16 @@ PHASE_ONE_ITERS = 30
 # unbounded SLSQP step jumped into and could not leave (measured on the same node).
 PHASE_ONE_STEP = (0.02, 0.1, 1e-4)      # first, largest, smallest
 PHASE_ONE_NEAR = 0.5                    # scaled units (5 cm; half the force scale)
+PHASE_ONE_EQ_SLACK = 1e-3               # scaled: how far an equality may be off in a round
 
 
-def phase_one(comp: _Compiled, x0: np.ndarray) -> np.ndarray | None:
+def phase_one(comp: _Compiled, x0: np.ndarray, deadline: float | None = None
+              ) -> np.ndarray | None:
     """max t s.t. s_i(x) + t <= 0 (the inequalities x can move), s_j(x) = 0 (the equalities
     it can move) from x0 (``_Compiled.slack``), by SLSQP in rounds within a trust region
     that grows after a round that raised the least slack and left no more conditions failing
-    where they are flat, and shrinks otherwise. The best point (None if no round improved on x0)."""
+    where they are flat and the equalities no further from met, and shrinks otherwise. The
+    best point (None if no round improved on x0, or past the ``deadline``)."""
     n = comp.n
     s, J, eq = comp.slack(x0)
     if not np.all(np.isfinite(s)) or not np.all(np.isfinite(J)):
@@ -699,12 +702,13 @@ def phase_one(comp: _Compiled, x0: np.ndarray) -> np.ndarray | None:
     def merit(x):
         s, J, _ = comp.slack(x)
         if not np.all(np.isfinite(s)) or not np.all(np.isfinite(J)):
-            return -np.inf, np.inf
+            return -np.inf, (np.inf, np.inf)
         # The least slack, and how many conditions fail where they are flat: a penalty's
         # plateau (a lever that misses the load) can hold a larger least slack than the way
         # out of it, but no round leads out of it.
         stuck = (s > 1e-9) & ~eq & (np.max(np.abs(J), axis=1) <= 1e-10)
-        return float(np.min(-s[ineq])), float(np.sum(stuck))
+        return float(np.min(-s[ineq])), (float(np.sum(stuck)),
+                                         float(np.max(np.abs(s[eqs]), initial=0.0)))
     cache: dict[bytes, tuple] = {}
 
     def at(z):
@@ -720,10 +724,12 @@ def phase_one(comp: _Compiled, x0: np.ndarray) -> np.ndarray | None:
     for _ in range(PHASE_ONE_ROUNDS):
         if t >= PHASE_ONE_SLACK or step < smallest:
             break
+        if deadline is not None and time.monotonic() > deadline:
+            return None
         # The round's subproblem holds only the inequalities within PHASE_ONE_NEAR of the
         # least slack (a tenth of a design node's ~340, and SLSQP's work grows with their
         # number); the round's result is judged on all of them (``merit``).
-        near = ineq & (comp.slack(x)[0] >= t - PHASE_ONE_NEAR)
+        near = ineq & (-comp.slack(x)[0] <= t + PHASE_ONE_NEAR)
         m_i = int(near.sum())
         cons = [{"type": "ineq", "fun": lambda z, k=near: -at(z)[0][k] - z[n],
                  "jac": lambda z, k=near, c=m_i: np.hstack([-at(z)[1][k], -np.ones((c, 1))])}]
@@ -741,8 +747,12 @@ def phase_one(comp: _Compiled, x0: np.ndarray) -> np.ndarray | None:
             except (ValueError, np.linalg.LinAlgError):
                 break
         x_new = np.asarray(res.x[:n], float)
-        t_new, bad_new = merit(x_new) if np.all(np.isfinite(x_new)) else (-np.inf, np.inf)
-        if t_new > t and bad_new <= bad:
+        t_new, bad_new = merit(x_new) if np.all(np.isfinite(x_new)) else \
+            (-np.inf, (np.inf, np.inf))
+        # SLSQP stopped at its iteration cap may leave the equalities further from met: such
+        # a round does not count (the final E check would refuse its point anyway).
+        if t_new > t and bad_new[0] <= bad[0] and \
+                bad_new[1] <= max(bad[1], PHASE_ONE_EQ_SLACK):
             x, t, bad, improved = x_new, t_new, bad_new, True
             step = min(2 * step, grown)
         else:
