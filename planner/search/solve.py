@@ -666,7 +666,7 @@ PHASE_ONE_RUNS = 3
 # local method, and from far off it only spends time (measured: robot poses that missed by
 # E ~ 2-3 took 17 s of a 23 s search on the short-plank example's seed 1, and found nothing;
 # the 100 kg example's designs came from an end at E 4.7e-4).
-PHASE_ONE_MAX_E = 100.0
+PHASE_ONE_MAX_E = 10.0
 # Where the rounds stop: every condition met with its own margin (t >= 0). Not deeper: the
 # least slack grows towards an edge of the design region that is not the robot's (measured:
 # driven to t = 0.017 the 100 kg design's hand offset went from 0.60 to 0.72 m, with 294 N
