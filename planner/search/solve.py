@@ -664,11 +664,10 @@ def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
 PHASE_ONE_RUNS = 3
 # Only from LM ends this close to feasible (E <= PHASE_ONE_MAX_E * feasible_E): phase one is a
 # local method, and from far off it only spends time (measured: robot poses that missed by
-# E ~ 2-3 took 17 s of a 23 s search on the short-plank example's seed 1; on the 50 kg
-# example its runs from the robot's poses at E ~ 4e-3 found nothing and cost ~8 % of the
-# solve). The 100 kg example's designs came from an end at E 4.7e-4; seeds 0-9 all solve
-# with 10x, as with 100x.
-PHASE_ONE_MAX_E = 10.0
+# E ~ 2-3 took 17 s of a 23 s search on the short-plank example's seed 1). Not 10x: that
+# spared the 50 kg example ~8 % (runs from the robot's poses at E ~ 4e-3 that found
+# nothing), but the short-plank example then failed seeds 9, 11 and 19 of 0-19.
+PHASE_ONE_MAX_E = 100.0
 # Where the rounds stop: every condition met with its own margin (t >= 0). Not deeper: the
 # least slack grows towards an edge of the design region that is not the robot's (measured:
 # driven to t = 0.017 the 100 kg design's hand offset went from 0.60 to 0.72 m, with 294 N
