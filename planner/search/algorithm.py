@@ -412,8 +412,7 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
         result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
     if result.status is Status.TIMEOUT:
         # Past the deadline the explanation names each node's worst condition at its best
-        # point, without the diagnosis' solves (measured: those made `--timeout 2` on the
-        # 400 kg example exit after 2.8 s).
+        # point, without the diagnosis' solves (an LM run per node, after the budget is spent).
         for a in result.attempts:
             if a.sol is not None:
                 a.sol.diagnose(quick=True)
