@@ -356,9 +356,8 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
                            hint)
         if parts_only:
             if x_p is not None:
-                x_p = np.round(x_p / comp.grid) * comp.grid
-                r = comp.r(x_p)
-                best.x, best.E = x_p, math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf
+                best.x, best.E = snapped(comp, x_p)
+                x_p = best.x
                 if best.E <= tol.feasible_E:
                     verdict = True if accept is None else accept(x_p)
                     best.feasible = bool(verdict)
@@ -402,18 +401,14 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
         if E < best.E:
             best.x, best.E, best.seed = x, E, pool_seed
         if E <= tol.feasible_E:
-            if any(np.max(np.abs(x - y) / span) < MIN_START_SEPARATION for y, _ in found):
-                continue
-            verdict = True if accept is None else accept(x)
-            if verdict:
-                found.append((x, E))
-                if len(found) >= collect:
-                    break
-                continue
-            # The constraints hold but the re-check (the stroke, FCL) refused: that check
-            # gets LM runs of its own.
-            best.refusal = getattr(verdict, "reason", None) or best.refusal
-            budget = min(budget + REFUSED_EXTRA, (1 + REFUSED_RESTARTS_FACTOR) * (1 + restarts))
+            kept = _offer(x, E, found, span, accept, best)
+            if kept and len(found) >= collect:
+                break
+            if kept is False:
+                # The constraints hold but the re-check (the stroke, FCL) refused: that check
+                # gets LM runs of its own.
+                budget = min(budget + REFUSED_EXTRA,
+                             (1 + REFUSED_RESTARTS_FACTOR) * (1 + restarts))
     if not found and ends and scored and not best.timed_out:
         found = _phase_one_runs(comp, ends, span, best, accept, tol, collect, deadline)
     if found:
@@ -447,21 +442,27 @@ def _phase_one_runs(comp, ends, span, best, accept, tol, collect: int = 1,
         best.phase_one += 1
         if x is None:
             continue
-        x = np.round(x / comp.grid) * comp.grid
-        r = comp.r(x)
-        E = math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf
+        x, E = snapped(comp, x)
         if E < best.E:
             best.x, best.E = x, E
-        if E <= tol.feasible_E and not any(np.max(np.abs(x - y) / span) < MIN_START_SEPARATION
-                                           for y, _ in found):
-            verdict = True if accept is None else accept(x)
-            if verdict:
-                found.append((x, E))
-                if len(found) >= collect:
-                    break
-                continue
-            best.refusal = getattr(verdict, "reason", None) or best.refusal
+        if E <= tol.feasible_E and _offer(x, E, found, span, accept, best) and \
+                len(found) >= collect:
+            break
     return found
+
+
+def _offer(x, E, found, span, accept, best) -> bool | None:
+    """A point that meets the node's conditions, offered to ``found``: None if it is one
+    already there (nearer than MIN_START_SEPARATION), True if kept, False if ``accept`` (the
+    independent re-check) refused it, its reason then in ``best.refusal``."""
+    if any(np.max(np.abs(x - y) / span) < MIN_START_SEPARATION for y, _ in found):
+        return None
+    verdict = True if accept is None else accept(x)
+    if verdict:
+        found.append((x, E))
+        return True
+    best.refusal = getattr(verdict, "reason", None) or best.refusal
+    return False
 
 
 def solve_held(model: Model, held: dict[str, float], problem_seed: int, node_key: str,
@@ -473,10 +474,7 @@ def solve_held(model: Model, held: dict[str, float], problem_seed: int, node_key
     x = _solve_parts(model, held, problem_seed, node_key, restarts, deadline, tol, hint)
     if x is None:
         return None, np.inf
-    comp = compiled(model)
-    x = np.round(x / comp.grid) * comp.grid
-    r = comp.r(x)
-    return x, (math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf)
+    return snapped(compiled(model), x)
 
 
 def _solve_parts(model: Model, warm: dict[str, float], problem_seed: int, node_key: str,
@@ -646,10 +644,17 @@ def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
         x = levenberg_marquardt(lambda z: (comp.r(z), comp.J(z)), x0,
                                 max_evals=MAX_EVALS_PER_VAR * (comp.n + 1),
                                 target=TOL.feasible_E)
+    return snapped(comp, x)
+
+
+def snapped(comp: _Compiled, x: np.ndarray) -> tuple[np.ndarray, float]:
+    """x on the variables' grid (SNAP_FRACTION) and its E there, summed exactly
+    (order-independent); inf where a residual is not finite (a NaN anywhere is no
+    solution)."""
     x = np.round(x / comp.grid) * comp.grid
     r = comp.r(x)
-    E = math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf   # exact, order-independent
-    return x, (E if np.isfinite(E) else np.inf)     # a NaN anywhere is no solution
+    E = math.fsum(r * r) if np.all(np.isfinite(r)) else np.inf
+    return x, (E if np.isfinite(E) else np.inf)
 
 
 # Phase one: where a node's LM runs all end short of a design, the best PHASE_ONE_RUNS of
