@@ -496,6 +496,15 @@ def _solve_parts(model: Model, warm: dict[str, float], problem_seed: int, node_k
         comp.set_params(x[held])
         part_hint = {v.name: hint[v.name] for v in part.vars if v.name in hint} if hint \
             else None
+        if part_hint and len(part_hint) == len(part.vars):
+            # A design being polished moves little from one margin to the next, and the
+            # robot's last poses for it are usually one LM run from its poses for this one
+            # (measured on the 50 kg example: the candidate pools of these parts were a
+            # third of the solve).
+            x_h, E_h = _lm(comp, np.array([part_hint[v.name] for v in part.vars]))
+            if E_h <= tol.feasible_E:
+                x[idx] = x_h
+                continue
         sol = solve_node(part, f"{node_key} ; part {g}", problem_seed, restarts,
                          warm=part_hint or None, deadline=deadline, tol=tol, linear=False)
         if sol.x is not None:
