@@ -23,7 +23,8 @@ from .output.executor import check_executor
 from .output.plan import build_plan, partial_plan
 from .search.algorithm import VARIANTS, SearchResult, plan_search
 from .search.ground import check_static_args
-from .search.solve import Refusal, SolveResult, solve_held, solve_node
+from .search.solve import (Refusal, SolveResult, compiled, phase_one, snapped, solve_held,
+                           solve_node)
 
 log = logging.getLogger(__name__)
 
@@ -107,7 +108,53 @@ BISECTIONS = 6
 
 def polish_margin(problem: Problem, result: SearchResult, accept, deadline) -> None:
     """Give the robot headroom: a feasible design may sit exactly at the force limit, since
-    feasibility is all the search asks. Where the node was solved in stages, find the largest
+    feasibility is all the search asks. First by steps (``_stepped_margin``, whose LM runs
+    may move the design far), then the largest margin near where they ended and, if that
+    gives nothing, near the search's own design (``largest_margin``), kept where its margin
+    is larger and the re-check accepts it."""
+    x_search = result.x.copy()
+    _stepped_margin(problem, result, accept, deadline)
+    check = lambda x: accept(result.model, x, result.path)       # noqa: E731
+    if not largest_margin(result, result.x, check, deadline) and \
+            not np.array_equal(result.x, x_search):
+        largest_margin(result, x_search, check, deadline)
+
+
+def largest_margin(result: SearchResult, x0: np.ndarray, check, deadline) -> bool:
+    """The goal node's design and robot poses, together, moved from ``x0`` to where the least
+    margin of the hand-force limits is largest with every other condition held (``phase_one``
+    with the polishable residuals as its focus); kept (True) if that margin is larger than
+    the result's, it meets every condition and ``check`` (the re-check) accepts it. A local
+    optimum, but one that the designs the search and the steps find for a node share: two
+    problems that differ only in names or by a move get the same force within a few per cent
+    instead of ~10 % (figures in docs/engine.md)."""
+    model = result.model
+    comp = compiled(model)
+    focus = np.array([r.polish for r in model.residuals], dtype=bool)
+    x = phase_one(comp, x0, deadline, focus=focus)
+    result.stats.solves += 1
+    if x is None:
+        return False
+    x, E = snapped(comp, x)
+    margin = _force_margin(model, comp, x, focus)
+    if E > TOL.feasible_E or margin <= _force_margin(model, comp, result.x, focus) or \
+            not check(x):
+        return False
+    result.x = x
+    result.solve = dataclasses.replace(result.solve, x=x, E=E)
+    result.margin_target = round(margin, 6)
+    return True
+
+
+def _force_margin(model, comp, x, focus) -> float:
+    """The least margin of the polishable limits at x, as a fraction of each limit."""
+    vals = np.array(comp.values(x)).ravel()
+    return float(min((r.limit - v) / r.limit for r, v, f in zip(model.residuals, vals, focus)
+                     if f and r.limit > 0))
+
+
+def _stepped_margin(problem: Problem, result: SearchResult, accept, deadline) -> None:
+    """Where the node was solved in stages, find the largest
     margin for which the design (one LM run from the last design that met one) and then the
     robot's poses for it (apart, with the design held) are found, by bisection; keep the
     largest that passes the independent re-check (against the original limits). The design

@@ -195,8 +195,19 @@ class _Compiled:
                              ((r.limit + r.margin) - r.value) / r.scale for r in res])
             self._slack_f = ca.Function("slack", [xs, p], [s, ca.densify(ca.jacobian(s, xs))])
             self._is_eq = np.array([r.op == "==" for r in res], dtype=bool)
-        s, J = self._slack_f(x, self._pbuf)
-        return np.array(s).ravel(), np.array(J).reshape(self.m, self.n), self._is_eq
+            # Through a buffer, as ``_eval`` (measured: the DM conversions of a plain call
+            # were half of a 50 kg margin polish's 2.1 s).
+            self._sl = (np.zeros(self.n), np.zeros(self.m), np.zeros(self.m * self.n))
+            buf, run = self._slack_f.buffer()
+            for i, a in enumerate((self._sl[0], self._pbuf)):
+                buf.set_arg(i, memoryview(a))
+            for i, a in enumerate(self._sl[1:]):
+                buf.set_res(i, memoryview(a))
+            self._sl_run = (buf, run)
+        xb, sb, Jb = self._sl
+        xb[:] = x
+        self._sl_run[1]()
+        return sb.copy(), Jb.reshape(self.n, self.m).T.copy(), self._is_eq
 
     def batch_E(self, X: np.ndarray, deadline: float | None = None) -> np.ndarray:
         """E (sum of squared residuals) at each row of X (k, n); inf where not finite, and
@@ -232,15 +243,7 @@ def push_inside(model: Model, x: np.ndarray, tol: Tolerances = TOL) -> np.ndarra
     stroke's every sixth step) then hold between the samples too, where the re-check looks
     (measured: most of the 100 kg example's refusals were a centre of pressure a few
     millimetres out between samples)."""
-    robust = getattr(model, "_robust", None)
-    if robust is None:
-        robust = model.child()
-        robust.residuals = [dataclasses.replace(
-            r, margin=max(r.margin, ROBUST_MARGIN_M if r.unit == "m"
-                          else ROBUST_MARGIN_SCALE * r.scale)) if r.op != "==" else r
-            for r in model.residuals]
-        model._robust = robust
-    x_r, _ = _lm(compiled(robust), x)
+    x_r, _ = _lm(compiled(robust_model(model)), x)
     comp = compiled(model)
     r, r0 = comp.r(x_r), comp.r(x)
     # Kept only if no condition is further from met than it was: the compromise may trade a
@@ -250,6 +253,20 @@ def push_inside(model: Model, x: np.ndarray, tol: Tolerances = TOL) -> np.ndarra
     worse = np.abs(r) > np.maximum(np.abs(r0), np.sqrt(tol.feasible_E) * 1e-2)
     return x_r if np.all(np.isfinite(r)) and not worse.any() and \
         math.fsum(r * r) <= tol.feasible_E else x
+
+
+def robust_model(model: Model) -> Model:
+    """The model with every inequality's margin raised to ROBUST_MARGIN_M (lengths) or
+    ROBUST_MARGIN_SCALE of its scale (other units), built once per model."""
+    robust = getattr(model, "_robust", None)
+    if robust is None:
+        robust = model.child()
+        robust.residuals = [dataclasses.replace(
+            r, margin=max(r.margin, ROBUST_MARGIN_M if r.unit == "m"
+                          else ROBUST_MARGIN_SCALE * r.scale)) if r.op != "==" else r
+            for r in model.residuals]
+        model._robust = robust
+    return robust
 
 
 def compiled(model: Model) -> _Compiled:
@@ -695,35 +712,55 @@ PHASE_ONE_ITERS = 30
 PHASE_ONE_STEP = (0.02, 0.1, 1e-4)      # first, largest, smallest
 PHASE_ONE_NEAR = 0.5                    # scaled units (5 cm; half the force scale)
 PHASE_ONE_EQ_SLACK = 1e-3               # scaled: how far an equality may be off in a round
+# With a focus (the margin polish): how far a held inequality may be past its limit after a
+# round (scaled; SLSQP's linearised steps overshoot by ~1e-9..1e-8, and a looser bound let
+# the margin grow at the held conditions' expense), the most rounds, and the least gain a
+# round must make for the next one (scaled units: 5e-3 of the force scale is 0.05 % of the
+# limit). Measured on the 50 kg example (seeds 0-3): the margin reached in 6-20 rounds.
+PHASE_ONE_HELD_SLACK = 1e-6
+MARGIN_ROUNDS = 40
+MARGIN_ITERS = 8
+MARGIN_MIN_GAIN = 5e-3
 
 
-def phase_one(comp: _Compiled, x0: np.ndarray, deadline: float | None = None
-              ) -> np.ndarray | None:
+def phase_one(comp: _Compiled, x0: np.ndarray, deadline: float | None = None,
+              focus: np.ndarray | None = None) -> np.ndarray | None:
     """max t s.t. s_i(x) + t <= 0 (the inequalities x can move), s_j(x) = 0 (the equalities
     it can move) from x0 (``_Compiled.slack``), by SLSQP in rounds within a trust region
     that grows after a round that raised the least slack and left no more conditions failing
     where they are flat and the equalities no further from met, and shrinks otherwise. The
-    best point (None if no round improved on x0, or past the ``deadline``)."""
+    best point (None if no round improved on x0, or past the ``deadline``).
+
+    With ``focus`` (a mask of the residuals), t is the least slack of the focused
+    inequalities only, the others are held met (s_i <= 0, within PHASE_ONE_HELD_SLACK), t
+    has no cap and the rounds stop once one gains less than MARGIN_MIN_GAIN: the largest
+    margin of those conditions (the hand force's, ``api.polish_margin``)."""
     n = comp.n
     s, J, eq = comp.slack(x0)
     if not np.all(np.isfinite(s)) or not np.all(np.isfinite(J)):
         return None
     moves = np.max(np.abs(J), axis=1) > 1e-10      # not a constant up to round-off
     ineq, eqs = ~eq & moves, eq & moves
+    held = np.zeros_like(ineq)
+    if focus is not None:
+        ineq, held = ineq & focus, ineq & ~focus
     if not ineq.any() or eqs.sum() >= n:
         return None
     span = np.array([max(v, 1e-12) for v in comp.span])
+    cap = PHASE_ONE_SLACK if focus is None else None
+    rounds = PHASE_ONE_ROUNDS if focus is None else MARGIN_ROUNDS
 
     def merit(x):
         s, J, _ = comp.slack(x)
         if not np.all(np.isfinite(s)) or not np.all(np.isfinite(J)):
-            return -np.inf, (np.inf, np.inf)
+            return -np.inf, (np.inf, np.inf, np.inf)
         # The least slack, and how many conditions fail where they are flat: a penalty's
         # plateau (a lever that misses the load) can hold a larger least slack than the way
         # out of it, but no round leads out of it.
         stuck = (s > 1e-9) & ~eq & (np.max(np.abs(J), axis=1) <= 1e-10)
         return float(np.min(-s[ineq])), (float(np.sum(stuck)),
-                                         float(np.max(np.abs(s[eqs]), initial=0.0)))
+                                         float(np.max(np.abs(s[eqs]), initial=0.0)),
+                                         float(np.max(s[held], initial=0.0)))
     cache: dict[bytes, tuple] = {}
 
     def at(z):
@@ -736,40 +773,54 @@ def phase_one(comp: _Compiled, x0: np.ndarray, deadline: float | None = None
     x, (t, bad) = x0, merit(x0)
     step, grown, smallest = PHASE_ONE_STEP
     improved = False
-    for _ in range(PHASE_ONE_ROUNDS):
-        if t >= PHASE_ONE_SLACK or step < smallest:
+    for _ in range(rounds):
+        if (cap is not None and t >= cap) or step < smallest:
             break
         if deadline is not None and time.monotonic() > deadline:
             return None
         # The round's subproblem holds only the inequalities within PHASE_ONE_NEAR of the
         # least slack (a tenth of a design node's ~340, and SLSQP's work grows with their
-        # number); the round's result is judged on all of them (``merit``).
-        near = ineq & (-comp.slack(x)[0] <= t + PHASE_ONE_NEAR)
+        # number), and of the held ones those within PHASE_ONE_NEAR of their limit; the
+        # round's result is judged on all of them (``merit``).
+        s_x = comp.slack(x)[0]
+        near = ineq & (-s_x <= t + PHASE_ONE_NEAR)
         m_i = int(near.sum())
         cons = [{"type": "ineq", "fun": lambda z, k=near: -at(z)[0][k] - z[n],
                  "jac": lambda z, k=near, c=m_i: np.hstack([-at(z)[1][k], -np.ones((c, 1))])}]
+        # A held condition the start misses by a little (within feasible_E) may stay missed
+        # by as much: the round is to raise the margin, not to trade it for that.
+        kept = held & (s_x >= -PHASE_ONE_NEAR)
+        if kept.any():
+            cons.append({"type": "ineq",
+                         "fun": lambda z, k=kept, a=np.maximum(s_x[kept], 0.0): a - at(z)[0][k],
+                         "jac": lambda z, k=kept, c=int(kept.sum()):
+                         np.hstack([-at(z)[1][k], np.zeros((c, 1))])})
         if m_e:
             cons.append({"type": "eq", "fun": lambda z: at(z)[0][eqs],
                          "jac": lambda z: np.hstack([at(z)[1][eqs], np.zeros((m_e, 1))])})
-        z0 = np.concatenate([x, [min(t, PHASE_ONE_SLACK)]])
-        bounds = [(a - step * w, a + step * w) for a, w in zip(x, span)] + \
-            [(None, PHASE_ONE_SLACK)]
+        z0 = np.concatenate([x, [t if cap is None else min(t, cap)]])
+        bounds = [(a - step * w, a + step * w) for a, w in zip(x, span)] + [(None, cap)]
         with np.errstate(all="ignore"):
             try:
                 res = minimize(lambda z: -z[n], z0, method="SLSQP", constraints=cons,
                                jac=lambda z: np.concatenate([np.zeros(n), [-1.0]]),
-                               bounds=bounds, options={"maxiter": PHASE_ONE_ITERS})
+                               bounds=bounds, options={"maxiter": PHASE_ONE_ITERS if
+                                                       focus is None else MARGIN_ITERS})
             except (ValueError, np.linalg.LinAlgError):
                 break
         x_new = np.asarray(res.x[:n], float)
         t_new, bad_new = merit(x_new) if np.all(np.isfinite(x_new)) else \
-            (-np.inf, (np.inf, np.inf))
+            (-np.inf, (np.inf, np.inf, np.inf))
         # SLSQP stopped at its iteration cap may leave the equalities further from met: such
         # a round does not count (the final E check would refuse its point anyway).
         if t_new > t and bad_new[0] <= bad[0] and \
-                bad_new[1] <= max(bad[1], PHASE_ONE_EQ_SLACK):
+                bad_new[1] <= max(bad[1], PHASE_ONE_EQ_SLACK) and \
+                bad_new[2] <= max(bad[2], PHASE_ONE_HELD_SLACK):
+            gain = t_new - t
             x, t, bad, improved = x_new, t_new, bad_new, True
             step = min(2 * step, grown)
+            if focus is not None and gain < MARGIN_MIN_GAIN:
+                break
         else:
             step /= 4
     return x if improved else None
