@@ -2,11 +2,16 @@
 rests on whom is read from the design's ``support`` fields, heights and extents from the poses
 (numpy), never from the solver's variables. ``stairs_figures`` is the plan's ``structure``
 block: the steps, their rises and treads, the lane and each stack's stability margin.
+
+Stairs and ramps are measured in the climb's frame (``climb_frame``: along the reach's
+``facing``, +x by default): the figures named ``*_x_m`` are coordinates along the climb, which
+are world x for a climb along +x, and the lane's are across it.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from ..core.geometry import climb_frame
 from ..physics.shared_geometry import end_edge
 from .scene import Check, edge_on_face, min_distance
 
@@ -109,18 +114,18 @@ def _stairs_figures(sc) -> dict | None:
         return None
     out, lane = [], [-np.inf, np.inf]
     above = float(steps[0][1]["reach"]["height"])
-    riser_x = float(steps[0][1]["reach"]["at"]["x"])     # the first step's: the wall plane
+    n, w, riser_x = climb_frame(steps[0][1]["reach"])   # the first step's riser: the wall
     for top, a in steps:
         col = chain(sc, top)
         _, T = top_face(sc, top)
         z = float(T[:, 2].max())
-        lane = [max(lane[0], float(T[:, 1].min())), min(lane[1], float(T[:, 1].max()))]
-        x_lo, x_hi = float(T[:, 0].min()), float(T[:, 0].max())
+        lane = [max(lane[0], float((T @ w).min())), min(lane[1], float((T @ w).max()))]
+        x_lo, x_hi = float((T @ n).min()), float((T @ n).max())
         out.append({"top": top, "column": col[::-1], "height_m": z, "rise_m": above - z,
                     "tread_m": (riser_x or 0.0) - x_lo, "gap_to_riser_m": (riser_x or 0.0) - x_hi,
                     "front_x_m": x_lo,
-                    "column_front_x_m": float(min(hull_W(sc, c)[:, 0].min() for c in col)),
-                    "column_back_x_m": float(max(hull_W(sc, c)[:, 0].max() for c in col)),
+                    "column_front_x_m": float(min((hull_W(sc, c) @ n).min() for c in col)),
+                    "column_back_x_m": float(max((hull_W(sc, c) @ n).max() for c in col)),
                     "stability": stack_levels(sc, top, float(a.get("vehicle_mass", 0.0)))})
         above = z
         riser_x = None        # set by the next step: its riser is in this column
@@ -131,10 +136,10 @@ def _stairs_figures(sc) -> dict | None:
                 > z + sc.tol.contact_m]
         riser = min(prev, key=lambda q: float(top_face(sc, q)[1][:, 2].max()))
         front = out[k - 1]["column_front_x_m"]
-        x_riser = float(hull_W(sc, riser)[:, 0].min())
+        x_riser = float((hull_W(sc, riser) @ n).min())
         T = top_face(sc, out[k]["top"])[1]
         out[k]["tread_m"] = front - out[k]["front_x_m"]
-        out[k]["gap_to_riser_m"] = x_riser - float(T[:, 0].max())
+        out[k]["gap_to_riser_m"] = x_riser - float((T @ n).max())
         out[k]["riser"] = riser
     for s in out:
         s.pop("_col")
@@ -145,10 +150,13 @@ def _stairs_figures(sc) -> dict | None:
     spots = []
     for s in out:
         T = top_face(sc, s["top"])[1]
-        depth = min(s["tread_m"], float(T[:, 0].max()) - s["front_x_m"])
-        spots.append({"on": s["top"], "point": [s["front_x_m"] + depth / 2, sum(lane) / 2,
+        depth = min(s["tread_m"], float((T @ n).max()) - s["front_x_m"])
+        point = n * (s["front_x_m"] + depth / 2) + w * (sum(lane) / 2)
+        spots.append({"on": s["top"], "point": [float(point[0]), float(point[1]),
                                                 s["height_m"]],
                       "depth_m": depth, "width_m": lane[1] - lane[0]})
+        if n[0] != 1.0:         # a turned climb: the vehicle faces up it (default: +x)
+            spots[-1]["axes"] = [n.tolist(), w.tolist(), [0.0, 0.0, 1.0]]
     return {"kind": "stairs", "steps": out, "first_rise_m": above,
             "lane_m": lane, "lane_width_m": lane[1] - lane[0],
             "min_stability_margin_m": float(min(margins)),
@@ -184,8 +192,9 @@ def _stair_step(sc, a, label):
             out.append(Check(f"{label}: stands with a {float(a['vehicle_mass']):g} kg vehicle "
                              f"anywhere on the tread: COM over {lv['object']}'s support (m)",
                              lv["margin_with_vehicle_m"], ">=", 0.0, t.check_slack))
-    lane = [max(float(top_face(sc, n)[1][:, 1].min()) for n in steps[: k + 1]),
-            min(float(top_face(sc, n)[1][:, 1].max()) for n in steps[: k + 1])]
+    _, w, _ = climb_frame(a["reach"])
+    lane = [max(float((top_face(sc, q)[1] @ w).min()) for q in steps[: k + 1]),
+            min(float((top_face(sc, q)[1] @ w).max()) for q in steps[: k + 1])]
     out.append(Check(f"{label}: lane over every tread so far (m wide)", lane[1] - lane[0],
                      ">=", float(a["min_width"]), t.contact_m))
     return out
@@ -198,11 +207,12 @@ def _stair_column(sc, a, label):
     steps = [s for s, _ in step_order(sc.plan)]
     # The step whose column holds it (a column never closed would come after the last).
     mine = next((k for k, s in enumerate(steps) if b in chain(sc, s)), len(steps))
-    back = float(hull_W(sc, b)[:, 0].max())
+    n, _, wall = climb_frame(a["reach"])
+    back = float((hull_W(sc, b) @ n).max())
     if mine == 0:
-        return [Check(f"{label}: before the wall plane (m)", back, "<=",
-                      float(a["reach"]["at"]["x"]), sc.tol.penetration_m)]
-    front = min(float(hull_W(sc, q)[:, 0].min()) for q in chain(sc, steps[mine - 1]))
+        return [Check(f"{label}: before the wall plane (m)", back, "<=", wall,
+                      sc.tol.penetration_m)]
+    front = min(float((hull_W(sc, q) @ n).min()) for q in chain(sc, steps[mine - 1]))
     return [Check(f"{label}: in front of the step above (m)", front - back, ">=", 0.0,
                   sc.tol.penetration_m)]
 
@@ -383,24 +393,29 @@ def facing_edge(sc, name: str, direction) -> tuple:
     return e, sc.W1(name, (e.p0_O + e.p1_O) / 2)
 
 
-def _support_edge(sc, top: str):
-    """The front (-x) top edge of a raised ramp's support column and its midpoint."""
-    return facing_edge(sc, top, [-1.0, 0.0, 0.0])
+def _support_edge(sc, top: str, n: np.ndarray):
+    """The front top edge (facing down the climb ``n``) of a raised ramp's support column
+    and its midpoint."""
+    return facing_edge(sc, top, -n + 0.0)
 
 
 def _ramp_edge(sc, a) -> np.ndarray:
-    """Where a ramp's plank bears: the target edge (a platform's), or its support's edge."""
+    """Where a ramp's plank bears: the target edge (a platform's: the wall plane's line at
+    the target height, across the climb where the plank's centre is), or its support's edge."""
+    n, w, wall = climb_frame(a["reach"])
     if "support" in a:
-        return _support_edge(sc, a["support"])[1]
+        return _support_edge(sc, a["support"], n)[1]
     centre = sc.W1(a["plank"], sc.bodies[a["plank"]].com_O)
-    return np.array([float(a["reach"]["at"]["x"]), centre[1], float(a["reach"]["height"])])
+    q = n * wall + w * float(w @ centre)
+    return np.array([q[0], q[1], float(a["reach"]["height"])])
 
 
 def ramp_figures(sc, use: dict) -> dict:
     a = use["args"]
     l = a["plank"]
     body = sc.bodies[l]
-    h, x = float(a["reach"]["height"]), float(a["reach"]["at"]["x"])
+    h = float(a["reach"]["height"])
+    n, _, x = climb_frame(a["reach"])
     q = _ramp_edge(sc, a)
     k = leaning(sc, l, a["bottom"][1], a["end"][1], q, float(a.get("vehicle_mass", 0.0)),
                 float(a["friction"]))
@@ -409,9 +424,9 @@ def ramp_figures(sc, use: dict) -> dict:
     mid = (foot + q) / 2 + sc.dirW(l, top.normal_O) * float(sorted(body.extents_m)[0])
     support = {"support": chain(sc, a["support"])[::-1],
                "support_top_m": float(q[2])} if "support" in a else {}
-    return {"kind": "ramp", "plank": l, "height_m": h, "edge_x_m": float(q[0]), "wall_x_m": x,
+    return {"kind": "ramp", "plank": l, "height_m": h, "edge_x_m": float(q @ n), "wall_x_m": x,
             **support,
-            "foot_x_m": float(foot[0]), "slope_rad": k["slope_rad"],
+            "foot_x_m": float(foot @ n), "slope_rad": k["slope_rad"],
             "overlap_m": k["overlap_m"], "contact_from_foot_m": k["a"],
             "edge_friction_ratio": k["edge_friction_ratio"], "friction": k["friction"],
             "edge_force_N": k["edge_force_N"], "foot_normal_N": k["foot_normal_N"],
@@ -422,8 +437,9 @@ def ramp_figures(sc, use: dict) -> dict:
 def _raised_ramp(sc, a, label):
     t = sc.tol
     l, top = a["plank"], a["support"]
-    h, x = float(a["reach"]["height"]), float(a["reach"]["at"]["x"])
-    e, q = _support_edge(sc, top)
+    h = float(a["reach"]["height"])
+    n, _, x = climb_frame(a["reach"])
+    e, q = _support_edge(sc, top, n)
     mu = float(a["friction"])
     limit = min(float(a["max_slope"]), float(np.arctan(mu)))
     k = leaning(sc, l, a["bottom"][1], a["end"][1], q, float(a.get("vehicle_mass", 0.0)), mu)
@@ -432,15 +448,15 @@ def _raised_ramp(sc, a, label):
                  t.contact_m),
            Check(f"{label}: support top within tolerance of the target (m)",
                  float(T[:, 2].max()), ">=", h - float(a["tolerance"]), t.contact_m),
-           Check(f"{label}: support's top reaches the wall (m)", float(T[:, 0].max()), ">=",
+           Check(f"{label}: support's top reaches the wall (m)", float((T @ n).max()), ">=",
                  x - float(a["tolerance"]), t.contact_m),
            Check(f"{label}: plank's upper end before the wall (m)",
-                 float(hull_W(sc, l)[:, 0].max()), "<=", x, t.penetration_m)]
+                 float((hull_W(sc, l) @ n).max()), "<=", x, t.penetration_m)]
     out += edge_on_face(sc, {"edge": [top, e.name], "face": a["bottom"], "across": 1.0},
                          f"{label}: on {top}'s edge")
     for c in chain(sc, top):
         out += min_distance(sc, {"a": c, "plane": a["bottom"], "min": 0.0}, f"{label}: {c}")
-    out += _leaning_checks(sc, label, k, l, a["bottom"][1], 0.0, q, np.array([1.0, 0, 0]),
+    out += _leaning_checks(sc, label, k, l, a["bottom"][1], 0.0, q, n,
                            float(a["min_overlap"]), limit)
     m_v = float(a.get("vehicle_mass", 0.0))
     if m_v > 0:
@@ -459,22 +475,22 @@ def _raised_ramp(sc, a, label):
 
 def _ramp_plank(sc, a, label):
     l = a["plank"]
-    h, x = float(a["reach"]["height"]), float(a["reach"]["at"]["x"])
-    centre = sc.W1(l, sc.bodies[l].com_O)
-    q = np.array([x, centre[1], h])
+    h = float(a["reach"]["height"])
+    n, w, x = climb_frame(a["reach"])
+    q = _ramp_edge(sc, a)
     mu = float(a["friction"])
     limit = min(float(a["max_slope"]), float(np.arctan(mu)))
     k = leaning(sc, l, a["bottom"][1], a["end"][1], q, float(a.get("vehicle_mass", 0.0)), mu)
-    out = _leaning_checks(sc, label, k, l, a["bottom"][1], 0.0, q, np.array([1.0, 0, 0]),
+    out = _leaning_checks(sc, label, k, l, a["bottom"][1], 0.0, q, n,
                           float(a["min_overlap"]), limit)
     spec = sc.plan["scene"]["objects"]
     for name, o in spec.items():
         if o.get("fixed") and name in sc.poses:
             V = hull_W(sc, name)
-            if abs(V[:, 0].min() - x) < 1e-3 and abs(V[:, 2].max() - h) < 1e-3:
-                P = hull_W(sc, l)[:, 1]
+            if abs((V @ n).min() - x) < 1e-3 and abs(V[:, 2].max() - h) < 1e-3:
+                P, Vw = hull_W(sc, l) @ w, V @ w
                 out.append(Check(f"{label}: plank's width on {name} (m inside)",
-                                 float(min(P.min() - V[:, 1].min(), V[:, 1].max() - P.max())),
+                                 float(min(P.min() - Vw.min(), Vw.max() - P.max())),
                                  ">=", 0.0, sc.tol.contact_m))
     return out
 

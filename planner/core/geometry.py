@@ -116,3 +116,22 @@ def norm(v, eps: float = 0.0):
 def vec(x):
     """A 3-vector usable in expressions with SX values: DM for numbers, unchanged if symbolic."""
     return x if is_symbolic(x) else ca.DM(np.asarray(x, float).reshape(3))
+
+
+def climb_frame(reach: dict) -> tuple[np.ndarray, np.ndarray, float]:
+    """A goal's ``reach`` (``{height, at: {x, y}, facing}``; y and facing default to 0) as the
+    climb's axes in the world: ``n`` (3,), the horizontal unit direction the climb runs along,
+    (cos facing, sin facing, 0); ``w`` (3,), across it (n turned a quarter turn about +z); and
+    ``wall_m``, the wall plane's (the target edge's) offset along n: the plane
+    ``n . p_W = wall_m`` passes through the point at and is normal to n. Entries within 1e-12
+    of -1, 0 or 1 are snapped to it, so facing 0 gives exactly the world's x and y and
+    ``wall_m == at.x``: a problem written before ``facing`` existed keeps its numbers to the
+    bit."""
+    f = float(reach.get("facing", 0.0))
+    at = reach["at"]
+    n = np.array([np.cos(f), np.sin(f), 0.0])
+    near = np.round(n)
+    n = np.where(np.abs(n - near) < 1e-12, near, n) + 0.0      # + 0.0: no negative zeros
+    w = np.array([-n[1], n[0], 0.0]) + 0.0
+    p = np.array([float(at["x"]), float(at.get("y", 0.0)), 0.0])
+    return n, w, float(p @ n)

@@ -282,12 +282,7 @@ def _goal(r: Reader, domain: Domain, robot: Robot | None, names: set[str],
             elif spec.kind == "number":
                 out[k] = g.number(k, positive=True, within="goal")
             elif spec.kind == "reach":
-                t = g.sub(k)
-                t.only(("height", "at"), required=("height", "at"))
-                at = t.sub("at")
-                at.only(("x",), required=("x",))
-                out[k] = {"height": t.number("height", positive=True, within="length"),
-                          "at": {"x": at.number("x", within="position")}}
+                out[k] = _reach(g.sub(k))
             elif spec.kind == "span":
                 t = g.sub(k)
                 t.only(("from", "to"), required=("from", "to"))
@@ -309,6 +304,23 @@ def _goal(r: Reader, domain: Domain, robot: Robot | None, names: set[str],
                 if robot is None:
                     raise g.error(f"give '{k}' or a robot to take it from")
                 out[k] = {"max_hand_force": robot.max_hand_force_N}[key]
+    return out
+
+
+def _reach(t: Reader) -> dict:
+    """A goal's ``reach``: ``{height, at: {x, y}, facing}``. The wall plane (a ramp's target
+    edge) passes through at's point (y default 0) normal to the climb's direction, the yaw
+    ``facing`` (rad, default 0: the climb runs along +x and the plane is x = at.x). Keys not
+    written are left out, so a plan echoes the goal as it was given."""
+    t.only(("height", "at", "facing"), required=("height", "at"))
+    at = t.sub("at")
+    at.only(("x", "y"), required=("x",))
+    out = {"height": t.number("height", positive=True, within="length"),
+           "at": {"x": at.number("x", within="position")}}
+    if at.has("y"):
+        out["at"]["y"] = at.number("y", within="position")
+    if t.has("facing"):
+        out["facing"] = t.number("facing", within="angle")
     return out
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..core.geometry import R_align, Rz, quat_to_R
+from ..core.geometry import R_align, Rz, climb_frame, quat_to_R
 from ..core.tolerances import TOL
 from ..inputs.problem import Problem
 
@@ -34,19 +34,39 @@ SCENE_MARGIN_M = 2.5
 
 
 def scene_box(problem: Problem) -> tuple[np.ndarray, np.ndarray]:
-    """The floor box (x, y) searched for movable objects: see ``Model.scene_box``. A goal's
-    point given by one coordinate (the reach's wall plane x) is anchored at the other anchors'
-    middle in the other one (or 0)."""
+    """The floor box (x, y) searched for movable objects: see ``Model.scene_box``. A reach
+    given without ``at.y`` names only its wall plane: it is anchored at the plane's point
+    nearest the other anchors' middle (or the origin)."""
     pts = [np.asarray(o.p_WO[:2], float) for o in problem.objects if o.fixed]
     mid = np.mean(pts, axis=0) if pts else np.zeros(2)
-    for v in problem.goal.values():
-        at = v.get("at") if isinstance(v, dict) else None
-        if isinstance(at, dict) and ("x" in at or "y" in at):
-            pts.append(np.array([float(at.get("x", mid[0])), float(at.get("y", mid[1]))]))
+    for k in reach_keys(problem):
+        at = problem.goal[k]["at"]
+        _, w, _ = climb_frame(problem.goal[k])
+        p0 = np.array([float(at["x"]), float(at.get("y", 0.0))])
+        pts.append(p0 if "y" in at else p0 + w[:2] * float(w[:2] @ (mid - p0)))
     if not pts:
         pts = [np.zeros(2)]
     P = np.array(pts)
     return P.min(axis=0) - SCENE_MARGIN_M, P.max(axis=0) + SCENE_MARGIN_M
+
+
+def reach_keys(problem: Problem) -> list[str]:
+    """The goal keys of kind ``reach`` the problem gives (the stairs' and ramp's ``reach``)."""
+    return [k for k, spec in problem.domain.goal_keys.items()
+            if spec.kind == "reach" and k in problem.goal]
+
+
+def ground_yaw(problem: Problem) -> float:
+    """The yaw in [0, pi/2) from which the quarter turns of an object on the ground count: a
+    reach's ``facing`` modulo a quarter turn, so that boxes stand square to a turned climb
+    (their treads, risers and lane then lie along it, and every stairs condition stays
+    affine); 0 — the world's axes — when the goal has no reach. Exactly 0 for a climb along
+    a world axis."""
+    keys = reach_keys(problem)
+    if not keys:
+        return 0.0
+    psi = float(float(problem.goal[keys[0]].get("facing", 0.0)) % (np.pi / 2))
+    return 0.0 if min(psi, np.pi / 2 - psi) < 1e-12 else psi
 
 
 def _positive_part(v):
@@ -243,11 +263,11 @@ class Model:
         [0, pi/2): the support's own, so that a plank laid on a ledge, or a box stacked on a
         box, can lie square to it however the scene is turned (measured: the bridge example
         turned 0.7 rad took the sloped bridge, its level plank unable to lie along the turned
-        docks); 0 — the world's axes — on the ground, or on a support whose yaw is a
-        variable. Exactly 0 for a support square to the world, so an axis-aligned scene's
-        poses stay exactly affine."""
+        docks); on the ground, ``ground_yaw`` (a turned climb's, else the world's axes); 0 on
+        a support whose yaw is a variable. Exactly 0 for a support square to the world, so an
+        axis-aligned scene's poses stay exactly affine."""
         if support == "ground":
-            return 0.0
+            return ground_yaw(self.problem)
         R = self.pose(support)[0]
         if not (isinstance(R, ca.DM) or (isinstance(R, ca.SX) and R.is_constant())):
             return 0.0

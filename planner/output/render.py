@@ -1,5 +1,6 @@
-"""Pictures of a plan: a side view (x–z) and a top view (x–y) of the design, with the robot in
-its push pose, the contacts marked and the push drawn as an arrow with its force."""
+"""Pictures of a plan: a side view (x–z; for a turned stairs or ramp, along its climb) and a
+top view (x–y) of the design, with the robot in its push pose, the contacts marked and the
+push drawn as an arrow with its force."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,6 +9,7 @@ import numpy as np
 from scipy.spatial import ConvexHull
 
 from ..checks.scene import Scene
+from ..core.geometry import climb_frame
 from ..physics.simulate import planned_force
 from ..robots import robot_config
 from ..robots.kinematics import frames
@@ -29,11 +31,17 @@ def render(plan: dict, out: Path) -> Path:
     sc = Scene(plan)
     roles = {v: k for k, v in plan["design"]["roles"].items()}
     fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), gridspec_kw={"width_ratios": [1.4, 1]})
-    views = (("side (x–z)", (0, 2)), ("top (x–y)", (0, 1)))
+    use = _reach_use(plan)
+    reach = use["args"]["reach"] if use is not None else None
+    n = climb_frame(reach)[0] if reach is not None else np.eye(3)[0]
+    side = "x" if n[0] == 1.0 else "along the climb"
+    # Each view: its title, axis names and (2, 3) projection of world points.
+    views = ((f"side ({side}–z)", (side, "z"), np.array([n, [0.0, 0.0, 1.0]])),
+             ("top (x–y)", ("x", "y"), np.eye(3)[:2]))
     robot_lines = _robot_segments(plan)
-    for ax, (title, (i, j)) in zip(axes, views):
+    for ax, (title, names, P) in zip(axes, views):
         for name in sorted(sc.poses):
-            V = sc.W(name, sc.bodies[name].mesh.convex_hull.vertices)[:, [i, j]]
+            V = sc.W(name, sc.bodies[name].mesh.convex_hull.vertices) @ P.T
             poly = _hull2d(V)
             color = ROLE_COLORS.get(roles.get(name, ""), "#aaaaaa")
             ax.fill(poly[:, 0], poly[:, 1], color=color, alpha=0.55, ec="k", lw=0.8)
@@ -41,33 +49,35 @@ def render(plan: dict, out: Path) -> Path:
             ax.annotate(f"{name}" + (f"\n({roles[name]})" if name in roles else ""), c,
                         ha="center", va="center", fontsize=7)
         for a, b, r in robot_lines:
-            ax.plot([a[i], b[i]], [a[j], b[j]], color="#4f81bd", lw=max(1.5, 60 * r),
+            a, b = P @ a, P @ b
+            ax.plot([a[0], b[0]], [a[1], b[1]], color="#4f81bd", lw=max(1.5, 60 * r),
                     alpha=0.55, solid_capstyle="round")
         for c in plan["design"]["contacts"]:
-            p = c["point"]
-            ax.plot(p[i], p[j], "o", ms=6, mfc="white", mec="k")
+            p = P @ np.asarray(c["point"], float)
+            ax.plot(p[0], p[1], "o", ms=6, mfc="white", mec="k")
         m = plan.get("mechanics")
         if m:
             H, u = np.array(m["hand_point"]), np.array(m["push_direction"])
-            tail = H - 0.35 * u
-            ax.annotate("", xy=(H[i], H[j]), xytext=(tail[i], tail[j]),
+            H, tail = P @ H, P @ (H - 0.35 * u)
+            ax.annotate("", xy=(H[0], H[1]), xytext=(tail[0], tail[1]),
                         arrowprops=dict(arrowstyle="-|>", color="crimson", lw=2.5))
-            ax.annotate(f"{m['hand_force_N']:.0f} N", (tail[i], tail[j]), color="crimson",
+            ax.annotate(f"{m['hand_force_N']:.0f} N", (tail[0], tail[1]), color="crimson",
                         fontsize=9, ha="left", va="bottom")
-            P = np.array(m["pivot_point"])
-            ax.plot(P[i], P[j], "^", color="k", ms=7)
-        target = _target(plan)
-        if j == 2 and target is not None:
-            x, h, what = target
+            pivot = P @ np.array(m["pivot_point"])
+            ax.plot(pivot[0], pivot[1], "^", color="k", ms=7)
+        side_view = names[1] == "z"
+        if side_view and reach is not None:
+            x, h = climb_frame(reach)[2], float(reach["height"])
+            what = "sill" if use["template"].startswith("stair") else "edge"
             ax.plot([x - 0.4, x], [h, h], color="crimson", lw=2, ls="--")
             ax.annotate(what, (x - 0.4, h), color="crimson", fontsize=8, va="bottom")
-        if j == 2:
+        if side_view:
             ax.axhline(0, color="k", lw=1)
         ax.set_title(title)
         ax.set_aspect("equal")
         ax.grid(True, alpha=0.3)
-        ax.set_xlabel(["x", "y", "z"][i] + " (m)")
-        ax.set_ylabel(["x", "y", "z"][j] + " (m)")
+        ax.set_xlabel(names[0] + " (m)")
+        ax.set_ylabel(names[1] + " (m)")
     fig.suptitle(_caption(plan), fontsize=10)
     fig.tight_layout()
     out = Path(out)
@@ -76,14 +86,14 @@ def render(plan: dict, out: Path) -> Path:
     return out
 
 
-def _target(plan: dict):
-    """(x, height, name) of what a stairs or ramp must reach, for the side view."""
+def _reach_use(plan: dict) -> dict | None:
+    """The first constraint of the design that carries the goal's reach (stairs, ramp)."""
     for u in (plan.get("design") or {}).get("constraints", []):
         reach = u["args"].get("reach") if isinstance(u.get("args"), dict) else None
         if isinstance(reach, dict) and "height" in reach:
-            what = "sill" if u["template"].startswith("stair") else "edge"
-            return float(reach["at"]["x"]), float(reach["height"]), what
+            return u
     return None
+
 
 
 def _caption(plan: dict) -> str:
@@ -105,8 +115,12 @@ def _caption(plan: dict) -> str:
             line += (f", {100 * st['min_margin_with_vehicle_m']:.1f} cm with a "
                      f"{st.get('vehicle_mass_kg', 0):g} kg vehicle on a tread corner")
     elif st.get("kind") == "ramp":
+        # The ramp's *_x_m figures are along its climb: world x unless the reach is turned.
+        use = _reach_use(plan)
+        at = "x = {:.2f} m" if climb_frame(use["args"]["reach"])[0][0] == 1.0 else \
+            "{:.2f} m along the climb"
         line += (f"\nramp: slope {st['slope_rad']:.3f} rad, {st['overlap_m']:.2f} m beyond the "
-                 f"edge at x = {st['edge_x_m']:.2f} m, foot at x = {st['foot_x_m']:.2f} m"
+                 f"edge at {at.format(st['edge_x_m'])}, foot at {at.format(st['foot_x_m'])}"
                  + (f", on {' + '.join(st['support'])}" if st.get("support") else ""))
     elif st.get("kind") == "bridge":
         line += (f"\nbridge: gap {st['gap_m']:.2f} m, overlaps {st['overlap_from_m']:.2f} / "

@@ -1,12 +1,14 @@
 """What a stairs, ramp or bridge design is checked against, drawn over it: the treads and the
 lane (stairs), the sill or the target edge (stairs, ramp), the ledges (bridge), and the test
 vehicles ``smplan simulate`` stands on it (``simulate.vehicles``). All of it comes from the
-plan's ``structure`` block and the goal arguments its constraints carry."""
+plan's ``structure`` block and the goal arguments its constraints carry; a stairs' or ramp's
+figures are along its climb and across it (``climb_frame``), mapped back to the world here."""
 from __future__ import annotations
 
 import numpy as np
 
 from ..checks.verify_structure import facing_edge
+from ..core.geometry import climb_frame
 from ..physics.simulate import vehicles
 from .poses import rounded
 
@@ -20,7 +22,8 @@ TARGET_HALF_M = 0.4
 
 
 def _reach(plan: dict) -> dict | None:
-    """The goal's ``reach`` ({height, at: {x}}) as the design's constraints carry it."""
+    """The goal's ``reach`` ({height, at: {x, y}, facing}) as the design's constraints carry
+    it."""
     for use in plan["design"].get("constraints", []):
         reach = use["args"].get("reach") if isinstance(use.get("args"), dict) else None
         if isinstance(reach, dict) and "height" in reach:
@@ -32,40 +35,50 @@ def _line(label: str, a, b, color: str = TARGET_COLOR) -> dict:
     return {"label": label, "points": [rounded(a), rounded(b)], "color": color}
 
 
+def _world(reach: dict | None):
+    """(along, across, z) in the climb's frame -> a world point (a list)."""
+    n, w, _ = climb_frame(reach) if reach else (np.eye(3)[0], np.eye(3)[1], 0.0)
+    return lambda x, y, z: [float(n[0] * x + w[0] * y), float(n[1] * x + w[1] * y), z]
+
+
 def _stairs(st: dict, reach: dict | None) -> dict:
     lo, hi = st["lane_m"]
+    W = _world(reach)
     quads = []
     for s in st["steps"]:
         x0, x1, z = s["front_x_m"], s["front_x_m"] + s["tread_m"], s["height_m"] + 1e-3
         quads.append({"label": f"tread {s['tread_m']:.2f} m on {s['top']}",
-                      "corners": rounded([[x0, lo, z], [x1, lo, z], [x1, hi, z], [x0, hi, z]]),
+                      "corners": rounded([W(x0, lo, z), W(x1, lo, z), W(x1, hi, z),
+                                          W(x0, hi, z)]),
                       "color": TREAD_COLOR})
     climb = st["steps"][::-1]              # the plan lists them wall first
-    wall_x = float(reach["at"]["x"]) if reach else climb[-1]["front_x_m"] + climb[-1]["tread_m"]
+    wall_x = climb_frame(reach)[2] if reach else climb[-1]["front_x_m"] + climb[-1]["tread_m"]
     profile, z = [[climb[0]["front_x_m"] - APPROACH_M, 0.0]], 0.0
     for s in climb:
         profile += [[s["front_x_m"], z], [s["front_x_m"], s["height_m"]]]
         z = s["height_m"]
     profile.append([wall_x, z])
     lines = [{"label": f"lane {st['lane_width_m']:.2f} m" if y == lo else "",
-              "points": rounded([[x, y, zz + 2e-3] for x, zz in profile]), "color": TREAD_COLOR}
+              "points": rounded([W(x, y, zz + 2e-3) for x, zz in profile]), "color": TREAD_COLOR}
              for y in (lo, hi)]
     if reach:
         h = float(reach["height"])
-        lines.append(_line(f"sill {h:.2f} m", [wall_x, lo - 0.2, h], [wall_x, hi + 0.2, h]))
+        lines.append(_line(f"sill {h:.2f} m", W(wall_x, lo - 0.2, h), W(wall_x, hi + 0.2, h)))
     return {"quads": quads, "lines": lines}
 
 
-def _ramp(sc, st: dict) -> dict:
-    y = float(sc.poses[st["plank"]][1][1])
+def _ramp(sc, st: dict, reach: dict) -> dict:
+    W = _world(reach)
+    y = float(np.asarray(sc.poses[st["plank"]][1], float) @ climb_frame(reach)[1])
     a, b = y - TARGET_HALF_M, y + TARGET_HALF_M
     h, x = st["height_m"], st["wall_x_m"]
     if st.get("support"):
         z = st["support_top_m"]
-        lines = [_line(f"sill {h:.2f} m", [x, a, h], [x, b, h]),
-                 _line(f"support edge {z:.2f} m", [st["edge_x_m"], a, z], [st["edge_x_m"], b, z])]
+        lines = [_line(f"sill {h:.2f} m", W(x, a, h), W(x, b, h)),
+                 _line(f"support edge {z:.2f} m", W(st["edge_x_m"], a, z),
+                       W(st["edge_x_m"], b, z))]
     else:
-        lines = [_line(f"target edge {h:.2f} m", [x, a, h], [x, b, h])]
+        lines = [_line(f"target edge {h:.2f} m", W(x, a, h), W(x, b, h))]
     return {"quads": [], "lines": lines}
 
 
@@ -86,7 +99,7 @@ def overlays(plan: dict, sc) -> dict:
     if kind == "stairs":
         out = _stairs(st, _reach(plan))
     elif kind == "ramp":
-        out = _ramp(sc, st)
+        out = _ramp(sc, st, _reach(plan))
     elif kind == "bridge":
         out = _bridge(sc, st)
     else:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ...core.geometry import climb_frame
 from ...core.tolerances import TOL
 from ...inputs.domain import TYPES
 from ...physics.shared_geometry import end_edge
@@ -45,15 +46,11 @@ def along(model, name: str, direction, side: int, vertices=None):
     return out
 
 
-def extreme(model, name: str, axis: int, side: int, vertices=None):
-    """The largest (side=+1) or smallest (side=-1) world coordinate along ``axis`` of the
-    object's hull corners (or of ``vertices``, object frame): ``along`` a world axis."""
-    return along(model, name, np.eye(3)[axis], side, vertices)
-
-
-def top_face_extreme(model, name: str, axis: int, side: int):
+def top_face_along(model, name: str, direction, side: int):
+    """``along`` the unit ``direction`` over the corners of the object's top face."""
     face, _ = model.top_of(name)
-    return extreme(model, name, axis, side, model.problem.object(name).body.faces[face].vertices_O)
+    return along(model, name, direction, side,
+                 model.problem.object(name).body.faces[face].vertices_O)
 
 
 def group_com(model, names: list[str]):
@@ -192,7 +189,8 @@ class ColumnReach(Template):
 
 class StairColumn(Template):
     """A box of the column under construction stands before the wall plane and in front of
-    every box of the step above (the columns are built wall first, each in front of the last)."""
+    every box of the step above (the columns are built wall first, each in front of the last),
+    along the climb (``climb_frame``: +x unless the reach has a ``facing``)."""
     NAME = "stair_column"
     ARGS = {"object": "object", "reach": "reach"}
 
@@ -204,23 +202,23 @@ class StairColumn(Template):
     @classmethod
     def build(cls, model, args, label):
         b = args["object"]
-        back = extreme(model, b, 0, +1)
+        n, _, wall = climb_frame(args["reach"])
+        back = along(model, b, n, +1)
         if not model.steps:
-            model.add(length_residual(label, f"{b} before the wall plane", back, "<=",
-                                      float(args["reach"]["at"]["x"])))
+            model.add(length_residual(label, f"{b} before the wall plane", back, "<=", wall))
             return
         for q in model.column(model.steps[-1]):
             model.add(length_residual(label, f"{b} in front of {q}",
-                                      extreme(model, q, 0, -1) - back, ">=", 0.0))
+                                      along(model, q, n, -1) - back, ">=", 0.0))
 
 
 class StairStep(Template):
     """The column under ``top`` becomes the next step down (the first one against the wall):
     its top rises at most ``max_rise`` to the step above (the window sill at ``reach.height``
     for the first), its tread is at least ``min_tread`` deep and ends within ``tolerance`` of
-    the riser above it (the wall plane ``x = reach.at.x`` for the first), the column stands in
-    front of the one above (no box of it beyond the riser), and a lane ``min_width`` wide
-    runs over every tread."""
+    the riser above it (the wall plane for the first), the column stands in front of the one
+    above (no box of it beyond the riser), and a lane ``min_width`` wide runs over every
+    tread. Depths are along the climb, the lane across it (``climb_frame``)."""
     NAME = "stair_step"
     ARGS = {"top": "object", "reach": "reach", "max_rise": "number", "min_tread": "number",
             "min_width": "number", "tolerance": "number", "vehicle_mass": "number"}
@@ -240,12 +238,12 @@ class StairStep(Template):
         model.add(length_residual(label, "step top height", const(z), ">=", lo))
         if model.dead is not None:
             return
-        x_min_tread = top_face_extreme(model, top, 0, -1)
-        x_max_tread = top_face_extreme(model, top, 0, +1)
+        n, w, wall = climb_frame(args["reach"])
+        x_min_tread = top_face_along(model, top, n, -1)
+        x_max_tread = top_face_along(model, top, n, +1)
         # No box of the column behind the riser or the wall: ``stair_column`` holds that for
         # each box as it is placed.
         if not model.steps:
-            wall = float(args["reach"]["at"]["x"])
             model.add(length_residual(label, "tread reaches the wall", x_max_tread, ">=",
                                       wall - tol))
             model.add(length_residual(label, "tread depth", wall - x_min_tread, ">=",
@@ -257,25 +255,28 @@ class StairStep(Template):
             riser = min((q for q in prev if model.top_of(q)[1] > z + TOL.contact_m),
                         key=lambda q: model.top_of(q)[1])
             for q in prev:
-                model.add(length_residual(label, f"tread depth to {q}", extreme(model, q, 0, -1)
+                model.add(length_residual(label, f"tread depth to {q}", along(model, q, n, -1)
                                           - x_min_tread, ">=", float(args["min_tread"]),
                                           TOL.margin_m))
             model.add(length_residual(label, f"gap from the tread to the riser {riser}",
-                                      extreme(model, riser, 0, -1) - x_max_tread, "<=", tol))
+                                      along(model, riser, n, -1) - x_max_tread, "<=", tol))
         if "lane.lo" not in model.named:
+            # The lane's edges, across the climb, relative to the scene box's centre; sampled
+            # within the box's half extent across it.
             c, half = model.scene_frame()
-            model.named["lane.lo"] = c[1] + model.new_var("lane.lo", -half[1], half[1],
-                                                          search=True)
-            model.named["lane.hi"] = c[1] + model.new_var("lane.hi", -half[1], half[1],
-                                                          search=True)
+            c_w, half_w = c @ w[:2], np.abs(w[:2]) @ half
+            model.named["lane.lo"] = c_w + model.new_var("lane.lo", -half_w, half_w,
+                                                         search=True)
+            model.named["lane.hi"] = c_w + model.new_var("lane.hi", -half_w, half_w,
+                                                         search=True)
             model.add(length_residual(label, "lane width", model.named["lane.hi"]
                                       - model.named["lane.lo"], ">=", float(args["min_width"]),
                                       TOL.margin_m))
         model.add(length_residual(label, "tread covers the lane (left)",
-                                  model.named["lane.lo"] - top_face_extreme(model, top, 1, -1),
+                                  model.named["lane.lo"] - top_face_along(model, top, w, -1),
                                   ">=", 0.0))
         model.add(length_residual(label, "tread covers the lane (right)",
-                                  top_face_extreme(model, top, 1, +1) - model.named["lane.hi"],
+                                  top_face_along(model, top, w, +1) - model.named["lane.hi"],
                                   ">=", 0.0))
         _vehicle_stable(model, label, top, float(args.get("vehicle_mass", 0.0)))
         model.steps.append(top)
@@ -507,21 +508,24 @@ class SlopedBridge(Template):
                                       float(args["min_overlap"]), TOL.margin_m))
 
 
-def platform_at(problem, x: float, h: float) -> str | None:
-    """The fixed object whose front top edge is the ramp's target edge (x = ``x``, z = ``h``,
-    within a millimetre), if the scene has one."""
+def platform_at(problem, reach: dict) -> str | None:
+    """The fixed object whose front top edge is the ramp's target edge (its nearest point
+    along the climb on the wall plane, its top at ``reach.height``, within a millimetre), if
+    the scene has one."""
+    n, _, wall = climb_frame(reach)
+    h = float(reach["height"])
     for o in problem.objects:
         if o.fixed and o.R_WO is not None:
             V = o.body.vertices_O @ o.R_WO.T + o.p_WO
-            if abs(V[:, 0].min() - x) < 1e-3 and abs(V[:, 2].max() - h) < 1e-3:
+            if abs((V @ n).min() - wall) < 1e-3 and abs(V[:, 2].max() - h) < 1e-3:
                 return o.name
     return None
 
 
 class RampPlank(Template):
-    """A plank from the ground up onto the edge ``x = reach.at.x, z = reach.height`` (a
-    platform's front edge): its end on the ground, its underside on the edge with at least
-    ``min_overlap`` beyond it, climbing along +x, its slope at most ``max_slope`` and not
+    """A plank from the ground up onto the edge where the wall plane meets ``z = reach.height``
+    (a platform's front edge): its end on the ground, its underside on the edge with at least
+    ``min_overlap`` beyond it, climbing along the reach's direction, its slope at most ``max_slope`` and not
     sliding (``tan(slope) <= friction`` and the edge past the plank's middle: see
     ``leaning_plank``). ``vehicle_mass`` only enters the plan's figures."""
     NAME = "ramp_plank"
@@ -539,7 +543,8 @@ class RampPlank(Template):
         l = args["plank"]
         body = model.problem.object(l).body
         L = float(body.extents_m[body.long_axis])
-        h, x = float(args["reach"]["height"]), float(args["reach"]["at"]["x"])
+        h = float(args["reach"]["height"])
+        n, w, wall = climb_frame(args["reach"])
         mu = float(args["friction"])
         limit = min(float(args["max_slope"]), float(np.arctan(mu)))
         # A cheap necessary condition: the plank must reach the edge within the slope limit.
@@ -549,8 +554,11 @@ class RampPlank(Template):
         if model.dead is not None:
             return
         centre = model.point_W(l, body.com_O)
-        q = ca.vertcat(x, centre[1], h)
-        deck = platform_at(model.problem, x, h)
+        # The edge's point in the plank's vertical plane: on the wall plane, across the climb
+        # where the plank's centre is.
+        across = ca.dot(ca.DM(w), centre)
+        q = ca.vertcat(n[0] * wall + w[0] * across, n[1] * wall + w[1] * across, h)
+        deck = platform_at(model.problem, args["reach"])
         # Something must be there to lean on: a fixed object with that front top edge (for a
         # bare target, such as a window sill, the ramp domain raises a support of boxes).
         model.add(length_residual(label, "a fixed object's front top edge at the target "
@@ -559,12 +567,12 @@ class RampPlank(Template):
         if deck is not None:
             # The plank lands on the platform: its whole width within the platform's.
             o = model.problem.object(deck)
-            ys = (o.body.vertices_O @ o.R_WO.T + o.p_WO)[:, 1]
+            ys = (o.body.vertices_O @ o.R_WO.T + o.p_WO) @ w
             model.add(length_residual(label, f"plank's width on {deck} (left)",
-                                      extreme(model, l, 1, -1), ">=", float(ys.min())))
+                                      along(model, l, w, -1), ">=", float(ys.min())))
             model.add(length_residual(label, f"plank's width on {deck} (right)",
-                                      extreme(model, l, 1, +1), "<=", float(ys.max())))
-        leaning_plank(model, label, l, args["bottom"], args["end"], np.array([1.0, 0, 0]), 0.0,
+                                      along(model, l, w, +1), "<=", float(ys.max())))
+        leaning_plank(model, label, l, args["bottom"], args["end"], n, 0.0,
                       q, float(args["min_overlap"]), limit)
         model.contacts.append({"a": l, "a_feature": f"face {args['bottom'].name}", "b": "ground",
                                "b_feature": "plane z=0", "point": centre})
@@ -594,7 +602,7 @@ class SupportHeight(Template):
 
 class RaisedRamp(Template):
     """A plank from the ground onto the front top edge of a column of boxes that stands
-    against the wall plane ``x = reach.at.x`` with its top within ``tolerance`` below
+    against the wall plane (``climb_frame``) with its top within ``tolerance`` below
     ``reach.height`` (a bare target such as a window sill): the plank's underside on that edge
     with at least ``min_overlap`` beyond it and its upper end before the wall, no box of the
     column above the plank's underside, and the leaning conditions of a ramp."""
@@ -611,7 +619,8 @@ class RaisedRamp(Template):
     @classmethod
     def build(cls, model, args, label):
         l, top = args["plank"], args["support"]
-        h, x = float(args["reach"]["height"]), float(args["reach"]["at"]["x"])
+        h = float(args["reach"]["height"])
+        n, _, wall = climb_frame(args["reach"])
         tol = float(args["tolerance"])
         _, z = model.top_of(top)
         model.add(length_residual(label, "support top height", const(z), "<=", h))
@@ -619,11 +628,10 @@ class RaisedRamp(Template):
         if model.dead is not None:
             return
         model.add(length_residual(label, "support's top reaches the wall",
-                                  top_face_extreme(model, top, 0, +1), ">=", x - tol))
-        _, edge = plank_on_edge(model, label, args, top, model.column(top),
-                                np.array([1.0, 0.0, 0.0]), 0.0)
+                                  top_face_along(model, top, n, +1), ">=", wall - tol))
+        _, edge = plank_on_edge(model, label, args, top, model.column(top), n, 0.0)
         model.add(length_residual(label, "plank's upper end before the wall",
-                                  extreme(model, l, 0, +1), "<=", x))
+                                  along(model, l, n, +1), "<=", wall))
         # The support carries the plank: with the edge's friction taking F_e = N_e tan(slope)
         # (``leaning_plank``) the plank's load on the edge is vertical, (W L/2 + V a) / a, at
         # most W + V since the edge is past the middle. The column stands with that load at
