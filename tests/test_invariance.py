@@ -1,15 +1,18 @@
-"""Answers that do not depend on where the scene is: the whole scene moved along the floor (and,
-where the goal has no wall plane, turned about z) keeps its status, roles and actions; and a
-design far from the origin is found: the search's floor box follows the problem's anchors
-(fixed objects, the goal's points), and no proof uses it. Every example moved, in the `slow`
-sweep."""
+"""Answers that do not depend on where the scene is: the whole scene moved along the floor and
+turned about z (a reach's wall plane with it: its point and its ``facing``) keeps its status,
+roles and actions; and a design far from the origin is found: the search's floor box follows
+the problem's anchors (fixed objects, the goal's points), and no proof uses it. Every example
+moved and turned, in the `slow` sweep."""
 import math
 
+import numpy as np
 import pytest
 import yaml
 
 from conftest import EXAMPLES
 from planner.api import solve_file
+from planner.checks.verify import verify_plan
+from planner.core.geometry import quat_to_R
 
 SOLVABLE = ["stairs_two_step_window", "ramp_platform", "bridge_gap", "krang_lever_50kg"]
 
@@ -29,10 +32,11 @@ def moved(data: dict, dx: float, dy: float, yaw: float = 0.0) -> dict:
             o["pose"]["rpy"] = [r, p, w + yaw]
     reach = d["goal"].get("reach")
     if reach is not None:
-        assert yaw == 0.0, "a reach's wall plane is x = const: it does not turn"
-        reach["at"]["x"] += dx
-        if "y" in reach["at"]:
-            reach["at"]["y"] += dy
+        # Any point of the wall plane will do: at.y is 0 where it is not given.
+        x, y = reach["at"]["x"], reach["at"].get("y", 0.0)
+        reach["at"] = {"x": c * x - s * y + dx, "y": s * x + c * y + dy}
+        if yaw:
+            reach["facing"] = reach.get("facing", 0.0) + yaw
     return d
 
 
@@ -101,21 +105,60 @@ def test_moved_scene_gives_the_same_design(tmp_path, solved, name):
     _same_answer(got, want)
 
 
-@pytest.mark.parametrize("name", ["bridge_gap", "krang_lever_50kg"])
+def _square_to(plan: dict, u: np.ndarray) -> float:
+    """The largest misalignment (1 - |cos|) of a placed box's nearest horizontal body axis
+    with the horizontal direction ``u``."""
+    worst = 0.0
+    for o in plan["design"]["objects"].values():
+        R = quat_to_R(o["quaternion_wxyz"])       # columns: the body axes in the world
+        worst = max(worst, 1 - max(abs(float(R[:, k] @ u)) for k in range(3)))
+    return worst
+
+
+@pytest.mark.parametrize("name", ["bridge_gap", "krang_lever_50kg", "stairs_two_step_window",
+                                  "ramp_platform", "ramp_raised_window"])
 def test_turned_scene_gives_the_same_design(tmp_path, solved, name):
     """Turned 0.7 rad. The bridge's level plank lies square to the turned docks: a resting
     object's quarter turns count from its support's yaw (``Model.square_yaw``), not the
     world's axes, along which it could not lie across them (the search took the sloped
-    bridge)."""
+    bridge). The stairs' and a raised ramp's boxes on the ground count theirs from the
+    reach's facing (``ground_yaw``): they stand square to the turned climb, at the same step
+    heights."""
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
     want = solved(name, seed=0)
     got = solve_file(_write(tmp_path, name, moved(data, 0.0, 0.0, yaw=0.7)), seed=0)
     _same_answer(got, want)
+    if "reach" in data["goal"]:
+        u = np.array([math.cos(0.7), math.sin(0.7), 0.0])
+        boxes = {k: v for k, v in got.plan["design"]["objects"].items()
+                 if got.plan["design"]["roles"].get("ramp") != k
+                 and got.plan["design"]["roles"].get("raised_ramp") != k}
+        assert _square_to({"design": {"objects": boxes}}, u) < 1e-9
+        heights = lambda plan: [s["height_m"] for s in plan["structure"].get("steps", [])]  # noqa: E731
+        assert heights(got.plan) == pytest.approx(heights(want.plan), abs=1e-9)
 
 
-@pytest.mark.parametrize("yaw", [0.3, -1.2])
-def test_turned_bridge_proof_stays_a_proof(tmp_path, yaw):
-    name = "bridge_too_wide_no_design"
+def test_a_turned_stairs_is_checked_along_its_climb(tmp_path):
+    """The re-check reads the facing: the turned stairs' plan passes it, and the same numbers
+    judged as a climb along +x (the facing dropped) do not — the wall plane and the treads
+    are then somewhere else."""
+    name = "stairs_two_step_window"
+    data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
+    got = solve_file(_write(tmp_path, name, moved(data, 0.0, 0.0, yaw=0.7)), seed=0)
+    assert got.status.value == "solved"
+    assert verify_plan(got.plan)["ok"]
+    for use in got.plan["design"]["constraints"]:
+        if "reach" in use["args"]:
+            del use["args"]["reach"]["facing"]
+    failed = {c["name"].split(":")[0] for c in verify_plan(got.plan)["checks"] if not c["ok"]}
+    assert any(n.startswith("stair_") for n in failed), failed
+
+
+@pytest.mark.parametrize("name, yaw", [("bridge_too_wide_no_design", 0.3),
+                                       ("bridge_too_wide_no_design", -1.2),
+                                       ("stairs_too_high_no_design", 0.7),
+                                       ("stairs_too_high_no_design", -2.5)])
+def test_turned_proof_stays_a_proof(tmp_path, name, yaw):
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
     got = solve_file(_write(tmp_path, name, moved(data, 4.0, -3.0, yaw=yaw)), seed=0)
     assert got.status.value == "infeasible"

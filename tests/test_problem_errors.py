@@ -5,6 +5,8 @@ import trimesh
 from conftest import EXAMPLES
 
 GOOD = (EXAMPLES / "krang_lever_50kg.yaml").read_text()
+STAIRS = (EXAMPLES / "stairs_two_step_window.yaml").read_text()
+REACH = "reach: {height: 0.8, at: {x: 2.0}}"
 
 
 def _write(tmp_path, text, name="p.yaml"):
@@ -52,6 +54,19 @@ CASES = [
     ("huge force limit", GOOD.replace("max_hand_force: 300", "max_hand_force: 1.0e+300"),
      r"goal\.max_hand_force: must be within"),
     ("slot at the floor", GOOD.replace("lift: [-0.225, 0.0, -0.3]", "lift: [-0.225, 0.0, -0.4]"), r"objects\[0\]\.lift_depth: a slot's ceiling"),
+    # A turned reach (its at.y and facing) is checked like every other number.
+    ("facing not a number", STAIRS.replace(REACH, "reach: {height: 0.8, at: {x: 2.0}, facing: north}"),
+     r"p\.yaml:\d+: goal\.reach\.facing: expected a number, got a string 'north'"),
+    ("facing not finite", STAIRS.replace(REACH, "reach: {height: 0.8, at: {x: 2.0}, facing: .nan}"),
+     r"goal\.reach\.facing: must be finite"),
+    ("facing out of range", STAIRS.replace(REACH, "reach: {height: 0.8, at: {x: 2.0}, facing: 1.0e+9}"),
+     r"goal\.reach\.facing: must be within \[-1000, 1000\] rad"),
+    ("facing misspelt", STAIRS.replace(REACH, "reach: {height: 0.8, at: {x: 2.0}, facng: 0.5}"),
+     r"goal\.reach\.facng: unknown key 'facng' \(did you mean 'facing'\?\)"),
+    ("reach point far off", STAIRS.replace(REACH, "reach: {height: 0.8, at: {x: 2.0, y: 1.0e+12}, facing: 0.5}"),
+     r"goal\.reach\.at\.y: must be within \[-10000, 10000\] m"),
+    ("reach point with a height", STAIRS.replace(REACH, "reach: {height: 0.8, at: {x: 2.0, z: 0.8}}"),
+     r"goal\.reach\.at\.z: unknown key 'z'"),
 ]
 
 
