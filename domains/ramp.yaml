@@ -1,6 +1,7 @@
-# The ramp domain (DESIGN §2): a plank from the ground (at smaller x) up onto a target edge at
-# x = reach.at.x, z = reach.height, resting at least min_overlap on it, its slope at most
-# max_slope and within the friction angle, and neither end sliding. The edge is a fixed
+# The ramp domain (DESIGN §2): a plank from the ground up onto a target edge where the wall
+# plane through reach.at meets z = reach.height (the plane x = reach.at.x, climbing +x, unless
+# reach.facing turns it), resting at least min_overlap on it, its slope at most max_slope and
+# within the friction angle, and neither end sliding. The edge is a fixed
 # object's front top edge (a platform); where there is none (a window sill in a wall), the
 # plank is raised on a column of stacked boxes standing against the wall plane, its top within
 # `tolerance` below the target height.
@@ -9,7 +10,7 @@ name: ramp
 doc: A plank ramp from the ground onto a platform, or onto stacked boxes up to a sill.
 
 goal_keys:
-  reach: {kind: reach, required: true}       # {height, at: {x}}: the target edge
+  reach: {kind: reach, required: true}       # {height, at: {x, y}, facing}: the target edge
   max_slope: {kind: number, default: 0.3}    # rad
   min_overlap: {kind: number, default: 0.15} # m of plank beyond the edge
   tolerance: {kind: number, default: 0.02}   # m: how far below the target a support may end

@@ -1,6 +1,7 @@
 # The stairs domain (DESIGN §2; seed 002 §2.1, the two-step stairs to a window): boxes on the
-# ground or stacked, in columns; each column's top is a step. The climb runs along +x from the
-# ground up to the wall plane x = reach.at.x; columns are built wall first, each bottom-up.
+# ground or stacked, in columns; each column's top is a step. The climb runs along +x (or along
+# reach.facing) from the ground up to the wall plane through reach.at; columns are built wall
+# first, each bottom-up.
 #
 # Every box rests on a chosen base face with a quarter turn, so heights are constants of the
 # choices and every constraint is linear in the boxes' (u, v): nodes are solved as linear
@@ -10,9 +11,9 @@ name: stairs
 doc: Stairs of boxes from the ground up to a window sill.
 
 goal_keys:
-  reach: {kind: reach, required: true}       # {height, at: {x}}: the sill and the wall plane
+  reach: {kind: reach, required: true}       # {height, at: {x, y}, facing}: the sill, the wall
   max_rise: {kind: number, required: true}   # m, between successive step tops
-  min_tread: {kind: number, default: 0.25}   # m, exposed depth of each tread along x
+  min_tread: {kind: number, default: 0.25}   # m, exposed depth of each tread along the climb
   min_width: {kind: number, default: 0.3}    # m, the lane across every tread
   tolerance: {kind: number, default: 0.02}   # m, gap allowed from a tread to its riser / wall
   vehicle_mass: {kind: number, default: 20}  # kg, the test vehicle of the physics check

@@ -525,7 +525,8 @@ class _Bar:
 @click.option("--domain", type=click.Choice(["lever", "stairs", "ramp", "bridge"]),
               default="lever", show_default=True, help="The problem's domain.")
 @click.option("--goal", "goals", multiple=True, metavar="KEY=VALUE",
-              help="A goal key (dotted for nested: reach.at.x=2.0; the value is YAML).")
+              help="A goal key (dotted for nested: reach.at.x=2.0, reach.facing=1.57; the "
+                   "value is YAML).")
 @click.option("--camera", "cameras", multiple=True, metavar="POSE",
               help="Camera pose of each scan in order: x,y,z,roll,pitch,yaw or x,y,z,qw,qx,qy,qz "
                    "(default: a PCD's VIEWPOINT, else the points are in the world frame).")

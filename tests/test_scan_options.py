@@ -216,6 +216,12 @@ def test_dotted_goal_keys_on_the_command_line(run, tmp_path):
         assert res.exit_code == 0, (goals, res.stderr)
         assert "a valid problem file" in res.stderr
         assert load(out).goal["reach"] == want, goals
+    # A turned reach: its point's y and its facing nest the same way.
+    out = tmp_path / "turned.yaml"
+    res = run(*base, "--goal", "reach.height=0.8", "--goal", "reach.at.x=2.0",
+              "--goal", "reach.at.y=0.5", "--goal", "reach.facing=0.3", "-o", out)
+    assert res.exit_code == 0, res.stderr
+    assert load(out).goal["reach"] == {"height": 0.8, "at": {"x": 2.0, "y": 0.5}, "facing": 0.3}
     res = run(*base, "--goal", "reach=0.8", "--goal", "reach.at.x=2.0")
     assert res.exit_code == 31 and "'reach' already has a value" in res.stderr
     # Half a reach: the loader says which half is missing.
