@@ -134,7 +134,8 @@ def test_turned_scene_gives_the_same_design(tmp_path, solved, name):
                  if got.plan["design"]["roles"].get("ramp") != k
                  and got.plan["design"]["roles"].get("raised_ramp") != k}
         assert _square_to({"design": {"objects": boxes}}, u) < 1e-9
-        heights = lambda plan: [s["height_m"] for s in plan["structure"].get("steps", [])]  # noqa: E731
+        def heights(plan):
+            return [s["height_m"] for s in plan["structure"].get("steps", [])]
         assert heights(got.plan) == pytest.approx(heights(want.plan), abs=1e-9)
 
 
@@ -173,13 +174,27 @@ def test_moved_proof_stays_a_proof(tmp_path):
     assert got.status.value == "infeasible"
 
 
+SHIFTS = [(50.0, 0.0, 0.0), (-12.5, 41.0, 0.0), (20.0, -30.0, 2.3)]
+# Turned, this lever proof loses its certificate (measured: 'incomplete' at yaw 0.7 and 2.3,
+# 1 of 18 refused nodes left to LM runs; still 'infeasible' moved by (20, -30) unturned): an
+# answer that is not false, but weaker. Open; strict, so a fix shows here.
+TURNED_LEVER_GAP = pytest.mark.xfail(strict=True, reason="the low-fulcrum lever's proof is "
+                                     "not rotation-invariant (issue 14, open)")
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("shift", [(50.0, 0.0), (-12.5, 41.0)])
-@pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.yaml")))
+@pytest.mark.parametrize("name, shift", [
+    pytest.param(name, shift, id=f"{name}-shift{i}",
+                 marks=[TURNED_LEVER_GAP] if shift[2] and name == "low_fulcrum_stroke_no_design"
+                 else [])
+    for name in sorted(p.stem for p in EXAMPLES.glob("*.yaml"))
+    for i, shift in enumerate(SHIFTS)])
 def test_every_example_moved(tmp_path, solved, name, shift):
+    """Moved, and once moved and turned (2.3 rad: no multiple of a quarter turn)."""
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
     want = solved(name, seed=0)
-    got = solve_file(_write(tmp_path, name, moved(data, *shift)), seed=0)
+    dx, dy, yaw = shift
+    got = solve_file(_write(tmp_path, name, moved(data, dx, dy, yaw=yaw)), seed=0)
     _same_answer(got, want)
 
 
@@ -236,3 +251,18 @@ def test_quarter_turns_count_from_the_supports_yaw(rpy, want):
     m = Model(load(EXAMPLES / "bridge_gap.yaml", data=data))
     assert m.square_yaw("dock_a") == pytest.approx(want, abs=1e-12)
     assert m.square_yaw("ground") == 0.0
+
+
+@pytest.mark.parametrize("facing, want", [(None, 0.0), (0.0, 0.0), (0.3, 0.3),
+                                          (-0.3, math.pi / 2 - 0.3), (math.pi / 2, 0.0),
+                                          (2.3, 2.3 - math.pi / 2)])
+def test_quarter_turns_on_the_ground_count_from_the_climb(facing, want):
+    """Boxes on the ground stand square to a turned reach: their quarter turns count from its
+    facing, modulo a quarter turn (exactly 0 along a world axis)."""
+    from planner.api import load
+    from planner.model.continuous import Model
+    data = yaml.safe_load((EXAMPLES / "stairs_two_step_window.yaml").read_text())
+    if facing is not None:
+        data["goal"]["reach"]["facing"] = facing
+    m = Model(load(EXAMPLES / "stairs_two_step_window.yaml", data=data))
+    assert m.square_yaw("ground") == pytest.approx(want, abs=1e-12)

@@ -239,14 +239,14 @@ class StairStep(Template):
         if model.dead is not None:
             return
         n, w, wall = climb_frame(args["reach"])
-        x_min_tread = top_face_along(model, top, n, -1)
-        x_max_tread = top_face_along(model, top, n, +1)
+        tread_front = top_face_along(model, top, n, -1)
+        tread_back = top_face_along(model, top, n, +1)
         # No box of the column behind the riser or the wall: ``stair_column`` holds that for
         # each box as it is placed.
         if not model.steps:
-            model.add(length_residual(label, "tread reaches the wall", x_max_tread, ">=",
+            model.add(length_residual(label, "tread reaches the wall", tread_back, ">=",
                                       wall - tol))
-            model.add(length_residual(label, "tread depth", wall - x_min_tread, ">=",
+            model.add(length_residual(label, "tread depth", wall - tread_front, ">=",
                                       float(args["min_tread"]), TOL.margin_m))
         else:
             prev = model.column(model.steps[-1])
@@ -256,10 +256,10 @@ class StairStep(Template):
                         key=lambda q: model.top_of(q)[1])
             for q in prev:
                 model.add(length_residual(label, f"tread depth to {q}", along(model, q, n, -1)
-                                          - x_min_tread, ">=", float(args["min_tread"]),
+                                          - tread_front, ">=", float(args["min_tread"]),
                                           TOL.margin_m))
             model.add(length_residual(label, f"gap from the tread to the riser {riser}",
-                                      along(model, riser, n, -1) - x_max_tread, "<=", tol))
+                                      along(model, riser, n, -1) - tread_back, "<=", tol))
         if "lane.lo" not in model.named:
             # The lane's edges, across the climb, relative to the scene box's centre; sampled
             # within the box's half extent across it.
@@ -525,9 +525,9 @@ def platform_at(problem, reach: dict) -> str | None:
 class RampPlank(Template):
     """A plank from the ground up onto the edge where the wall plane meets ``z = reach.height``
     (a platform's front edge): its end on the ground, its underside on the edge with at least
-    ``min_overlap`` beyond it, climbing along the reach's direction, its slope at most ``max_slope`` and not
-    sliding (``tan(slope) <= friction`` and the edge past the plank's middle: see
-    ``leaning_plank``). ``vehicle_mass`` only enters the plan's figures."""
+    ``min_overlap`` beyond it, climbing along the reach's direction (``climb_frame``), its
+    slope at most ``max_slope`` and not sliding (``tan(slope) <= friction`` and the edge past
+    the plank's middle: see ``leaning_plank``). ``vehicle_mass`` only enters the plan's figures."""
     NAME = "ramp_plank"
     ARGS = {"plank": "object", "bottom": "face", "end": "face", "reach": "reach",
             "max_slope": "number", "min_overlap": "number", "friction": "number",
