@@ -109,14 +109,16 @@ BISECTIONS = 6
 def polish_margin(problem: Problem, result: SearchResult, accept, deadline) -> None:
     """Give the robot headroom: a feasible design may sit exactly at the force limit, since
     feasibility is all the search asks. First by steps (``_stepped_margin``, whose LM runs
-    may move the design far), then the largest margin near where they ended and, if that
-    gives nothing, near the search's own design (``largest_margin``), kept where its margin
-    is larger and the re-check accepts it."""
+    may move the design far), then the largest margin near where they ended and near the
+    search's own design (``largest_margin``; from both: either may end at a local optimum
+    the other's start does not), each kept where its margin is larger and the re-check
+    accepts it."""
     x_search = result.x.copy()
     _stepped_margin(problem, result, accept, deadline)
     check = lambda x: accept(result.model, x, result.path)       # noqa: E731
-    if not largest_margin(result, result.x, check, deadline) and \
-            not np.array_equal(result.x, x_search):
+    stepped = result.x
+    largest_margin(result, stepped, check, deadline)
+    if not np.array_equal(stepped, x_search):
         largest_margin(result, x_search, check, deadline)
 
 

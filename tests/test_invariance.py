@@ -53,12 +53,26 @@ def _write(tmp_path, name: str, data: dict):
     return p
 
 
-def _same_answer(got, want):
-    """Same status, roles and actions. Forces are compared only where the design is unique
-    (the structures have none): a lever node has a family of designs, and which one the
-    restarts land in moves with the last bits of the arithmetic as it does with the seed
-    (50 kg moved 37 m: 54 N / 109 N peak against 58 N / 99 N), so there the forces are held
-    to the goal's limit, not to each other."""
+# Lever examples whose node's designs the margin polish takes to one force (``api.
+# largest_margin``), within FORCE_SPREAD of each other: measured over seeds 0-2 and the moved,
+# turned, renamed and reordered 50 kg problem, 85.1-89.8 N (5.3 %); yawed 85.0-85.6 N;
+# pedestal 81.28 N. The 100 kg example keeps two local optima (228.0 and 247.5 N, by seed),
+# so there, as for the others, the forces are held to the goal's limit only.
+FORCE_INVARIANT = {"krang_lever_50kg", "krang_lever_50kg_yawed", "pedestal_arm_lever"}
+FORCE_SPREAD = 0.08
+
+
+def _same_force(got, want, name: str) -> None:
+    m = got.plan["mechanics"]
+    assert m["stroke"]["peak_hand_force_N"] <= m["max_hand_force_N"]
+    if name in FORCE_INVARIANT:
+        f, f0 = (p.plan["mechanics"]["stroke"]["peak_hand_force_N"] for p in (got, want))
+        assert f == pytest.approx(f0, rel=FORCE_SPREAD)
+
+
+def _same_answer(got, want, name: str):
+    """Same status, roles and actions, and, for a lever, forces within FORCE_SPREAD where
+    the polish reaches one optimum (FORCE_INVARIANT), else within the goal's limit."""
     assert got.status.value == want.status.value
     if want.status.value != "solved":
         return
@@ -66,8 +80,7 @@ def _same_answer(got, want):
     names = lambda plan: [a["name"] for a in plan["design"]["actions"]]  # noqa: E731
     assert names(got.plan) == names(want.plan)
     if got.plan.get("mechanics"):
-        m = got.plan["mechanics"]
-        assert m["stroke"]["peak_hand_force_N"] <= m["max_hand_force_N"]
+        _same_force(got, want, name)
 
 
 def test_stairs_far_along_x_without_the_wall_solves(tmp_path):
@@ -102,7 +115,7 @@ def test_moved_scene_gives_the_same_design(tmp_path, solved, name):
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
     want = solved(name, seed=0)
     got = solve_file(_write(tmp_path, name, moved(data, 37.0, -23.0)), seed=0)
-    _same_answer(got, want)
+    _same_answer(got, want, name)
 
 
 def _square_to(plan: dict, u: np.ndarray) -> float:
@@ -127,7 +140,7 @@ def test_turned_scene_gives_the_same_design(tmp_path, solved, name):
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
     want = solved(name, seed=0)
     got = solve_file(_write(tmp_path, name, moved(data, 0.0, 0.0, yaw=0.7)), seed=0)
-    _same_answer(got, want)
+    _same_answer(got, want, name)
     if "reach" in data["goal"]:
         u = np.array([math.cos(0.7), math.sin(0.7), 0.0])
         boxes = {k: v for k, v in got.plan["design"]["objects"].items()
@@ -195,7 +208,7 @@ def test_every_example_moved(tmp_path, solved, name, shift):
     want = solved(name, seed=0)
     dx, dy, yaw = shift
     got = solve_file(_write(tmp_path, name, moved(data, dx, dy, yaw=yaw)), seed=0)
-    _same_answer(got, want)
+    _same_answer(got, want, name)
 
 
 def _renamed(data: dict, prefix: str) -> tuple[dict, dict]:
@@ -215,10 +228,10 @@ def _renamed(data: dict, prefix: str) -> tuple[dict, dict]:
 @pytest.mark.parametrize("name", SOLVABLE)
 def test_renamed_and_reordered_objects_give_the_same_answer(tmp_path, solved, name):
     """Names and order are labels: the status and the roles (renamed with them; among
-    identical objects, any one of them) stay. A lever's forces are held to the goal's limit
-    only: the restarts' seeds come from the node's key, which holds the names, and the polish
-    improves the design it was given, not the node's best — the 50 kg peak is 99.4 N as
-    shipped, 108.5 N with its objects renamed (issue 14, open)."""
+    identical objects, any one of them) stay, and a lever's forces (``_same_force``; the
+    restarts' seeds come from the node's key, which holds the names, so the search's design
+    differs, but the polish takes it to the same optimum: 50 kg 85.2 N as shipped, 85.4 N
+    renamed, 86.0 N reordered; before the largest-margin polish 99.4 N and 108.5 N)."""
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
     want = solved(name, seed=0)
     renamed, names = _renamed(data, "zz_")
@@ -232,8 +245,7 @@ def test_renamed_and_reordered_objects_give_the_same_answer(tmp_path, solved, na
         assert {r: classes[o] for r, o in roles.items()} == \
             {r: classes[o] for r, o in want.plan["design"]["roles"].items()}
         if got.plan.get("mechanics"):
-            m = got.plan["mechanics"]
-            assert m["stroke"]["peak_hand_force_N"] <= m["max_hand_force_N"]
+            _same_force(got, want, name)
 
 
 @pytest.mark.parametrize("rpy, want", [
