@@ -194,7 +194,7 @@ def build_plan(problem: Problem, result: SearchResult, time_s: float,
     plan["stats"] = {"time_s": time_s, "nodes_expanded": s.nodes_expanded, "solves": s.solves,
                      "restarts": s.restarts, "cache_hits": s.cache_hits,
                      "lp_solves": s.lp_solves, "constant_fails": s.constant_fails,
-                     "bound_refutations": s.bounds,
+                     "bound_refutations": s.bounds, "phase_one_runs": s.phase_one,
                      "margin_target": result.margin_target,
                      "search_box": _search_box(problem),
                      "restart_seeds": s.restart_seeds}

@@ -88,6 +88,7 @@ class SearchStats:
     lp_solves: int = 0            # nodes decided by one linear program
     constant_fails: int = 0       # nodes refused by a failing constant, without a solve
     bounds: int = 0               # nodes refused by a template's certificate, without a solve
+    phase_one: int = 0            # phase-one runs after a node's LM runs fell short
     restart_seeds: list[int] = field(default_factory=list)
 
 
@@ -300,6 +301,7 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
             stats.lp_solves += out.method == "lp"
             stats.constant_fails += out.method == "constant"
             stats.restarts += out.restarts
+            stats.phase_one += out.phase_one
             stats.restart_seeds.extend(out.seeds)
             return out
 

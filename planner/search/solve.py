@@ -522,10 +522,22 @@ def _solve_parts(model: Model, warm: dict[str, float], problem_seed: int, node_k
             if E_h <= tol.feasible_E:
                 x[idx] = x_h
                 continue
-        sol = solve_node(part, f"{node_key} ; part {g}", problem_seed, restarts,
-                         warm=part_hint or None, deadline=deadline, tol=tol, linear=False)
-        if sol.x is not None:
-            x[idx] = sol.x
+        # The same part with the same held values gives the same answer (the search is
+        # deterministic): the joint fallback of a design that ``push_inside`` left as it was
+        # asks again for what the parts-only solve just found.
+        memo = part.__dict__.setdefault("_memo", {})
+        key = (node_key, problem_seed, restarts, x[held].tobytes(),
+               tuple(sorted(part_hint.items())) if part_hint else None)
+        if key in memo:
+            sol_x = memo[key]
+        else:
+            sol = solve_node(part, f"{node_key} ; part {g}", problem_seed, restarts,
+                             warm=part_hint or None, deadline=deadline, tol=tol, linear=False)
+            sol_x = sol.x
+            if not sol.timed_out:
+                memo[key] = None if sol_x is None else sol_x.copy()
+        if sol_x is not None:
+            x[idx] = sol_x
     return x
 
 
