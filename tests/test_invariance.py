@@ -171,8 +171,13 @@ def test_a_turned_stairs_is_checked_along_its_climb(tmp_path):
 @pytest.mark.parametrize("name, yaw", [("bridge_too_wide_no_design", 0.3),
                                        ("bridge_too_wide_no_design", -1.2),
                                        ("stairs_too_high_no_design", 0.7),
-                                       ("stairs_too_high_no_design", -2.5)])
+                                       ("stairs_too_high_no_design", -2.5),
+                                       ("low_fulcrum_stroke_no_design", 0.7)])
 def test_turned_proof_stays_a_proof(tmp_path, name, yaw):
+    """Turned, every node keeps its certificate. The low-fulcrum lever lost one (a fulcrum
+    edge shorter than the plank is wide is a failing constant only when the placement's
+    round-off terms do not hide it: ``EdgeOnFace`` states the centred crossing as a
+    number)."""
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
     got = solve_file(_write(tmp_path, name, moved(data, 4.0, -3.0, yaw=yaw)), seed=0)
     assert got.status.value == "infeasible"
@@ -188,18 +193,10 @@ def test_moved_proof_stays_a_proof(tmp_path):
 
 
 SHIFTS = [(50.0, 0.0, 0.0), (-12.5, 41.0, 0.0), (20.0, -30.0, 2.3)]
-# Turned, this lever proof loses its certificate (measured: 'incomplete' at yaw 0.7 and 2.3,
-# 1 of 18 refused nodes left to LM runs; still 'infeasible' moved by (20, -30) unturned): an
-# answer that is not false, but weaker. Open; strict, so a fix shows here.
-TURNED_LEVER_GAP = pytest.mark.xfail(strict=True, reason="the low-fulcrum lever's proof is "
-                                     "not rotation-invariant (issue 14, open)")
-
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name, shift", [
-    pytest.param(name, shift, id=f"{name}-shift{i}",
-                 marks=[TURNED_LEVER_GAP] if shift[2] and name == "low_fulcrum_stroke_no_design"
-                 else [])
+    pytest.param(name, shift, id=f"{name}-shift{i}")
     for name in sorted(p.stem for p in EXAMPLES.glob("*.yaml"))
     for i, shift in enumerate(SHIFTS)])
 def test_every_example_moved(tmp_path, solved, name, shift):

@@ -125,6 +125,7 @@ class Placement:
     support: str | None = None  # what it rests on ("ground" or an object), when known
     turn: str | None = None    # the fixed quarter turn ("0", "90", ...), None if yaw is free
     z0: float | None = None    # height of the base face (constant for on_ground / on)
+    edge: str | None = None    # across: the support's edge it crosses, at the edge's middle
 
 
 # Quarter turns about the vertical, exact (no round-off in the constant rotations).
@@ -402,7 +403,7 @@ class Model:
         R = ca.horzcat(-d_W, -m_W, ca.cross(d_W, m_W)) @ ca.DM(B.T)
         p = ca.DM(A) + (L / 2 - b) * d_W - (t / 2) * m_W
         self.poses[name] = (R, p)
-        self.placements[name] = Placement("across", bottom, f_name, None, None)
+        self.placements[name] = Placement("across", bottom, f_name, None, None, edge.name)
         return True
 
     def var_indices(self, name: str) -> list[int]:

@@ -81,7 +81,17 @@ class EdgeOnFace(Template):
             face = body.faces[f.name]
             c0 = model.point_W(f.obj, face.center_O)
             t = ca.dot(c0 - p0, e_dir)
-            half_w = _half_width(body, f.name) 
+            pl = model.placements.get(f.obj)
+            if pl is not None and pl.kind == "across" and (pl.support, pl.edge, pl.face) == \
+                    (e.obj, e.name, f.name):
+                # Placed across this edge (``Model.place_across``): its centre line crosses
+                # the edge's middle by construction. Said as the number it is: in a turned
+                # scene the expression keeps round-off terms in the placement's variables
+                # (the edge's direction is only perpendicular to the plank's plane up to
+                # 1e-17), so a fulcrum's edge shorter than the plank is wide was no longer
+                # a failing constant, and a turned problem lost its proof.
+                t = ca.SX(edge.length_m / 2)
+            half_w = _half_width(body, f.name)
             model.add(length_residual(label, "face within the edge (start)", t, ">=", half_w))
             model.add(length_residual(label, "face within the edge (end)", t, "<=",
                                       edge.length_m - half_w))
