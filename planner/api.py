@@ -104,6 +104,8 @@ POLISH_RESTARTS = 2
 # 0.9 / 2**6 = 1.4 % of the limit).
 MAX_MARGIN = 0.9
 BISECTIONS = 6
+# The points of the largest-margin rounds the re-check is asked about, at most.
+MARGIN_TRIES = 4
 
 
 def polish_margin(problem: Problem, result: SearchResult, accept, deadline) -> None:
@@ -133,19 +135,28 @@ def largest_margin(result: SearchResult, x0: np.ndarray, check, deadline) -> boo
     model = result.model
     comp = compiled(model)
     focus = np.array([r.polish for r in model.residuals], dtype=bool)
-    x = phase_one(comp, x0, deadline, focus=focus)
+    trail: list[np.ndarray] = []
+    phase_one(comp, x0, deadline, focus=focus, trail=trail)
     result.stats.solves += 1
-    if x is None:
-        return False
-    x, E = snapped(comp, x)
-    margin = _force_margin(model, comp, x, focus)
-    if E > TOL.feasible_E or margin <= _force_margin(model, comp, result.x, focus) or \
-            not check(x):
-        return False
-    result.x = x
-    result.solve = dataclasses.replace(result.solve, x=x, E=E)
-    result.margin_target = round(margin, 6)
-    return True
+    # The optimum first, then points the rounds passed on the way (a quarter of the way back
+    # each): where the optimum's force curve dips below zero between the design's samples
+    # and rises again, which the re-check refuses (measured on a yawed 50 kg design and a
+    # scanned 50 kg scene: "push needed until the load goes on by itself" -3.9 N), a point
+    # short of it is not refused.
+    n = len(trail)
+    for i in sorted({n - 1, (3 * n) // 4, n // 2, n // 4}, reverse=True)[:MARGIN_TRIES]:
+        if not n or (deadline is not None and time.monotonic() > deadline):
+            break
+        x, E = snapped(comp, trail[i])
+        margin = _force_margin(model, comp, x, focus)
+        if E > TOL.feasible_E or margin <= _force_margin(model, comp, result.x, focus):
+            continue
+        if check(x):
+            result.x = x
+            result.solve = dataclasses.replace(result.solve, x=x, E=E)
+            result.margin_target = round(margin, 6)
+            return True
+    return False
 
 
 def _force_margin(model, comp, x, focus) -> float:

@@ -141,8 +141,8 @@ def test_the_wall_is_a_lower_bound(run, tmp_path):
                          ids=list(CASES) + ["krang_lever_100kg-load_fitted"])
 def test_recovered_problem_solves_like_the_original(run, tmp_path, solved, example, load_entry):
     """The test that matters: the scene from the scan, with the original goal, gives the same
-    design — roles and actions — and (levers) a hand force within 10 % of the original's, at the
-    same seed. The 100 kg lever twice: its load from a catalog entry and fitted."""
+    design — roles and actions — and (levers) a peak hand force within 10 % of the original's,
+    at the same seed. The 100 kg lever twice: its load from a catalog entry and fitted."""
     _, out, _ = recover(run, tmp_path, example, load_entry)
     want = solved(example, seed=0)
     got = solve_file(out, seed=0)
@@ -151,11 +151,13 @@ def test_recovered_problem_solves_like_the_original(run, tmp_path, solved, examp
     # The actions say who does what in a structure (stairs: which crate stands on which).
     assert got.plan["design"]["actions"] == want.plan["design"]["actions"]
     if want.plan.get("mechanics"):
-        f_want = want.plan["mechanics"]["hand_force_N"]
-        f_got = got.plan["mechanics"]["hand_force_N"]
+        # The planned force: the stroke's peak, which the margin polish minimises (the
+        # lift-off force is not what it holds, and moves along the designs of equal peak).
+        f_want = want.plan["mechanics"]["stroke"]["peak_hand_force_N"]
+        f_got = got.plan["mechanics"]["stroke"]["peak_hand_force_N"]
         # docs/scan.md quotes this line (python -m pytest -q -s tests/test_scan.py -k solves_like)
         case = example + ("" if load_entry is not False else " (load fitted)")
-        print(f"\n{case}: roles {got.plan['design']['roles']}, hand force original "
+        print(f"\n{case}: roles {got.plan['design']['roles']}, peak hand force original "
               f"{f_want:.1f} N, recovered {f_got:.1f} N ({100 * (f_got / f_want - 1):+.1f} %)")
         assert abs(f_got - f_want) <= 0.10 * f_want, (f_got, f_want)
 

@@ -736,7 +736,8 @@ MARGIN_MIN_GAIN = 5e-3
 
 
 def phase_one(comp: _Compiled, x0: np.ndarray, deadline: float | None = None,
-              focus: np.ndarray | None = None) -> np.ndarray | None:
+              focus: np.ndarray | None = None, trail: list | None = None
+              ) -> np.ndarray | None:
     """max t s.t. s_i(x) + t <= 0 (the inequalities x can move), s_j(x) = 0 (the equalities
     it can move) from x0 (``_Compiled.slack``), by SLSQP in rounds within a trust region
     that grows after a round that raised the least slack and left no more conditions failing
@@ -746,7 +747,8 @@ def phase_one(comp: _Compiled, x0: np.ndarray, deadline: float | None = None,
     With ``focus`` (a mask of the residuals), t is the least slack of the focused
     inequalities only, the others are held met (s_i <= 0, within PHASE_ONE_HELD_SLACK), t
     has no cap and the rounds stop once one gains less than MARGIN_MIN_GAIN: the largest
-    margin of those conditions (the hand force's, ``api.polish_margin``)."""
+    margin of those conditions (the hand force's, ``api.polish_margin``). ``trail``, if
+    given, gets every point a round moved to, in order (the best last)."""
     n = comp.n
     s, J, eq = comp.slack(x0)
     if not np.all(np.isfinite(s)) or not np.all(np.isfinite(J)):
@@ -830,6 +832,8 @@ def phase_one(comp: _Compiled, x0: np.ndarray, deadline: float | None = None,
                 bad_new[2] <= max(bad[2], PHASE_ONE_HELD_SLACK):
             gain = t_new - t
             x, t, bad, improved = x_new, t_new, bad_new, True
+            if trail is not None:
+                trail.append(x)
             step = min(2 * step, grown)
             if focus is not None and gain < MARGIN_MIN_GAIN:
                 break
