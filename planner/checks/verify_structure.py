@@ -235,15 +235,28 @@ def _span(sc, a: str, c: str) -> np.ndarray:
     return d / np.linalg.norm(d)
 
 
-def _plank_spot(sc, plank: str, top, point, depth: float, width: float) -> dict:
-    """Where a test vehicle stands on a plank: on its top face at ``point``, lying along the
-    plank (its frame: along, across, up the plank's top normal)."""
+def _plank_spot(sc, plank: str, top, point, depth: float, width: float, up_along) -> dict:
+    """Where a test vehicle stands on a plank (``simulate``'s ``placements``): the stretch of
+    its top face that the design's statics cover, centred at ``point``, ``depth`` long along
+    the plank, ``width`` across; its frame: along the plank (pointing along ``up_along``: up a
+    leaning plank, from ``from`` to ``to`` on a level one), across, up the plank's top normal."""
     body = sc.bodies[plank]
     along_ = sc.dirW(plank, np.eye(3)[body.long_axis])
+    along_ = along_ if float(along_ @ np.asarray(up_along, float)) >= 0 else -along_
     up = sc.dirW(plank, top.normal_O)
-    return {"on": plank, "point": np.asarray(point, float).tolist(), "depth_m": depth,
+    return {"on": plank, "point": np.asarray(point, float).tolist(), "depth_m": float(depth),
             "width_m": width, "axes": [along_.tolist(), np.cross(up, along_).tolist(),
                                        up.tolist()]}
+
+
+def _leaning_spot(sc, plank: str, top, k: dict) -> dict:
+    """A leaning plank's vehicle spot: from its foot to the edge it bears on, the stretch
+    ``leaning_plank``'s statics hold a vehicle anywhere on (``leaning``'s figures ``k``)."""
+    body = sc.bodies[plank]
+    thick = float(sorted(body.extents_m)[0])
+    foot = k["corners"].mean(axis=0)
+    mid = foot + k["d"] * (k["a"] / 2) + sc.dirW(plank, top.normal_O) * thick
+    return _plank_spot(sc, plank, top, mid, k["a"], float(sorted(body.extents_m)[1]), k["d"])
 
 
 def bridge_figures(sc, use: dict) -> dict:
@@ -263,8 +276,19 @@ def bridge_figures(sc, use: dict) -> dict:
            "overlap_to_m": float(P.max() - C.min()),
            "slope_rad": float(np.arcsin(min(1.0, abs(float(d[2]))))),
            "plank_length_m": float(body.extents_m[body.long_axis])}
-    mid = sc.W1(l, top.center_O)
-    out["vehicle_spots"] = [_plank_spot(sc, l, top, mid, max(0.05, min(0.5, gap)), width)]
+    if "bottom" in a:                                   # sloped: it leans on an edge
+        _, _, high, _, e = _sloped_geometry(sc, a)
+        q = sc.W1(high, (e.p0_O + e.p1_O) / 2)
+        k = leaning(sc, l, a["bottom"][1], a["end"][1], q, float(a.get("vehicle_mass", 0.0)),
+                    float(a["friction"]))
+        out["vehicle_spots"] = [_leaning_spot(sc, l, top, k)]
+        return out
+    # A level plank lies on both tops: with a vehicle over either ledge or between them, the
+    # load's centre of mass stays between the plank's two bearings.
+    lo, hi = max(float(P.min()), float(A.min())), min(float(P.max()), float(C.max()))
+    centre = sc.W1(l, top.center_O)
+    mid = centre + u * ((lo + hi) / 2 - float(centre @ u))
+    out["vehicle_spots"] = [_plank_spot(sc, l, top, mid, hi - lo, width, u)]
     return out
 
 
@@ -421,7 +445,6 @@ def ramp_figures(sc, use: dict) -> dict:
                 float(a["friction"]))
     foot = k["corners"].mean(axis=0)
     top = body.faces[body.opposite_face(a["bottom"][1])]
-    mid = (foot + q) / 2 + sc.dirW(l, top.normal_O) * float(sorted(body.extents_m)[0])
     support = {"support": chain(sc, a["support"])[::-1],
                "support_top_m": float(q[2])} if "support" in a else {}
     return {"kind": "ramp", "plank": l, "height_m": h, "edge_x_m": float(q @ n), "wall_x_m": x,
@@ -430,8 +453,7 @@ def ramp_figures(sc, use: dict) -> dict:
             "overlap_m": k["overlap_m"], "contact_from_foot_m": k["a"],
             "edge_friction_ratio": k["edge_friction_ratio"], "friction": k["friction"],
             "edge_force_N": k["edge_force_N"], "foot_normal_N": k["foot_normal_N"],
-            "vehicle_spots": [_plank_spot(sc, l, top, mid, 0.3,
-                                          float(sorted(body.extents_m)[1]))]}
+            "vehicle_spots": [_leaning_spot(sc, l, top, k)]}
 
 
 def _raised_ramp(sc, a, label):
