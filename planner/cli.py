@@ -342,6 +342,15 @@ def view_cmd(plan, port, html):
         server.server_close()
 
 
+def _run_place(kind: str, run: dict) -> str:
+    """Where a structure run's vehicle stood, in words."""
+    if run["spot"] is None:
+        return "on each tread" if kind == "stairs" else "on the plank's middle"
+    if kind == "stairs":
+        return f"at tread {run['spot']} ({run['on']}) {run['placement']}"
+    return f"at the plank's {run['placement']}"
+
+
 @main.command("simulate")
 @click.argument("plan", type=click.Path(dir_okay=False))
 @click.option("--frames", type=click.Path(dir_okay=False),
@@ -365,7 +374,7 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output, timeout):
     from .inputs.problem import Status
     from .output.plan import read_plan
     from .output.render import render_sim_frames
-    from .physics.simulate import Timeout, simulate, simulate_structure, vehicles
+    from .physics.simulate import Timeout, simulate, simulate_structure
     started = process_started() if ctx.obj.get("own_process") else time.monotonic()
     deadline = None if timeout is None else started + timeout
     data = read_plan(Path(plan))
@@ -383,11 +392,11 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output, timeout):
         ctx.exit(EXIT_CODES[Status.TIMEOUT])
     if structure:
         if frames:
-            render_sim_frames(data, recorded, Path(frames), extra=vehicles(data),
+            shown = rep["runs"][rep["frames_run"]]
+            render_sim_frames(data, recorded, Path(frames), extra=shown["vehicle_boxes"],
                               title=f"{data['problem']['name']}: MuJoCo, {rep['duration_s']:g} s "
                                     f"with a {rep['vehicle_mass_kg'] or 0:g} kg vehicle "
-                                    + ("on each tread" if rep["kind"] == "stairs"
-                                       else "on the plank"))
+                                    + _run_place(rep["kind"], shown))
     elif rep is not None:
         if frames:
             render_sim_frames(data, recorded, Path(frames))
@@ -399,14 +408,22 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output, timeout):
         Path(output).write_text(json.dumps(rep, indent=2) + "\n")
     if not ctx.obj.get("quiet"):
         if structure:
+            runs = rep["runs"]
             verdict = "stood still" if rep["stood"] else "did NOT stand still"
-            click.echo(f"{plan}: the {rep['kind']} {verdict} for {rep['duration_s']:g} s with "
-                       f"{rep['vehicles']} test vehicle(s) of {rep['vehicle_mass_kg'] or 0:g} kg "
-                       f"(most moved: {rep['worst_object']}, "
+            fell = [_run_place(rep["kind"], r) for r in runs if not r["stood"]]
+            click.echo(f"{plan}: the {rep['kind']} {verdict} for {rep['duration_s']:g} s in "
+                       f"{rep['runs_stood']} of {len(runs)} runs with a "
+                       f"{rep['vehicle_mass_kg'] or 0:g} kg test vehicle "
+                       + ("at each tread's centre and corners" if rep["kind"] == "stairs"
+                          else "at the plank's middle and ends")
+                       + f" (most moved: {rep['worst_object']}, "
                        f"{1000 * rep['max_displacement_m']:.2f} mm, "
-                       f"{rep['max_rotation_rad']:.4f} rad; limits "
+                       f"{rep['max_rotation_rad']:.4f} rad, "
+                       f"{_run_place(rep['kind'], runs[rep['worst_run']])}; limits "
                        f"{1000 * rep['still_limits']['displacement_m']:g} mm, "
                        f"{rep['still_limits']['rotation_rad']:g} rad)")
+            if fell:
+                click.echo("  fell or moved with the vehicle " + "; ".join(fell))
         else:
             ok = "tipped over" if rep["tipped_with_planned_force"] else "did NOT tip"
             click.echo(f"{plan}: the load {ok} with the planned {rep['planned_force_N']:.1f} N "

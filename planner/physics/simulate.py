@@ -21,9 +21,9 @@ import mujoco
 import numpy as np
 import trimesh
 
-from ..core.geometry import R_to_quat
 from ..inputs.catalog import make_mesh
 from ..inputs.slot import make_slot
+from .placements import placements, vehicles  # noqa: F401  (vehicles: re-exported)
 from .shared_geometry import tip_over_angle
 
 TIMESTEP = 1e-3
@@ -262,39 +262,72 @@ STAND_S = 2.0
 # millimetre under load; a box that slides or tips moves centimetres within the 2 s.
 STILL_M = 5e-3
 STILL_RAD = 0.02
-VEHICLE_SIZE = (0.25, 0.25, 0.1)      # the test vehicle's box, shrunk to fit a small tread
-VEHICLE_FILL = 0.8
-
-
-def vehicles(plan: dict) -> list[dict]:
-    """A test vehicle (a box of ``structure.vehicle_mass_kg``) resting on each tread's
-    exposed part (stairs) or on the middle of the plank (ramp, bridge)."""
-    st = plan.get("structure") or {}
-    m = float(st.get("vehicle_mass_kg") or 0.0)
-    if m <= 0:
-        return []
-    out = []
-    for k, spot in enumerate(st.get("vehicle_spots") or []):
-        sx = min(VEHICLE_SIZE[0], VEHICLE_FILL * spot["depth_m"])
-        sy = min(VEHICLE_SIZE[1], VEHICLE_FILL * spot["width_m"])
-        c = np.asarray(spot["point"], float)
-        R = np.asarray(spot.get("axes", np.eye(3)), float).T      # columns: along, across, up
-        out.append({"name": f"vehicle{k}", "size": [sx, sy, VEHICLE_SIZE[2]], "mass": m,
-                    "position": (c + R[:, 2] * (VEHICLE_SIZE[2] / 2 + 1e-4)).tolist(),
-                    "quaternion_wxyz": R_to_quat(R).tolist()})
-    return out
 
 
 def simulate_structure(plan: dict, n_frames: int = 0, duration_s: float = STAND_S,
                        deadline: float | None = None) -> tuple[dict, list]:
-    """Build the design in MuJoCo with the fixed objects as part of the world and a test
-    vehicle on each tread (``vehicles``), run ``duration_s`` from rest, and report whether it
-    stood still. Returns the report and ``n_frames`` poses over the run, (time, {body:
-    (R, p)}), for the caller to draw (``render.render_sim_frames``). Raises ``Timeout`` once
-    ``deadline`` (``time.monotonic``) passes."""
+    """Build the design in MuJoCo with the fixed objects as part of the world and run it
+    ``duration_s`` from rest once per vehicle placement (``placements.placements``: a vehicle
+    at every tread's or plank's centre at once, then one alone at each tread corner or plank
+    end), and report whether it stood still in each. The top-level figures are the worst
+    run's (``stood``: in every run); ``runs`` lists them all. Returns the report and
+    ``n_frames`` poses, (time, {body: (R, p)}), of one run for the caller to draw
+    (``render.render_sim_frames``): the worst run if one did not stand, else the centre run
+    (``frames_run`` in the report). Raises ``Timeout`` once ``deadline`` (``time.monotonic``)
+    passes."""
     if plan.get("status") != "solved" or not plan.get("structure"):
         raise ValueError("simulate_structure needs a solved stairs, ramp or bridge plan")
-    extra = vehicles(plan)
+    stands, runs = [], []
+    for pl in placements(plan):
+        st = _stand(plan, list(pl.vehicles), n_frames, duration_s, deadline)
+        stands.append(st)
+        runs.append({"placement": pl.label, "spot": pl.spot, "on": pl.on, "stood": st.stood,
+                     "max_displacement_m": st.max_displacement_m,
+                     "max_rotation_rad": st.max_rotation_rad, "worst_object": st.worst_object,
+                     "vehicle_boxes": [{k: v[k] for k in ("name", "size", "position",
+                                                          "quaternion_wxyz")}
+                                       for v in pl.vehicles]})
+    # The worst run: one that did not stand before any that did, then the largest share of
+    # the limits used by its worst object.
+    worst = max(range(len(runs)), key=lambda i: (not stands[i].stood, stands[i].score))
+    objects = {}                   # each body's largest displacement and turn over the runs
+    for st in stands:
+        for nm, (d, r) in st.objects.items():
+            d0, r0 = objects.get(nm, (0.0, 0.0))
+            objects[nm] = (max(d0, d), max(r0, r))
+    shown = worst if not stands[worst].stood else 0
+    out = {"kind": plan["structure"]["kind"], "duration_s": duration_s,
+           "stood": all(st.stood for st in stands),
+           "vehicle_mass_kg": plan["structure"].get("vehicle_mass_kg"),
+           "vehicles": len(runs[0]["vehicle_boxes"]),
+           "max_displacement_m": max(st.max_displacement_m for st in stands),
+           "max_rotation_rad": max(st.max_rotation_rad for st in stands),
+           "worst_object": stands[worst].worst_object, "worst_run": worst,
+           "runs_stood": sum(st.stood for st in stands), "frames_run": shown,
+           "still_limits": {"displacement_m": STILL_M, "rotation_rad": STILL_RAD},
+           "objects": {nm: {"displacement_m": d, "rotation_rad": r}
+                       for nm, (d, r) in objects.items()}, "runs": runs}
+    return out, stands[shown].frames
+
+
+@dataclass
+class Stand:
+    """One structure run: whether every free body stayed within STILL_M and STILL_RAD, the
+    largest displacement and turn, the body that used most of its limits (``score``: that
+    share, moved / STILL_M + turned / STILL_RAD), each body's (displacement_m, rotation_rad),
+    and the recorded poses."""
+    stood: bool
+    max_displacement_m: float
+    max_rotation_rad: float
+    worst_object: str
+    score: float
+    objects: dict
+    frames: list
+
+
+def _stand(plan: dict, extra: list[dict], n_frames: int, duration_s: float,
+           deadline: float | None) -> Stand:
+    """One run from rest with the test vehicles ``extra``, recording ``n_frames`` poses."""
     model = mujoco.MjModel.from_xml_string(build_xml(plan, static_fixed=True, extra=extra))
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
@@ -320,13 +353,8 @@ def simulate_structure(plan: dict, n_frames: int = 0, duration_s: float = STAND_
             recorded.append((k * TIMESTEP, {model.body(i).name: (
                 data.xmat[i].reshape(3, 3).copy(), data.xpos[i].copy())
                 for i in range(1, model.nbody)}))
-    worst = max(names, key=lambda nm: moved[nm] / STILL_M + turned[nm] / STILL_RAD)
-    stood = all(moved[nm] <= STILL_M and turned[nm] <= STILL_RAD for nm in names)
-    out = {"kind": plan["structure"]["kind"], "duration_s": duration_s, "stood": stood,
-           "vehicle_mass_kg": plan["structure"].get("vehicle_mass_kg"),
-           "vehicles": len(extra), "max_displacement_m": max(moved.values()),
-           "max_rotation_rad": max(turned.values()), "worst_object": worst,
-           "still_limits": {"displacement_m": STILL_M, "rotation_rad": STILL_RAD},
-           "objects": {nm: {"displacement_m": moved[nm], "rotation_rad": turned[nm]}
-                       for nm in names}}
-    return out, recorded
+    score = {nm: moved[nm] / STILL_M + turned[nm] / STILL_RAD for nm in names}
+    worst = max(names, key=score.get)
+    return Stand(all(moved[nm] <= STILL_M and turned[nm] <= STILL_RAD for nm in names),
+                 max(moved.values()), max(turned.values()), worst, score[worst],
+                 {nm: (moved[nm], turned[nm]) for nm in names}, recorded)
