@@ -1,5 +1,6 @@
 """The whole stroke and the MuJoCo physics check (issue: stroke + simulate)."""
 import copy
+import math
 import json
 
 import numpy as np
@@ -11,7 +12,8 @@ from planner.api import load
 from planner.checks.verify import verify_plan
 from planner.physics import stroke
 from planner.physics.shared_geometry import tip_over_angle
-from planner.physics.simulate import LeverSim, Timeout, planned_force, simulate
+from planner.physics.simulate import (LeverSim, Timeout, planned_force, simulate,
+                                     simulate_structure)
 
 SOLVED = [p for p in sorted(EXAMPLES.glob("*.yaml"))
           if yaml.safe_load(p.read_text())["expect"] == "solved"
@@ -143,3 +145,176 @@ def test_the_stroke_rejects_what_the_initial_moment_accepts(tmp_path, solved):
     ex = out.plan["explanation"]
     assert all(a["proof"]["certificate"] for a in ex["attempts"])
     assert ex["binding_constraints"].get("lever_stroke: bound", 0) >= 4
+
+
+# --- structures: the test vehicle where the design condition covers it --------------------
+
+def _climb(plan):
+    from planner.core.geometry import climb_frame
+    reach = next(u["args"]["reach"] for u in plan["design"]["constraints"]
+                 if u["template"] == "stair_step")
+    return climb_frame(reach)
+
+
+def _bottom_corners_W(v) -> np.ndarray:
+    """(4, 3) the corners of a vehicle box's underside, world frame."""
+    from planner.core.geometry import quat_to_R
+    sx, sy, sz = v["size"]
+    local = np.array([[a * sx / 2, b * sy / 2, -sz / 2] for a in (-1, 1) for b in (-1, 1)])
+    return local @ quat_to_R(v["quaternion_wxyz"]).T + np.asarray(v["position"])
+
+
+def _tread_regions(plan):
+    """Each tread's (along, across) rectangle the stairs' vehicle condition covers, recomputed
+    from the design's numbers: along the climb from the top box's front edge to its back edge
+    or the riser above (``tread_m`` from the front), whichever is nearer; across, the lane."""
+    from planner.core.geometry import quat_to_R
+    n, w, _ = _climb(plan)
+    st = plan["structure"]
+    out = []
+    for s in st["steps"]:
+        o = plan["design"]["objects"][s["top"]]
+        size = np.asarray(plan["scene"]["objects"][s["top"]]["size"], float)
+        V = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * size / 2
+        V = V @ quat_to_R(o["quaternion_wxyz"]).T + np.asarray(o["position"])
+        top = V[V[:, 2] > V[:, 2].max() - 1e-9]
+        front = float((top @ n).min())
+        back = min(float((top @ n).max()), front + s["tread_m"])
+        out.append(((front, back), tuple(st["lane_m"])))
+    return out
+
+
+def _check_corners(plan):
+    from planner.physics.placements import placements
+    n, w, _ = _climb(plan)
+    regions = _tread_regions(plan)
+    runs = placements(plan)
+    corners = [r for r in runs if r.spot is not None]
+    assert runs[0].label == "centre" and len(runs[0].vehicles) == len(regions)
+    assert sorted((r.spot, r.label) for r in corners) == sorted(
+        (k, c) for k in range(len(regions))
+        for c in ("front-left", "front-right", "back-left", "back-right"))
+    for r in corners:
+        (front, back), (right, left) = regions[r.spot]
+        assert left - right >= 0.4 - 1e-6                   # the goal's min_width
+        (v,) = r.vehicles
+        B = _bottom_corners_W(v)
+        a, c = B @ n, B @ w
+        # The footprint inside the region ...
+        assert a.min() >= front - 1e-9 and a.max() <= back + 1e-9
+        assert c.min() >= right - 1e-9 and c.max() <= left + 1e-9
+        # ... with its corner on the region's named corner.
+        assert (a.min() == pytest.approx(front, abs=1e-9) if r.label.startswith("front")
+                else a.max() == pytest.approx(back, abs=1e-9))
+        assert (c.max() == pytest.approx(left, abs=1e-9) if r.label.endswith("left")
+                else c.min() == pytest.approx(right, abs=1e-9))
+        # On the tread, not in it: the underside a hair above the tread's top.
+        top = plan["structure"]["steps"][r.spot]["height_m"]
+        assert B[:, 2] == pytest.approx(top, abs=1e-3) and (B[:, 2] > top).all()
+
+
+@pytest.fixture(scope="module")
+def stairs(solved, tmp_path_factory):
+    """The stairs examples' plans, and the two-step stairs turned 0.7 rad (its climb along
+    (cos 0.7, sin 0.7): spots with ``axes``)."""
+    from planner.api import solve_file
+    out = {n: solved(n).plan for n in ("stairs_two_step_window", "stairs_six_box")}
+    data = yaml.safe_load((EXAMPLES / "stairs_two_step_window.yaml").read_text())
+    for o in data["objects"]:
+        o["pose"]["rpy"] = [0.0, 0.0, 0.7]
+        x, y, z = o["pose"]["xyz"]
+        c, s = math.cos(0.7), math.sin(0.7)
+        o["pose"]["xyz"] = [c * x - s * y, s * x + c * y, z]
+    at = data["goal"]["reach"]["at"]
+    data["goal"]["reach"]["at"] = {"x": math.cos(0.7) * at["x"], "y": math.sin(0.7) * at["x"]}
+    data["goal"]["reach"]["facing"] = 0.7
+    p = tmp_path_factory.mktemp("turned") / "turned.yaml"
+    p.write_text(yaml.safe_dump(data))
+    got = solve_file(p, seed=0)
+    assert got.status.value == "solved"
+    out["turned"] = got.plan
+    return out
+
+
+@pytest.mark.parametrize("name", ["stairs_two_step_window", "stairs_six_box", "turned"])
+def test_tread_corners_are_where_the_vehicle_condition_covers(stairs, name):
+    plan = stairs[name]
+    if name == "turned":
+        assert all("axes" in s for s in plan["structure"]["vehicle_spots"])
+    _check_corners(plan)
+
+
+def test_a_turned_spot_puts_its_corners_along_and_across_the_climb():
+    """A hand-made spot turned 0.7 rad: the corners are along its axes, not the world's."""
+    from planner.physics.placements import VEHICLE_SIZE, vehicle_at
+    n = np.array([math.cos(0.7), math.sin(0.7), 0.0])
+    w = np.array([-n[1], n[0], 0.0])
+    spot = {"point": [1.0, 2.0, 0.5], "depth_m": 0.6, "width_m": 0.3,
+            "axes": [n.tolist(), w.tolist(), [0.0, 0.0, 1.0]]}
+    v = vehicle_at(spot, "v", 20.0, along=-1, across=1)          # front-left
+    sy = 0.8 * 0.3                                              # shrunk to the narrow lane
+    assert v["size"] == pytest.approx([VEHICLE_SIZE[0], sy, VEHICLE_SIZE[2]])
+    B = _bottom_corners_W(v) - np.array([1.0, 2.0, 0.5])
+    assert (B @ n).min() == pytest.approx(-0.3) and (B @ n).max() == pytest.approx(-0.05)
+    assert (B @ w).max() == pytest.approx(0.15) and (B @ w).min() == pytest.approx(0.15 - sy)
+
+
+def test_ramp_vehicles_go_from_the_foot_to_the_edge(solved):
+    """A ramp: one run at the stretch's middle, one with the vehicle's lower end at the
+    plank's foot, one with its upper end over the edge the plank leans on."""
+    from planner.physics.placements import placements
+    plan = solved("ramp_platform").plan
+    st = plan["structure"]
+    runs = placements(plan)
+    assert [(r.label, r.spot) for r in runs] == [("centre", None), ("start", 0), ("end", 0)]
+    c, s = np.cos(st["slope_rad"]), np.sin(st["slope_rad"])
+
+    def from_foot(v):                # along the plank from its foot (on the ground, z = 0)
+        p = np.asarray(v["position"])
+        return (p[0] - st["foot_x_m"]) * c + p[2] * s
+
+    (lo,), (hi,) = runs[1].vehicles, runs[2].vehicles
+    half = lo["size"][0] / 2
+    assert from_foot(lo) == pytest.approx(half, abs=1e-6)
+    assert from_foot(hi) == pytest.approx(st["contact_from_foot_m"] - half, abs=1e-6)
+    assert from_foot(runs[0].vehicles[0]) == pytest.approx(st["contact_from_foot_m"] / 2,
+                                                           abs=1e-6)
+
+
+def test_two_step_stairs_stand_at_every_tread_corner_in_mujoco(stairs):
+    rep, _ = simulate_structure(stairs["stairs_two_step_window"])
+    assert len(rep["runs"]) == 1 + 4 * 2 and rep["runs_stood"] == 9 and rep["stood"]
+    assert all(len(r["vehicle_boxes"]) == 1 for r in rep["runs"][1:])
+    assert rep["max_displacement_m"] == max(r["max_displacement_m"] for r in rep["runs"])
+    assert rep["max_displacement_m"] < 1e-3            # the vehicle settling, no more
+
+
+def test_a_stairs_that_falls_only_at_a_corner_is_reported_falling(stairs, run, tmp_path):
+    """The two-step stairs' top crate moved 0.24 m towards the front, off the centre of the
+    crate under it, and the lower step's crate moved 1 m away (it would catch the overhang).
+    Alone, or with the 20 kg vehicle at the tread's centre, the top crate's centre of mass
+    stays 6 cm inside the front edge of the crate under it; with the vehicle at a front
+    corner, the two together lie 5.7 cm beyond it. The re-check refuses it, and MuJoCo
+    tips it, but only in the front corners' runs."""
+    from planner.checks.scene import Scene
+    from planner.checks.verify_structure import structure_figures
+    plan = copy.deepcopy(stairs["stairs_two_step_window"])
+    (top, _), (low, _) = [(s["top"], s) for s in plan["structure"]["steps"]]
+    plan["design"]["objects"][top]["position"][0] -= 0.24
+    plan["design"]["objects"][low]["position"][0] -= 1.0
+    mass = plan["structure"]["vehicle_mass_kg"]
+    plan["structure"] = {**structure_figures(Scene(plan)), "vehicle_mass_kg": mass}
+    assert not verify_plan(plan)["ok"]
+    rep, _ = simulate_structure(plan)
+    assert not rep["stood"]
+    assert rep["runs"][0]["placement"] == "centre" and rep["runs"][0]["stood"]
+    fell = {(r["spot"], r["placement"]) for r in rep["runs"] if not r["stood"]}
+    assert fell == {(0, "front-left"), (0, "front-right")}
+    worst = rep["runs"][rep["worst_run"]]
+    assert (worst["spot"], worst["placement"]) in fell
+    assert rep["max_displacement_m"] == worst["max_displacement_m"] > 0.05   # it fell
+    p = tmp_path / "plan.json"
+    p.write_text(json.dumps(plan))
+    res = run("simulate", p)
+    assert res.exit_code == 1 and "did NOT stand still" in res.stdout
+    assert f"at tread 0 ({top}) front-left" in res.stdout
