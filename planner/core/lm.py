@@ -13,6 +13,8 @@ below ``ftol``, or a gradient below ``gtol``.
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 
@@ -29,9 +31,12 @@ STALL_DECREASE = 1e-3
 
 def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 1e-12,
                         ftol: float = 1e-12, gtol: float = 1e-12,
-                        target: float | None = None) -> np.ndarray:
+                        target: float | None = None, deadline: float | None = None
+                        ) -> np.ndarray:
     """Minimize |r(x)|² from x0; ``rj(x) -> (r, J)`` with J of shape (len(r), len(x)). With
-    ``target``, a run that stalls above it stops early (see STALL_WINDOW)."""
+    ``target``, a run that stalls above it stops early (see STALL_WINDOW); past ``deadline``
+    (``time.monotonic()``), at the next iteration (a run on a robot's whole model is up to
+    ~0.8 s, which ``--timeout`` overran)."""
     x = np.array(x0, float)
     r, J = rj(x)
     cost = float(r @ r)
@@ -41,6 +46,8 @@ def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 
     evals = 1
     history = [cost]
     while evals < max_evals:
+        if deadline is not None and time.monotonic() > deadline:
+            break
         if target is not None and len(history) > STALL_WINDOW and cost > target and \
                 history[-STALL_WINDOW - 1] - cost < STALL_DECREASE * history[-STALL_WINDOW - 1]:
             break

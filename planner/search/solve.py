@@ -348,6 +348,10 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     First, the cheap part: a residual that is a constant (a height fixed by the discrete
     choices) and fails makes the node infeasible with no solve. With ``linear``, a node whose
     residuals are all affine in x is solved as a linear program instead (``solve_linear``)."""
+    if deadline is not None and time.monotonic() > deadline:
+        # Past it, not even the model's compilation (a robot part's affine test and CasADi
+        # Functions took 0.7 s past a --timeout).
+        return SolveResult(False, None, np.inf, 0, None, timed_out=True)
     if model.dead is not None:
         r = model.residuals[model.dead]
         return SolveResult(False, None, np.inf, 0, None, worst=Worst(r, float(ca.DM(r.value))),
@@ -412,7 +416,7 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
         if scored and any(np.max(np.abs(X[i] - u) / span) < MIN_START_SEPARATION for u in used):
             continue
         used.append(X[i])
-        x, E = _lm(comp, X[i], finite_differences)
+        x, E = _lm(comp, X[i], finite_differences, deadline)
         best.restarts += 1
         ends.append((E, x))
         if E < best.E:
@@ -518,7 +522,8 @@ def _solve_parts(model: Model, warm: dict[str, float], problem_seed: int, node_k
             # robot's last poses for it are usually one LM run from its poses for this one
             # (measured on the 50 kg example: the candidate pools of these parts were a
             # third of the solve).
-            x_h, E_h = _lm(comp, np.array([part_hint[v.name] for v in part.vars]))
+            x_h, E_h = _lm(comp, np.array([part_hint[v.name] for v in part.vars]),
+                           deadline=deadline)
             if E_h <= tol.feasible_E:
                 x[idx] = x_h
                 continue
@@ -666,8 +671,8 @@ class _Diagnosis:
         return worst if worst is not None and np.isfinite(worst.value) else best
 
 
-def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
-        ) -> tuple[np.ndarray, float]:
+def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False,
+        deadline: float | None = None) -> tuple[np.ndarray, float]:
     method = "lm" if comp.m >= comp.n else "trf"
     if not np.all(np.isfinite(comp.r(x0))):
         return x0, np.inf
@@ -681,7 +686,7 @@ def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False
     else:
         x = levenberg_marquardt(lambda z: (comp.r(z), comp.J(z)), x0,
                                 max_evals=MAX_EVALS_PER_VAR * (comp.n + 1),
-                                target=TOL.feasible_E)
+                                target=TOL.feasible_E, deadline=deadline)
     return snapped(comp, x)
 
 
