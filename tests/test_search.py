@@ -50,9 +50,9 @@ def test_lm_answer_does_not_depend_on_the_heap_layout():
     caught = []
     real = S._lm
 
-    def spy(comp, x0, fd=False):
+    def spy(comp, x0, fd=False, deadline=None):
         caught.append((comp, x0.copy()))
-        return real(comp, x0, fd)
+        return real(comp, x0, fd, deadline)
     S._lm = spy
     try:
         plan_search(load(EX50, seed=3))
