@@ -129,9 +129,9 @@ def largest_margin(result: SearchResult, x0: np.ndarray, check, deadline) -> boo
     margin of the hand-force limits is largest with every other condition held (``phase_one``
     with the polishable residuals as its focus); kept (True) if that margin is larger than
     the result's, it meets every condition and ``check`` (the re-check) accepts it. A local
-    optimum, but one that the designs the search and the steps find for a node share: two
-    problems that differ only in names or by a move get the same force within a few per cent
-    instead of ~10 % (figures in docs/engine.md)."""
+    optimum, but one that the designs the search and the steps find for a node mostly share:
+    the 50 kg problem moved, turned or renamed gets the same force within 5.3 % instead of
+    ~30 %; the 100 kg one keeps two optima, 8.6 % apart (figures in docs/engine.md)."""
     model = result.model
     comp = compiled(model)
     focus = np.array([r.polish for r in model.residuals], dtype=bool)
