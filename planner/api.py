@@ -130,8 +130,9 @@ def largest_margin(result: SearchResult, x0: np.ndarray, check, deadline) -> boo
     with the polishable residuals as its focus); kept (True) if that margin is larger than
     the result's, it meets every condition and ``check`` (the re-check) accepts it. A local
     optimum, but one that the designs the search and the steps find for a node mostly share:
-    the 50 kg problem moved, turned or renamed gets the same force within 5.3 % instead of
-    ~30 %; the 100 kg one keeps two optima, 8.6 % apart (figures in docs/engine.md)."""
+    the 50 kg problem moved, turned or renamed gets 85.1-89.8 N, where the steps alone gave
+    99.4-113.9 N over seeds 0-2; the 100 kg one keeps two optima, 8.6 % apart (figures in
+    docs/engine.md)."""
     model = result.model
     comp = compiled(model)
     focus = np.array([r.polish for r in model.residuals], dtype=bool)
