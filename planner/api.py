@@ -104,8 +104,6 @@ POLISH_RESTARTS = 2
 # 0.9 / 2**6 = 1.4 % of the limit).
 MAX_MARGIN = 0.9
 BISECTIONS = 6
-# The points of the largest-margin rounds the re-check is asked about, at most.
-MARGIN_TRIES = 4
 
 
 def polish_margin(problem: Problem, result: SearchResult, accept, deadline) -> None:
@@ -145,12 +143,13 @@ def largest_margin(result: SearchResult, x0: np.ndarray, check, deadline) -> boo
     # scanned 50 kg scene: "push needed until the load goes on by itself" -3.9 N), a point
     # short of it is not refused.
     n = len(trail)
-    for i in sorted({n - 1, (3 * n) // 4, n // 2, n // 4}, reverse=True)[:MARGIN_TRIES]:
+    current = _force_margin(model, comp, result.x, focus) if n else 0.0
+    for i in sorted({n - 1, (3 * n) // 4, n // 2, n // 4}, reverse=True):
         if not n or (deadline is not None and time.monotonic() > deadline):
             break
         x, E = snapped(comp, trail[i])
         margin = _force_margin(model, comp, x, focus)
-        if E > TOL.feasible_E or margin <= _force_margin(model, comp, result.x, focus):
+        if E > TOL.feasible_E or margin <= current:
             continue
         if check(x):
             result.x = x

@@ -112,6 +112,18 @@ BATCH_ROWS = 512                # candidates evaluated at once, between looks at
 MIN_START_SEPARATION = 0.05
 
 
+def _bound(f: ca.Function, args, results):
+    """``f.buffer()`` with its inputs and outputs bound to these numpy arrays: (buffer, run);
+    each run reads the arguments' current values and writes the results in place. The buffer
+    must be kept alive as long as run is called."""
+    buf, run = f.buffer()
+    for i, a in enumerate(args):
+        buf.set_arg(i, memoryview(a))
+    for i, a in enumerate(results):
+        buf.set_res(i, memoryview(a))
+    return buf, run
+
+
 class _Compiled:
     """r(x) and J(x) from one CasADi Function call, cached per x (scipy asks for them apart).
     Evaluated through ``Function.buffer()`` into preallocated numpy arrays, which avoids the
@@ -139,11 +151,8 @@ class _Compiled:
         self._pbuf = np.zeros(p.numel())
         self._rbuf = np.zeros(self.m)
         self._Jbuf = np.zeros(self.m * self.n)          # column-major, as CasADi stores it
-        self._buf, self._run = self.f.buffer()
-        self._buf.set_arg(0, memoryview(self._xbuf))
-        self._buf.set_arg(1, memoryview(self._pbuf))
-        self._buf.set_res(0, memoryview(self._rbuf))
-        self._buf.set_res(1, memoryview(self._Jbuf))
+        self._buf, self._run = _bound(self.f, (self._xbuf, self._pbuf),
+                                      (self._rbuf, self._Jbuf))
         self._x = None
         self.calls = 0
         pad = max(0, self.n - self.m)                   # MINPACK's LM (the baseline) needs m >= n
@@ -198,12 +207,7 @@ class _Compiled:
             # Through a buffer, as ``_eval`` (measured: the DM conversions of a plain call
             # were half of a 50 kg margin polish's 2.1 s).
             self._sl = (np.zeros(self.n), np.zeros(self.m), np.zeros(self.m * self.n))
-            buf, run = self._slack_f.buffer()
-            for i, a in enumerate((self._sl[0], self._pbuf)):
-                buf.set_arg(i, memoryview(a))
-            for i, a in enumerate(self._sl[1:]):
-                buf.set_res(i, memoryview(a))
-            self._sl_run = (buf, run)
+            self._sl_run = _bound(self._slack_f, (self._sl[0], self._pbuf), self._sl[1:])
         xb, sb, Jb = self._sl
         xb[:] = x
         self._sl_run[1]()
