@@ -67,6 +67,22 @@ CASES = [
      r"goal\.reach\.at\.y: must be within \[-10000, 10000\] m"),
     ("reach point with a height", STAIRS.replace(REACH, "reach: {height: 0.8, at: {x: 2.0, z: 0.8}}"),
      r"goal\.reach\.at\.z: unknown key 'z'"),
+    # The lever's tolerance box.
+    ("negative tolerance", GOOD.replace("goal:\n", "tolerance: {position: -0.01}\ngoal:\n"),
+     r"p\.yaml:\d+: tolerance\.position: must be >= 0"),
+    ("tolerance past its range", GOOD.replace("goal:\n", "tolerance: {yaw: 2.0}\ngoal:\n"),
+     r"tolerance\.yaw: must be within \[0, 0\.5\] rad"),
+    ("friction range reversed", GOOD.replace("goal:\n", "tolerance: {friction: [0.7, 0.5]}\ngoal:\n"),
+     r"tolerance\.friction: a range \[low, high\]: 0\.5 is below 0\.7"),
+    ("friction range of one", GOOD.replace("goal:\n", "tolerance: {friction: [0.7]}\ngoal:\n"),
+     r"tolerance\.friction: expected a list of 2 numbers"),
+    ("tolerance misspelt", GOOD.replace("goal:\n", "tolerance: {postion: 0.01}\ngoal:\n"),
+     r"tolerance\.postion: unknown key 'postion' \(did you mean 'position'\?\)"),
+    ("tolerance without a robot's placement",
+     GOOD.replace("robot: krang", "robot: pedestal_arm").replace("goal:\n", "tolerance: {yaw: 0.02}\ngoal:\n"),
+     r"tolerance: give 'position': the robot has no 'placement' to take it from"),
+    ("tolerance on stairs", STAIRS.replace("goal:\n", "tolerance: {position: 0.01, yaw: 0.01}\ngoal:\n"),
+     r"tolerance: a tolerance box applies to lever designs"),
 ]
 
 

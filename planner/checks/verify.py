@@ -8,16 +8,18 @@ with the forces the plan states.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
+from ..inputs.tolerance import Tolerance
 from ..physics.collision import collision_object, signed_distance
 from ..physics.mechanics import LeverInput, lever_statics, support_reaction
 from ..physics.shared_geometry import tip_top_corners
 from ..physics.stroke import Setup, end_state, robot_reach, run, samples
 from .scene import Check, Scene, edge_on_face, min_distance
+from .tolerance import Perturbation, friction_corners, perturbed_plan, pose_corners
 from .verify_robot import verify_reachable
 from .verify_structure import VERIFIERS as STRUCTURE_VERIFIERS
 from .verify_structure import top_face
@@ -170,7 +172,11 @@ def stroke_of(sc, a, setup=None) -> dict:
     return run(setup, robot_reach(sc.plan))
 
 
-def _stroke_checks(sc, a, label, st: dict, setup) -> list:
+def _stroke_checks(sc, a, label, st: dict, setup, nominal: bool = True) -> list:
+    """The stroke's conditions. ``nominal`` False (a perturbed corner, ``_within_tolerance``):
+    without the two that hold the plan's own figures — the peak force as stated, and a push
+    needed to the end (a model condition: where the quasi-static push would go below zero,
+    the load runs ahead of the hand and tips sooner, which the plan's forces do not state)."""
     t = sc.tol
     fmax = float(a["max_force"])
     slack = t.check_slack * fmax
@@ -180,15 +186,16 @@ def _stroke_checks(sc, a, label, st: dict, setup) -> list:
     if st["peak_hand_force_N"] is None:
         return out
     stated = (sc.plan["mechanics"] or {}).get("stroke")
-    if stated is not None:
+    if stated is not None and nominal:
         out.append(Check(f"{label}: stroke: peak hand force as the plan states (N)",
                          st["peak_hand_force_N"], "==", float(stated["peak_hand_force_N"]),
                          max(t.force_agreement_rel * fmax, 1e-6)))
+    out.append(Check(f"{label}: stroke: peak hand force (N)", st["peak_hand_force_N"], "<=",
+                     fmax, slack))
+    if nominal:
+        out.append(Check(f"{label}: stroke: push needed until the load goes on by itself "
+                         f"(N, least)", st["min_hand_force_N"], ">=", 0.0, slack))
     out += [
-        Check(f"{label}: stroke: peak hand force (N)", st["peak_hand_force_N"], "<=", fmax,
-              slack),
-        Check(f"{label}: stroke: push needed until the load goes on by itself (N, least)",
-              st["min_hand_force_N"], ">=", 0.0, slack),
         Check(f"{label}: stroke: lever above the ground (m)", st["min_lever_height_m"], ">=",
               0.0, t.penetration_m),
         Check(f"{label}: stroke: fulcrum friction needed / available (worst)",
@@ -256,7 +263,117 @@ def _lever_moment(sc, a, label):
                      horiz / max(-F[2], 1e-12), "<=", mu_g, t.check_slack))
     st = stroke_of(sc, a, setup)
     sc.cache.setdefault("stroke", st)            # the design's lever: its first lever_moment
-    return out + _stroke_checks(sc, a, label, st, setup)
+    out += _stroke_checks(sc, a, label, st, setup)
+    tol = Tolerance.from_json(sc.plan["scene"].get("tolerance"))
+    if tol.active and "tolerance" not in sc.cache:
+        out += _within_tolerance(sc, a, label, tol)
+    return out
+
+
+def _within_tolerance(sc, a, label, tol: Tolerance) -> list:
+    """The design at every corner of the tolerance box (``tolerance``): the lever laid down
+    again where the corner puts it and the fulcrum, its rest pose's conditions (on the edge
+    over its whole width, in the slot, above the ground, through no other body) and the whole
+    stroke's, the robot re-solved along it. One check per condition, its worst over the
+    corners, naming the corner; the corners' figures go to ``sc.cache["tolerance"]``."""
+    lever = a["lever_face"][0]
+    slot_use = next((u for u in sc.plan["design"]["constraints"]
+                     if u["template"] == "in_slot" and u["args"]["lever"] == lever), None)
+    worst: dict[str, tuple[Check, Perturbation]] = {}
+    unseated, runs, peak = [], 0, None
+    for pose in pose_corners(tol):
+        p2 = perturbed_plan(sc.plan, a, pose)
+        if p2 is None:
+            unseated.append(pose)
+            continue
+        s2 = Scene(p2)
+        rest = _rest_checks(s2, a, slot_use, label)
+        setup = lever_setup(s2, a)[0]
+        q = setup.q
+        for mu in friction_corners(tol, q.mu_tip, q.mu_fulcrum, setup.mu_ground):
+            corner = replace(pose, friction=None if tol.friction is None else mu)
+            s_mu = replace(setup, q=replace(q, mu_tip=mu[0], mu_fulcrum=mu[1]),
+                           mu_ground=mu[2])
+            st = run(s_mu, robot_reach(p2))
+            runs += 1
+            if st["peak_hand_force_N"] is not None and (
+                    peak is None or st["peak_hand_force_N"] > peak[0]):
+                peak = (st["peak_hand_force_N"], corner)
+            for c in rest + _stroke_checks(s2, a, label, st, s_mu, nominal=False):
+                key = c.name.split(" (", 1)[0] if "tilt reached" in c.name else c.name
+                if key not in worst or _slack(c) < _slack(worst[key][0]):
+                    worst[key] = (c, corner)
+    n = len(pose_corners(tol))
+    out = [Check(f"{label}: tolerance: corners where the lever cannot rest on the moved "
+                 f"fulcrum and the lift point (of {n})", float(len(unseated)), "==", 0.0, 0.0)]
+    for c, corner in worst.values():
+        name = c.name.replace(f"{label}: ", f"{label}: tolerance: ", 1)
+        out.append(Check(f"{name} [worst: {corner.describe()}]", c.value, c.op, c.limit,
+                         c.tol))
+    failing = [(c, corner) for c, corner in worst.values() if not c.ok]
+    sc.cache["tolerance"] = {
+        "box": tol.json(), "pose_corners": n, "stroke_runs": runs,
+        "ok": bool(not unseated and not failing),
+        "worst_peak_hand_force_N": None if peak is None else peak[0],
+        "worst_peak_at": None if peak is None else peak[1].json(),
+        "unseated": [p.json() for p in unseated],
+        "failures": [{"check": c.name, "value": float(c.value), "op": c.op,
+                      "limit": float(c.limit), "at": corner.json(),
+                      "at_text": corner.describe()} for c, corner in failing]}
+    return out
+
+
+def _slack(c: Check) -> float:
+    """How far a check is from failing (negative: failing by that much)."""
+    if c.op == "<=":
+        return c.limit + c.tol - c.value
+    if c.op == ">=":
+        return c.value - c.limit + c.tol
+    return c.tol - abs(c.value - c.limit)
+
+
+def _rest_checks(sc, a, slot_use, label) -> list:
+    """The rest pose's conditions at a corner: the lever's bottom face over the fulcrum's edge
+    across its whole width (both of its long sides cross the edge within the edge's ends and
+    the face's), the tip in the slot (``_in_slot``), the lever and the fulcrum above the
+    ground and through no other body."""
+    lever, bottom = a["lever_face"]
+    fulc, edge_name = a["edge"]
+    Lb = sc.bodies[lever]
+    edge = sc.bodies[fulc].edges[edge_name]
+    E0, E1 = sc.W1(fulc, edge.p0_O), sc.W1(fulc, edge.p1_O)
+    e0, e1 = sc.to_O(lever, E0), sc.to_O(lever, E1)
+    face = Lb.faces[bottom]
+    long_ax = Lb.long_axis
+    w_ax = next(i for i in range(3) if i != long_ax and abs(face.normal_O[i]) < 0.5)
+    half_l, half_w = Lb.extents_m[long_ax] / 2, Lb.extents_m[w_ax] / 2
+    d = e1 - e0
+    over = -np.inf if abs(d[w_ax]) < 1e-12 else np.inf
+    for side in (-half_w, half_w):
+        if abs(d[w_ax]) < 1e-12:
+            break
+        u = (side - e0[w_ax]) / d[w_ax]           # where this long side crosses the edge
+        length = float(np.linalg.norm(d))
+        at = e0[long_ax] + u * d[long_ax]
+        over = min(over, u * length, (1 - u) * length, half_l - abs(at))
+    t = sc.tol
+    out = [Check(f"{label}: lever across the fulcrum's edge over its whole width (m)",
+                 float(over), ">=", 0.0, t.contact_m)]
+    if slot_use is not None:
+        out += _in_slot(sc, slot_use["args"], label)
+    for name in (lever, fulc):
+        z = float(sc.W(name, sc.bodies[name].vertices_O)[:, 2].min())
+        out.append(Check(f"{label}: {name}'s lowest point (m)", z, ">=", 0.0,
+                         t.penetration_m))
+        mine = collision_object(sc.bodies[name], *sc.poses[name], sc.slots.get(name))
+        for other in sorted(sc.poses):
+            if other in (lever, fulc) and (other == name or name == fulc):
+                continue
+            dist = signed_distance(mine, collision_object(sc.bodies[other], *sc.poses[other],
+                                                          sc.slots.get(other)))
+            out.append(Check(f"{label}: {name} through {other} (signed distance, m)", dist,
+                             ">=", 0.0, t.penetration_m))
+    return out
 
 
 def _lever_stroke(sc, a, label):
@@ -393,10 +510,12 @@ def analyse(plan: dict) -> Analysis:
     for use in plan["design"]["constraints"]:
         checks.extend(VERIFIERS[use["template"]](sc, use["args"], use["label"]))
     stable = all(c.ok for c in checks if c.name.startswith(("com_over_face", "lever_moment")))
-    return Analysis(plan, {"ok": bool(all(c.ok for c in checks)), "stable": bool(stable),
-                           "min_clearance_m": None if not np.isfinite(clearance) else clearance,
-                           "collisions": collisions, "checks": [c.json() for c in checks]},
-                    sc.cache.get("stroke"))
+    verification = {"ok": bool(all(c.ok for c in checks)), "stable": bool(stable),
+                    "min_clearance_m": None if not np.isfinite(clearance) else clearance,
+                    "collisions": collisions, "checks": [c.json() for c in checks]}
+    if "tolerance" in sc.cache:
+        verification["tolerance"] = sc.cache["tolerance"]
+    return Analysis(plan, verification, sc.cache.get("stroke"))
 
 
 def verify_plan(plan: dict) -> dict:

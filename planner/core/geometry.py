@@ -100,7 +100,16 @@ def transform(R, p, pts_O):
 
 
 def cross(a, b):
-    return ca.cross(a, b) if is_symbolic(a, b) else np.cross(a, b)
+    if is_symbolic(a, b):
+        return ca.cross(a, b)
+    a, b = np.asarray(a), np.asarray(b)
+    if a.shape == (3,) and b.shape == (3,):
+        # Written out: np.cross spends ~40 us per call on axis handling, and the stroke
+        # takes thousands (half its time); the same products in the same order, so the
+        # results are bitwise np.cross's.
+        return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                         a[0] * b[1] - a[1] * b[0]])
+    return np.cross(a, b)
 
 
 def dot(a, b):

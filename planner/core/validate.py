@@ -25,6 +25,10 @@ RANGES = {
     "gravity": (0.1, 100.0, "m/s²"),
     "angle": (-1e3, 1e3, "rad"),
     "length": (0.0, 1e3, "m"),
+    # A placement error past half a metre or radian is another design, not an error in this
+    # one (the lever laid down again would rest elsewhere on the fulcrum, if at all).
+    "placement_error": (0.0, 0.5, "m"),
+    "placement_yaw": (0.0, 0.5, "rad"),
     "goal": (1e-6, 1e7, ""),            # a goal's number: a force, a length, a mass, a slope
     "restarts": (1, 10_000, ""),
     "max_nodes": (1, 1_000_000, ""),

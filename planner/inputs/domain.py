@@ -146,6 +146,10 @@ class Domain:
     goal: tuple[tuple[Expr, ...], ...]
     actions: tuple[Action, ...]
 
+    def has_template(self, template: str) -> bool:
+        """Whether some action of the domain uses constraint ``template``."""
+        return any(u.template == template for a in self.actions for u in a.constraints)
+
 
 _CALL = re.compile(r"^([A-Za-z_]\w*)\((.*)\)$")
 _NAME = re.compile(r"^\$?[A-Za-z_]\w*$")

@@ -26,6 +26,7 @@ from .catalog import Body, make_body
 from .domain import Domain, load_domain, resolve_domain, builtin_domains
 from .objects import SHAPE_KEYS, builtin_catalog, load_entry, read_shape_fields
 from .slot import Slot, make_slot
+from .tolerance import Tolerance, read_tolerance
 
 
 class Status(enum.Enum):
@@ -36,7 +37,7 @@ class Status(enum.Enum):
 
 
 TOP_KEYS = ("smplan", "name", "description", "domain", "robot", "seed", "world", "objects",
-            "goal", "expect", "solver")
+            "goal", "expect", "solver", "tolerance")
 OBJECT_KEYS = ("name", "from", "fixed", "pose", "lift", "lift_depth") + SHAPE_KEYS
 
 
@@ -85,6 +86,7 @@ class Problem:
     expect: Status | None
     solver: SolverSettings
     description: str = ""
+    tolerance: Tolerance = Tolerance()    # the lever's re-check at the box's corners
 
     def object(self, name: str) -> SceneObject:
         return next(o for o in self.objects if o.name == name)
@@ -152,9 +154,16 @@ def load_problem(path: Path | str, templates: Mapping[str, Any],
     expect = None
     if r.has("expect"):
         expect = Status(r.str("expect", choices=[s.value for s in Status]))
+    tolerance = Tolerance()
+    if r.has("tolerance"):
+        if not domain.has_template("lever_moment"):
+            raise r.error(f"a tolerance box applies to lever designs (the re-check lays the "
+                          f"lever down again at its corners); domain '{domain.name}' has none",
+                          "tolerance")
+        tolerance = read_tolerance(r.sub("tolerance"), robot.placement if robot else None)
     return Problem(r.str("name", default=path.stem), path, hashlib.sha256(raw).hexdigest(),
                    domain, robot, r.int("seed", 0, minimum=0, within="seed"), world, tuple(objects), goal,
-                   expect, solver, r.str("description", default=""))
+                   expect, solver, r.str("description", default=""), tolerance)
 
 
 def _objects(r: Reader, folder: Path) -> list[SceneObject]:

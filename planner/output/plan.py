@@ -53,8 +53,11 @@ def scene_block(problem: Problem) -> dict:
             d["initial"] = {"position": o.p_WO.tolist(),
                             "quaternion_wxyz": R_to_quat(o.R_WO).tolist()}
         objs[o.name] = d
-    return {"gravity": problem.world.gravity_mps2, "friction": problem.world.friction,
-            "objects": objs}
+    out = {"gravity": problem.world.gravity_mps2, "friction": problem.world.friction,
+           "objects": objs}
+    if problem.tolerance.active:
+        out["tolerance"] = problem.tolerance.json()
+    return out
 
 
 def _num(model, x, expr) -> np.ndarray:

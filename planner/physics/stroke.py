@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..core.geometry import cross
 from ..core.lm import levenberg_marquardt
 from ..robots import robot_config
 from ..robots.kinematics import centre_of_mass, hand_point, numeric_jacobian
@@ -52,7 +53,7 @@ def rot(e: np.ndarray, a: float) -> np.ndarray:
 def solve_turn(e, v, m, target, near: float) -> float | None:
     """The angle φ nearest ``near`` with m · Rot(e, φ) v = target, or None if there is none."""
     a = m @ v - (e @ v) * (e @ m)
-    b = m @ np.cross(e, v)
+    b = m @ cross(e, v)
     c = target - (e @ v) * (e @ m)
     r = float(np.hypot(a, b))
     if r < 1e-12 or abs(c) > r:

@@ -25,6 +25,9 @@ class Robot:
     reach_band_m: tuple[float, float] | None   # lowest and highest hand height for a push (m)
     chain: Chain | None = None
     manipulation: "Manipulation | None" = None
+    # How well it places a fulcrum and a lever: (position m, yaw rad), the problem's
+    # ``tolerance`` defaults; None: not stated.
+    placement: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -54,7 +57,7 @@ def _load_robot(path: Path, mtime_ns: int) -> Robot:
     data, marks = load_yaml(path, RobotError)
     r = Reader(data, (), marks, RobotError)
     r.only(("smplan_robot", "name", "description", "mass", "max_hand_force", "reach_band",
-            "kinematics", "manipulation"), required=("smplan_robot", "max_hand_force"))
+            "kinematics", "manipulation", "placement"), required=("smplan_robot", "max_hand_force"))
     if r.int("smplan_robot") != 1:
         raise r.error("unsupported robot format; this smplan reads format 1", "smplan_robot")
     if not r.has("reach_band") and not r.has("kinematics"):
@@ -81,8 +84,15 @@ def _load_robot(path: Path, mtime_ns: int) -> Robot:
                              m.number("grip_friction", positive=True),
                              m.number("max_arm_load", positive=True),
                              m.number("max_push_force", positive=True))
+    placement = None
+    if r.has("placement"):
+        pl = r.sub("placement")
+        pl.only(("position", "yaw"), required=("position", "yaw"))
+        placement = (pl.number("position", nonnegative=True, within="placement_error"),
+                     pl.number("yaw", nonnegative=True, within="placement_yaw"))
     return Robot(r.str("name", default=path.stem), r.str("description", default=""), path,
-                 mass, r.number("max_hand_force", positive=True), band, chain, manip)
+                 mass, r.number("max_hand_force", positive=True), band, chain, manip,
+                 placement)
 
 
 def robot_config(plan: dict):

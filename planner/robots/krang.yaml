@@ -8,6 +8,12 @@ name: krang
 description: Golem Krang, two-wheeled humanoid pushing with waist and wheels, arms braked
 # The seed's experiments limit the force Krang applies to the environment to 300 N.
 max_hand_force: 300
+# How far off it places the fulcrum and the lever (a problem's `tolerance` defaults): the
+# seed localises objects with its RGBD camera and corrects the lever by conformant moves (the
+# wheels run flush against it; pushed horizontally against the load, then let slide on the
+# fulcrum into it), but states no figure. These are our assumption, a few centimetres and
+# three degrees, not a measurement.
+placement: {position: 0.02, yaw: 0.05}
 kinematics:
   base:
     type: balancing

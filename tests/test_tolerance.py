@@ -1,0 +1,145 @@
+"""The lever design at the corners of a tolerance box (planner/checks/tolerance.py): the lever
+laid down again where a corner puts it, the friction corners that stand for the whole range,
+and a design that works only at its exact pose refused with the corner named."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from planner.checks.scene import Scene
+from planner.checks.tolerance import (Perturbation, friction_corners, perturbed_plan,
+                                      pose_corners, reseat)
+from planner.checks.verify import analyse, lever_setup
+from planner.inputs.tolerance import Tolerance
+from planner.physics.stroke import run
+
+CORNER = Perturbation(fulcrum_along_m=0.02, fulcrum_across_m=-0.02, fulcrum_yaw_rad=0.05,
+                      lever_slide_m=0.02, lever_yaw_rad=-0.05)
+
+
+def _lever_use(plan):
+    return next(u["args"] for u in plan["design"]["constraints"]
+                if u["template"] == "lever_moment")
+
+
+@pytest.fixture
+def plan50(solved):
+    return solved("krang_lever_50kg").plan          # a copy of its own for each test
+
+
+def test_no_perturbation_is_the_planned_pose(plan50):
+    a = _lever_use(plan50)
+    out = perturbed_plan(plan50, a, Perturbation())
+    for name in (a["lever_face"][0], a["edge"][0]):
+        np.testing.assert_allclose(out["design"]["objects"][name]["position"],
+                                   plan50["design"]["objects"][name]["position"], atol=1e-9)
+    np.testing.assert_allclose(out["mechanics"]["hand_point"],
+                               plan50["mechanics"]["hand_point"], atol=1e-9)
+
+
+def test_the_lever_rests_on_the_moved_edge_and_the_lift_point(plan50):
+    a = _lever_use(plan50)
+    sc = Scene(plan50)
+    (lever, bottom), (fulc, edge_name) = a["lever_face"], a["edge"]
+    poses, _ = reseat(sc, a, CORNER)
+    moved = Scene(perturbed_plan(plan50, a, CORNER))
+    body = moved.bodies[lever]
+    top = body.faces[body.opposite_face(bottom)]
+    edge = moved.bodies[fulc].edges[edge_name]
+    for p_O in (edge.p0_O, edge.p1_O):                 # the edge lies on the bottom face
+        assert abs(moved.plane_dist([lever, bottom], moved.W1(fulc, p_O))) < 1e-8
+    A = moved.W1(a["load"], plan50["scene"]["objects"][a["load"]]["lift"])
+    assert abs(moved.plane_dist([lever, top.name], A)) < 1e-8
+    # The lift point sits 2 cm further from the lever's tip end than planned.
+    tip = body.faces[a["tip"][1]]
+    before = (sc.to_O(lever, A) - tip.center_O) @ tip.normal_O
+    after = (moved.to_O(lever, A) - tip.center_O) @ tip.normal_O
+    assert after - before == pytest.approx(-0.02, abs=1e-9)
+    # The fulcrum moved 2 cm towards the load, 2 cm to the right and turned 0.05 rad.
+    R0, p0 = sc.poses[fulc]
+    R1, p1 = poses[fulc]
+    assert np.linalg.norm(p1 - p0) == pytest.approx(0.02 * np.sqrt(2), abs=1e-12)
+    assert np.arctan2((R1 @ R0.T)[1, 0], (R1 @ R0.T)[0, 0]) == pytest.approx(0.05)
+
+
+def test_mirrored_corners_of_a_mirrored_scene_agree(plan50):
+    """The 50 kg scene is symmetric about the lever's vertical plane (y = 0): a corner and
+    its mirror image (across and both turns negated) must give the same stroke. A sign error
+    in how a corner moves the fulcrum or turns the lever breaks this."""
+    a = _lever_use(plan50)
+    mirror = dataclasses.replace(CORNER, fulcrum_across_m=-CORNER.fulcrum_across_m,
+                                 fulcrum_yaw_rad=-CORNER.fulcrum_yaw_rad,
+                                 lever_yaw_rad=-CORNER.lever_yaw_rad)
+    peaks = [run(lever_setup(Scene(perturbed_plan(plan50, a, c)), a)[0])["peak_hand_force_N"]
+             for c in (CORNER, mirror)]
+    assert peaks[0] == pytest.approx(peaks[1], rel=1e-9)
+    plain = run(lever_setup(Scene(plan50), a)[0])["peak_hand_force_N"]
+    assert abs(peaks[0] - plain) > 1.0                  # and the corner does change it
+
+
+def test_the_friction_range_is_decided_at_its_ends(plan50):
+    """The forces depend on the tip's coefficient alone, each its worst at an end of the
+    range (``friction_corners``): no coefficient inside does worse."""
+    a = _lever_use(plan50)
+    setup = lever_setup(Scene(perturbed_plan(plan50, a, CORNER)), a)[0]
+    lo, hi = 0.3, 0.9
+    assert friction_corners(Tolerance(friction=(lo, hi)), 0.6, 0.6, 0.6) == [
+        (lo, lo, lo), (hi, lo, lo)]
+
+    def at(mu):
+        st = run(dataclasses.replace(setup, q=dataclasses.replace(setup.q, mu_tip=mu)))
+        return np.array([st["peak_hand_force_N"], st["max_fulcrum_friction_ratio"],
+                         st["max_fulcrum_ground_friction_ratio"],
+                         -st["min_fulcrum_cop_inside_m"]])
+    ends = np.maximum(at(lo), at(hi))
+    assert abs(at(lo)[0] - at(hi)[0]) > 1.0             # friction matters here
+    for mu in np.linspace(lo, hi, 7)[1:-1]:
+        assert np.all(at(mu) <= ends + 1e-9), mu
+
+
+def test_pose_corners():
+    assert len(pose_corners(Tolerance(0.02, 0.05))) == 32
+    assert len(pose_corners(Tolerance(0.02, 0.0))) == 8
+    assert pose_corners(Tolerance()) == [Perturbation()]
+
+
+def test_a_design_that_works_only_at_its_pose_is_refused_naming_the_corner(plan50):
+    """The 50 kg design's stroke ends where Krang's hand just reaches: 2 cm and 0.05 rad off,
+    it cannot follow the lever down to the end. The plan's other checks still pass."""
+    plan50["scene"]["tolerance"] = {"position": 0.02, "yaw": 0.05, "friction": None}
+    v = analyse(plan50).verification
+    t = v["tolerance"]
+    assert not v["ok"] and not t["ok"]
+    assert all(c["ok"] for c in v["checks"] if ": tolerance: " not in c["name"])
+    assert t["pose_corners"] == 32 and t["stroke_runs"] == 32 and not t["unseated"]
+    bad = [f for f in t["failures"] if "robot follows the hand point" in f["check"]]
+    assert bad and "fulcrum +0.02 m towards the load" in bad[0]["at_text"]
+    assert bad[0]["at"]["fulcrum_along_m"] == 0.02
+    assert t["worst_peak_hand_force_N"] > plan50["mechanics"]["stroke"]["peak_hand_force_N"]
+
+
+def test_without_tolerance_the_re_check_is_as_before(plan50):
+    v = analyse(plan50).verification
+    assert v["ok"] and "tolerance" not in v
+    assert not any(": tolerance: " in c["name"] for c in v["checks"])
+
+
+def test_solve_with_a_tolerance_finds_a_design_that_passes_it(tmp_path, run, plan50):
+    """3 mm and 0.005 rad already refuse the design of the plain problem (its stroke ends at
+    the edge of Krang's reach); the search goes on to one that works at every corner, and
+    the plan says so. ``smplan check`` repeats the corners from the plan alone."""
+    import json
+
+    from conftest import EXAMPLES
+    text = (EXAMPLES / "krang_lever_50kg.yaml").read_text().replace(
+        "goal:\n", "tolerance: {position: 0.003, yaw: 0.005}\ngoal:\n")
+    p = tmp_path / "p.yaml"
+    p.write_text(text)
+    res = run("solve", p, "-o", tmp_path / "plan.json")
+    assert res.exit_code == 0, res.output
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    assert plan["scene"]["tolerance"] == {"position": 0.003, "yaw": 0.005, "friction": None}
+    t = plan["verification"]["tolerance"]
+    assert t["ok"] and t["stroke_runs"] == 32 and t["failures"] == []
+    assert plan["design"]["objects"] != plan50["design"]["objects"]
+    assert run("check", tmp_path / "plan.json").exit_code == 0
