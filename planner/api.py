@@ -66,7 +66,7 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
 
     def accept(model, x, path) -> bool:
         t = time.monotonic()
-        a = analyse(partial_plan(problem, model, x, path))
+        a = analyse(partial_plan(problem, model, x, path), first_failure=True)
         recheck[0] += time.monotonic() - t
         verdicts[id(x)] = (x, a)       # holding x keeps its id from being reused
         v = a.verification

@@ -12,7 +12,7 @@ from conftest import EXAMPLES, ROOT
 from planner.checks.verify import verify_plan
 from planner.physics.collision import penetrations
 from planner.robots import load_robot
-from planner.robots.kinematics import hand_point, numeric_jacobian
+from planner.robots.kinematics import hand_point, hand_jacobian
 
 KRANG = ROOT / "planner" / "robots" / "krang.yaml"
 
@@ -31,7 +31,14 @@ def test_symbolic_and_numeric_kinematics_agree(path):
         lv = lv if chain.base.kind == "balancing" else 0.0
         ps, Js = (np.array(v) for v in f(bv, lv, qv))
         assert np.allclose(ps.ravel(), hand_point(chain, tuple(bv), lv, qv), atol=1e-12)
-        assert np.allclose(Js, numeric_jacobian(chain, tuple(bv), lv, qv), atol=1e-6)
+        J = hand_jacobian(chain, tuple(bv), lv, qv)
+        assert np.allclose(Js, J, atol=1e-12)
+        # and central differences of the numpy hand point
+        h = 1e-6
+        fd = np.column_stack([(hand_point(chain, tuple(bv), lv, qv + h * e)
+                               - hand_point(chain, tuple(bv), lv, qv - h * e)) / (2 * h)
+                              for e in np.eye(n)])
+        assert np.allclose(fd, J, atol=1e-8)
 
 
 def test_krang_model_numbers():

@@ -72,6 +72,7 @@ class Scene:
         self.g = plan["scene"]["gravity"]
         self.friction = plan["scene"]["friction"]
         self.cache: dict = {}
+        self.first_failure = False      # see ``verify.analyse``
 
     def W(self, name: str, p_O) -> np.ndarray:
         R, p = self.poses[name]

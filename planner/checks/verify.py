@@ -265,7 +265,8 @@ def _lever_moment(sc, a, label):
     sc.cache.setdefault("stroke", st)            # the design's lever: its first lever_moment
     out += _stroke_checks(sc, a, label, st, setup)
     tol = Tolerance.from_json(sc.plan["scene"].get("tolerance"))
-    if tol.active and "tolerance" not in sc.cache:
+    if tol.active and "tolerance" not in sc.cache and not (
+            sc.first_failure and not all(c.ok for c in out)):
         out += _within_tolerance(sc, a, label, tol)
     return out
 
@@ -303,6 +304,10 @@ def _within_tolerance(sc, a, label, tol: Tolerance) -> list:
                 key = c.name.split(" (", 1)[0] if "tilt reached" in c.name else c.name
                 if key not in worst or _slack(c) < _slack(worst[key][0]):
                     worst[key] = (c, corner)
+            if sc.first_failure and any(not c.ok for c, _ in worst.values()):
+                break
+        if sc.first_failure and (unseated or any(not c.ok for c, _ in worst.values())):
+            break
     n = len(pose_corners(tol))
     out = [Check(f"{label}: tolerance: corners where the lever cannot rest on the moved "
                  f"fulcrum and the lift point (of {n})", float(len(unseated)), "==", 0.0, 0.0)]
@@ -503,9 +508,12 @@ class Analysis:
     stroke: dict | None
 
 
-def analyse(plan: dict) -> Analysis:
-    """Re-check every constraint of a plan's design, keeping what the checks computed."""
+def analyse(plan: dict, first_failure: bool = False) -> Analysis:
+    """Re-check every constraint of a plan's design, keeping what the checks computed.
+    ``first_failure``: a refusal is all the caller needs (the search's), so the tolerance
+    box's corners stop at the first that fails (its report then covers the corners run)."""
     sc = Scene(plan)
+    sc.first_failure = first_failure
     checks, collisions, clearance = _global_checks(sc)
     for use in plan["design"]["constraints"]:
         checks.extend(VERIFIERS[use["template"]](sc, use["args"], use["label"]))

@@ -8,7 +8,7 @@ import numpy as np
 from ..core.geometry import R_align
 from ..physics.collision import capsule_object, collision_object, signed_distance
 from ..robots import robot_config
-from ..robots.kinematics import centre_of_mass, frames, hand_point, numeric_jacobian
+from ..robots.kinematics import centre_of_mass, frames, hand_point, hand_jacobian
 from .scene import Check
 
 
@@ -51,7 +51,7 @@ def verify_reachable(sc, args, label):
                              j.lower, t.check_slack))
             out.append(Check(f"{label}: reach: {j.name} below its upper limit (rad)", v, "<=",
                              j.upper, t.check_slack))
-    J = numeric_jacobian(chain, base, lean, q)
+    J = hand_jacobian(chain, base, lean, q)
     tau = J.T @ f
     stated = plan["robot"]["joint_torques_Nm"]
     for j, tj in zip(chain.joints, tau):

@@ -29,7 +29,7 @@ import numpy as np
 from ..core.geometry import cross
 from ..core.lm import levenberg_marquardt
 from ..robots import robot_config
-from ..robots.kinematics import centre_of_mass, hand_point, numeric_jacobian
+from ..robots.kinematics import centre_of_mass, hand_point, hand_jacobian
 from .mechanics import LeverInput, face_inward_distances, lever_statics, support_reaction
 from .shared_geometry import tip_over_angle
 
@@ -424,7 +424,7 @@ def robot_reach(plan: dict):
             err = max(err, abs(float(mom)) / (M * g))
             err = max(err, abs(lean) - chain.base.max_lean_rad)
         err = max([err] + [max(j.lower - v, v - j.upper) for j, v in zip(chain.joints, q)])
-        tau = numeric_jacobian(chain, b, lean, q).T @ f
+        tau = hand_jacobian(chain, b, lean, q).T @ f
         ratio = max(abs(float(t)) / j.torque_Nm for t, j in zip(tau, chain.joints))
         return err, ratio, (b, lean, q)
     return reach

@@ -3,9 +3,12 @@ once over numpy and CasADi SX (the ``geometry`` helpers and ``_ops`` dispatch on
 
 Configuration: base (x, y, yaw) on the ground, the lean about the wheel axis (balancing bases),
 then one angle per joint. The hand Jacobian comes from CasADi (``ca.jacobian``) in the solver
-and from central differences in the verifier, so the two never share a derivative.
+and from the joints' axes in the verifier (``hand_jacobian``), so the two never share a
+derivative.
 """
 from __future__ import annotations
+
+import functools
 
 import casadi as ca
 import numpy as np
@@ -14,12 +17,21 @@ from ..core.geometry import Rz
 from .model import Chain
 
 
+@functools.lru_cache(maxsize=64)
+def _axis_K(axis: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """K and K @ K of a unit axis (the cross-product matrix), per axis: every joint's axis is
+    one of a few, and building them was a fifth of a stroke's reach."""
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]],
+                 float)
+    return K, K @ K
+
+
 def _rot_axis(axis: np.ndarray, q):
     """Rotation by angle q about a fixed unit axis (Rodrigues), numpy or SX."""
-    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    K, KK = _axis_K(tuple(float(v) for v in axis))
     if isinstance(q, (ca.SX, ca.MX)):
-        return ca.DM(np.eye(3)) + ca.sin(q) * ca.DM(K) + (1 - ca.cos(q)) * ca.DM(K @ K)
-    return np.eye(3) + np.sin(q) * K + (1 - np.cos(q)) * (K @ K)
+        return ca.DM(np.eye(3)) + ca.sin(q) * ca.DM(K) + (1 - ca.cos(q)) * ca.DM(KK)
+    return np.eye(3) + np.sin(q) * K + (1 - np.cos(q)) * KK
 
 
 def _Ry(q):
@@ -87,13 +99,19 @@ def spheres(chain: Chain, base_xyyaw, lean, q):
     return out
 
 
-def numeric_jacobian(chain: Chain, base_xyyaw, lean, q, h: float = 1e-6) -> np.ndarray:
-    """(3, n_joints) ∂hand/∂q by central differences (the verifier's own derivative)."""
-    q = np.asarray(q, float)
-    J = np.zeros((3, len(q)))
-    for i in range(len(q)):
-        dq = np.zeros(len(q))
-        dq[i] = h
-        J[:, i] = (hand_point(chain, base_xyyaw, lean, q + dq)
-                   - hand_point(chain, base_xyyaw, lean, q - dq)) / (2 * h)
+def hand_jacobian(chain: Chain, base_xyyaw, lean, q) -> np.ndarray:
+    """(3, n_joints) ∂hand/∂q, numpy, from the chain's frames: joint i turns the hand about
+    its world axis z_i through its origin o_i, so column i is z_i × (hand − o_i) — exact, one
+    forward pass (central differences took two per joint, half of a stroke's reach), and
+    derived apart from CasADi's ``ca.jacobian`` the solver uses."""
+    links, _ = frames(chain, base_xyyaw, lean, np.asarray(q, float))
+    _, R_h, p_h = links[-1]
+    hand = p_h + R_h @ chain.hand_offset
+    J = np.zeros((3, len(chain.joints)))
+    for i, j in enumerate(chain.joints):
+        _, R, o = links[i + 1]
+        z = R @ j.axis
+        d = hand - o
+        J[:, i] = (z[1] * d[2] - z[2] * d[1], z[2] * d[0] - z[0] * d[2],
+                   z[0] * d[1] - z[1] * d[0])
     return J
