@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from planner.checks.scene import Scene
-from planner.checks.tolerance import (Perturbation, friction_corners, perturbed_plan,
-                                      pose_corners, reseat)
+from planner.checks.tolerance import (Perturbation, applied, friction_corners,
+                                      perturbed_plan, pose_corners, reseat)
 from planner.checks.verify import analyse, lever_setup
 from planner.inputs.tolerance import Tolerance
 from planner.physics.stroke import run
@@ -41,7 +41,8 @@ def test_the_lever_rests_on_the_moved_edge_and_the_lift_point(plan50):
     a = _lever_use(plan50)
     sc = Scene(plan50)
     (lever, bottom), (fulc, edge_name) = a["lever_face"], a["edge"]
-    poses, _ = reseat(sc, a, CORNER)
+    poses, _, slide = reseat(sc, a, CORNER)
+    assert slide == 0.02                               # short of the slot's back wall
     moved = Scene(perturbed_plan(plan50, a, CORNER))
     body = moved.bodies[lever]
     top = body.faces[body.opposite_face(bottom)]
@@ -60,6 +61,23 @@ def test_the_lever_rests_on_the_moved_edge_and_the_lift_point(plan50):
     R1, p1 = poses[fulc]
     assert np.linalg.norm(p1 - p0) == pytest.approx(0.02 * np.sqrt(2), abs=1e-12)
     assert np.arctan2((R1 @ R0.T)[1, 0], (R1 @ R0.T)[0, 0]) == pytest.approx(0.05)
+
+
+def test_a_lever_slid_into_the_slot_stops_at_its_back_wall(plan50):
+    """A slide past the slot's back wall is the slide to it: the robot lets the lever slide
+    into the load, and the wall stops it (``reseat``)."""
+    a = _lever_use(plan50)
+    deep = Perturbation(lever_slide_m=0.05)
+    moved, made = applied(plan50, a, deep)
+    assert made.to_wall and 0 < made.lever_slide_m < 0.05
+    assert "(to its back wall)" in made.describe()
+    sc = Scene(moved)
+    slot = next(u["args"] for u in plan50["design"]["constraints"] if u["template"] == "in_slot")
+    V = sc.W(a["lever_face"][0], sc.bodies[a["lever_face"][0]].mesh.convex_hull.vertices)
+    deepest = -min(sc.plane_dist(slot["plane"], v) for v in V)
+    assert deepest == pytest.approx(plan50["scene"]["objects"]["load"]["lift_depth"], abs=1e-7)
+    short, made = applied(plan50, a, Perturbation(lever_slide_m=0.005))
+    assert not made.to_wall and made.lever_slide_m == 0.005
 
 
 def test_mirrored_corners_of_a_mirrored_scene_agree(plan50):

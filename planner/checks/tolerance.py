@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import copy
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -50,6 +50,7 @@ class Perturbation:
     lever_slide_m: float = 0.0
     lever_yaw_rad: float = 0.0
     friction: tuple[float, float, float] | None = None
+    to_wall: bool = False        # the slide stopped where the tip met the slot's back wall
 
     def json(self) -> dict:
         out = {"fulcrum_along_m": self.fulcrum_along_m,
@@ -59,6 +60,8 @@ class Perturbation:
         if self.friction is not None:
             out["friction"] = {"tip": self.friction[0], "fulcrum": self.friction[1],
                                "ground": self.friction[2]}
+        if self.to_wall:
+            out["to_wall"] = True
         return out
 
     def describe(self) -> str:
@@ -66,7 +69,8 @@ class Perturbation:
         for v, what in ((self.fulcrum_along_m, "fulcrum {:+.3g} m towards the load"),
                         (self.fulcrum_across_m, "fulcrum {:+.3g} m across"),
                         (self.fulcrum_yaw_rad, "fulcrum turned {:+.3g} rad"),
-                        (self.lever_slide_m, "lever slid {:+.3g} m into the slot"),
+                        (self.lever_slide_m, "lever slid {:+.3g} m into the slot"
+                         + (" (to its back wall)" if self.to_wall else "")),
                         (self.lever_yaw_rad, "lever turned {:+.3g} rad")):
             if v:
                 parts.append(what.format(v))
@@ -113,7 +117,10 @@ def _rotvec(w: np.ndarray) -> np.ndarray:
 def reseat(sc: Scene, a: dict, pert: Perturbation):
     """The fulcrum's and the lever's poses at a corner, the lever at rest on the moved
     fulcrum's edge and against the lift point: ({name: (R, p)}, the lever's motion from its
-    planned pose (M, t): X -> M X + t), or None if it cannot touch both."""
+    planned pose (M, t): X -> M X + t, the slide it made), or None if it cannot touch both.
+    A lever slid into the load stops where its tip meets the slot's back wall (the bare face,
+    without a slot): the robot lets it slide into the load (seed 002), and it goes no further,
+    so a slide past that is the slide to the wall."""
     lever, bottom = a["lever_face"]
     fulc, edge_name = a["edge"]
     Lb, Fb = sc.bodies[lever], sc.bodies[fulc]
@@ -125,33 +132,86 @@ def reseat(sc: Scene, a: dict, pert: Perturbation):
     p_F2 = p_F + pert.fulcrum_along_m * h + pert.fulcrum_across_m * left
     edge = Fb.edges[edge_name]
     E = np.array([p_F2 + R_F2 @ edge.p0_O, p_F2 + R_F2 @ edge.p1_O])
-
     R_L, p_L = sc.poses[lever]
     Ry_ = Rz(pert.lever_yaw_rad)
-    R1, p1 = Ry_ @ R_L, A + Ry_ @ (p_L - A)
+    R1, p1_turned = Ry_ @ R_L, A + Ry_ @ (p_L - A)
     tip_dir = R1 @ Lb.faces[a["tip"][1]].normal_O
-    p1 = p1 + pert.lever_slide_m * tip_dir
-    A_L = R1.T @ (A - p1)                  # where the lift point must stay on the lever
     top = Lb.faces[Lb.opposite_face(bottom)]
     bot = Lb.faces[bottom]
     keep = [i for i in range(3) if abs(top.normal_O[i]) < 0.5]
 
-    def pose(z):
-        return _rotvec(np.array([z[0], z[1], 0.0])) @ R1, p1 + z[2:5]
+    def seat(slide: float):
+        p1 = p1_turned + slide * tip_dir
+        A_L = R1.T @ (A - p1)              # where the lift point must stay on the lever
 
-    def res(z):
-        R, p = pose(z)
-        a_L = R.T @ (A - p)
-        out = [(a_L - top.center_O) @ top.normal_O]
-        out += [(R.T @ (X - p) - bot.center_O) @ bot.normal_O for X in E]
-        out += [a_L[i] - A_L[i] for i in keep]
-        return np.array(out)
-    sol = least_squares(res, np.zeros(5), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
-    if float(np.abs(res(sol.x)).max()) > RESEAT_TOL_M:
+        def pose(z):
+            return _rotvec(np.array([z[0], z[1], 0.0])) @ R1, p1 + z[2:5]
+
+        def res(z):
+            R, p = pose(z)
+            a_L = R.T @ (A - p)
+            out = [(a_L - top.center_O) @ top.normal_O]
+            out += [(R.T @ (X - p) - bot.center_O) @ bot.normal_O for X in E]
+            out += [a_L[i] - A_L[i] for i in keep]
+            return np.array(out)
+        sol = least_squares(res, np.zeros(5), method="lm", xtol=1e-15, ftol=1e-15,
+                            gtol=1e-15)
+        if float(np.abs(res(sol.x)).max()) > RESEAT_TOL_M:
+            return None
+        return pose(sol.x)
+
+    slide = pert.lever_slide_m
+    seated = seat(slide)
+    wall = _back_wall(sc, a)
+    if seated is not None and slide > 0 and wall is not None:
+        deepest = lambda Rp: wall(Rp[0], Rp[1]) # noqa: E731
+        d1 = deepest(seated)
+        if d1 > 0:
+            # Past the wall: the slide to it, by the secant on depth against slide (nearly
+            # linear: the lever's tip moves along its length).
+            s0, d0 = 0.0, deepest(seat(0.0) or seated)
+            s1 = slide
+            for _ in range(4):
+                if d0 >= 0 or abs(d1 - d0) < 1e-15:
+                    s1 = s0 if d0 >= 0 else s1
+                    break
+                s_new = s0 - d0 * (s1 - s0) / (d1 - d0)
+                s0, d0, s1 = s1, d1, s_new
+                nxt = seat(s1)
+                if nxt is None:
+                    break
+                d1 = deepest(nxt)
+                if abs(d1) < 1e-9:
+                    break
+            slide = max(0.0, min(slide, s1))
+            seated = seat(slide)
+    if seated is None:
         return None
-    R, p = pose(sol.x)
+    R, p = seated
     M = R @ R_L.T
-    return {fulc: (R_F2, p_F2), lever: (R, p)}, (M, p - M @ p_L)
+    return {fulc: (R_F2, p_F2), lever: (R, p)}, (M, p - M @ p_L), slide
+
+
+def _back_wall(sc: Scene, a: dict):
+    """f(R, p) for the lever at pose (R, p): how far its deepest hull corner lies past the
+    slot's back wall (past the lift face itself, without a slot), positive past it; None if
+    the design has no ``in_slot`` use for the lever."""
+    lever = a["lever_face"][0]
+    use = next((u["args"] for u in sc.plan["design"]["constraints"]
+                if u["template"] == "in_slot" and u["args"]["lever"] == lever), None)
+    if use is None:
+        return None
+    load, face = use["plane"]
+    slot = sc.slots.get(load)
+    depth = slot.depth_m if slot is not None else 0.0
+    V = sc.bodies[lever].mesh.convex_hull.vertices
+    f = sc.bodies[load].faces[face]
+    R_M, p_M = sc.poses[load]
+
+    def past(R, p):
+        X_M = (V @ R.T + p - p_M) @ R_M               # corners in the load's frame
+        return float(-((X_M - f.center_O) @ f.normal_O).min() - depth)
+    return past
 
 
 def _lift_point(sc: Scene, a: dict) -> np.ndarray:
@@ -162,11 +222,12 @@ def _lift_point(sc: Scene, a: dict) -> np.ndarray:
 def perturbed_plan(plan: dict, a: dict, pert: Perturbation) -> dict | None:
     """The plan with the fulcrum and the lever where a corner puts them (``reseat``) and the
     robot's hand at the same place on the lever; None if the lever cannot rest there."""
-    sc = Scene(plan)
-    seated = reseat(sc, a, pert)
-    if seated is None:
-        return None
-    poses, (M, t) = seated
+    seated = reseat(Scene(plan), a, pert)
+    return None if seated is None else _with_poses(plan, a, seated)
+
+
+def _with_poses(plan: dict, a: dict, seated) -> dict:
+    poses, (M, t), _ = seated
     out = copy.deepcopy(plan)
     for name, (R, p) in poses.items():
         o = out["design"]["objects"][name]
@@ -176,3 +237,16 @@ def perturbed_plan(plan: dict, a: dict, pert: Perturbation) -> dict | None:
     mech["hand_point"] = [float(v) for v in M @ np.asarray(mech["hand_point"]) + t]
     mech.pop("stroke", None)                 # the planned stroke's figures are not this one's
     return out
+
+
+def applied(plan: dict, a: dict, pert: Perturbation) -> tuple[dict | None, Perturbation]:
+    """``perturbed_plan`` and the perturbation as made: its slide the one to the slot's back
+    wall where the corner's would go through it (``reseat``)."""
+    sc = Scene(plan)
+    seated = reseat(sc, a, pert)
+    if seated is None:
+        return None, pert
+    slide = seated[2]
+    made = pert if slide == pert.lever_slide_m else replace(pert, lever_slide_m=slide,
+                                                           to_wall=True)
+    return _with_poses(plan, a, seated), made

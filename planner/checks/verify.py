@@ -19,7 +19,7 @@ from ..physics.mechanics import LeverInput, lever_statics, support_reaction
 from ..physics.shared_geometry import tip_top_corners
 from ..physics.stroke import Setup, end_state, robot_reach, run, samples
 from .scene import Check, Scene, edge_on_face, min_distance
-from .tolerance import Perturbation, friction_corners, perturbed_plan, pose_corners
+from .tolerance import Perturbation, applied, friction_corners, pose_corners
 from .verify_robot import verify_reachable
 from .verify_structure import VERIFIERS as STRUCTURE_VERIFIERS
 from .verify_structure import top_face
@@ -81,7 +81,11 @@ def _square_to_face(sc, a, label):
                   abs(float(d[0] * n[1] - d[1] * n[0])), "<=", 0.0, sc.tol.angle_rad)]
 
 
-def _in_slot(sc, a, label):
+def _in_slot(sc, a, label, design: bool = True):
+    """The tip in the slot. ``design`` False (a tolerance corner): without the bite's upper
+    bound, a design rule (the lift point no further from the tip than the slot is deep); a
+    lever slid until its tip meets the back wall, inclined, may bite a little more, and the
+    deepest corner's check is what holds it in the load."""
     lever, plane = a["lever"], a["plane"]
     slot = sc.slots.get(plane[0])
     depth = slot.depth_m if slot is not None else 0.0
@@ -92,9 +96,10 @@ def _in_slot(sc, a, label):
     out = [Check(f"{label}: deepest lever corner inside the lift face (m)",
                  -min(sc.plane_dist(plane, v) for v in V), "<=", depth, t.penetration_m),
            Check(f"{label}: bite of the lift point on the lever (m)", bite, ">=", 0.0,
-                 t.contact_m),
-           Check(f"{label}: bite within the slot (m)", bite, "<=",
-                 depth if depth > 0 else float(a["bare_bite"]), t.contact_m)]
+                 t.contact_m)]
+    if design:
+        out.append(Check(f"{label}: bite within the slot (m)", bite, "<=",
+                         depth if depth > 0 else float(a["bare_bite"]), t.contact_m))
     if depth > 0:
         z = sc.W(lever, np.array(tip_top_corners(sc.bodies[lever], a["tip"][1],
                                                  a["top"][1])))[:, 2]
@@ -283,7 +288,7 @@ def _within_tolerance(sc, a, label, tol: Tolerance) -> list:
     worst: dict[str, tuple[Check, Perturbation]] = {}
     unseated, runs, peak = [], 0, None
     for pose in pose_corners(tol):
-        p2 = perturbed_plan(sc.plan, a, pose)
+        p2, pose = applied(sc.plan, a, pose)
         if p2 is None:
             unseated.append(pose)
             continue
@@ -338,34 +343,32 @@ def _slack(c: Check) -> float:
 
 
 def _rest_checks(sc, a, slot_use, label) -> list:
-    """The rest pose's conditions at a corner: the lever's bottom face over the fulcrum's edge
-    across its whole width (both of its long sides cross the edge within the edge's ends and
-    the face's), the tip in the slot (``_in_slot``), the lever and the fulcrum above the
-    ground and through no other body."""
+    """The rest pose's conditions at a corner: the lever's centre line crossing the fulcrum's
+    edge between its ends (the lever's weight, on that line, then falls between the edge and
+    the lift point: it does not roll off the edge's end), the tip in the slot (``_in_slot``),
+    the lever and the fulcrum above the ground and through no other body."""
     lever, bottom = a["lever_face"]
     fulc, edge_name = a["edge"]
     Lb = sc.bodies[lever]
     edge = sc.bodies[fulc].edges[edge_name]
-    E0, E1 = sc.W1(fulc, edge.p0_O), sc.W1(fulc, edge.p1_O)
-    e0, e1 = sc.to_O(lever, E0), sc.to_O(lever, E1)
+    e0 = sc.to_O(lever, sc.W1(fulc, edge.p0_O))
+    e1 = sc.to_O(lever, sc.W1(fulc, edge.p1_O))
     face = Lb.faces[bottom]
     long_ax = Lb.long_axis
     w_ax = next(i for i in range(3) if i != long_ax and abs(face.normal_O[i]) < 0.5)
-    half_l, half_w = Lb.extents_m[long_ax] / 2, Lb.extents_m[w_ax] / 2
     d = e1 - e0
-    over = -np.inf if abs(d[w_ax]) < 1e-12 else np.inf
-    for side in (-half_w, half_w):
-        if abs(d[w_ax]) < 1e-12:
-            break
-        u = (side - e0[w_ax]) / d[w_ax]           # where this long side crosses the edge
+    over = -np.inf
+    if abs(d[w_ax]) > 1e-12:
+        u = (Lb.com_O[w_ax] - e0[w_ax]) / d[w_ax]     # where the centre line crosses it
         length = float(np.linalg.norm(d))
         at = e0[long_ax] + u * d[long_ax]
-        over = min(over, u * length, (1 - u) * length, half_l - abs(at))
+        over = min(u * length, (1 - u) * length,
+                   Lb.extents_m[long_ax] / 2 - abs(at - Lb.com_O[long_ax]))
     t = sc.tol
-    out = [Check(f"{label}: lever across the fulcrum's edge over its whole width (m)",
+    out = [Check(f"{label}: lever's centre line over the fulcrum's edge (m)",
                  float(over), ">=", 0.0, t.contact_m)]
     if slot_use is not None:
-        out += _in_slot(sc, slot_use["args"], label)
+        out += _in_slot(sc, slot_use["args"], label, design=False)
     for name in (lever, fulc):
         z = float(sc.W(name, sc.bodies[name].vertices_O)[:, 2].min())
         out.append(Check(f"{label}: {name}'s lowest point (m)", z, ">=", 0.0,

@@ -228,6 +228,10 @@ def _ref(problem: Problem, head: str, key: str):
     if head == "goal" and key in problem.goal:
         return problem.goal[key]
     if head == "world" and key in ("friction", "gravity"):
+        if key == "friction" and problem.tolerance.friction is not None:
+            # Friction known only to a range: the design is planned with its low end (the
+            # contacts' friction ratios are worst there) and re-checked at both ends.
+            return problem.tolerance.friction[0]
         return {"friction": problem.world.friction, "gravity": problem.world.gravity_mps2}[key]
     if head == "robot" and problem.robot is not None:
         if key == "reach_band":

@@ -6,6 +6,7 @@ re-checks the result in verification.
 """
 from __future__ import annotations
 
+from ...core.tolerances import TOL
 from ...physics.shared_geometry import tip_top_corners
 from ..continuous import length_residual
 from .base import Template
@@ -92,8 +93,13 @@ class InSlot(Template):
         bite = -plane_distance(model, tip, A)
         # The solver aims for BITE_AIM of the slot: the lift point slides towards the tip as
         # the load tips, and a bite at its bound leaves the slot at the first step.
+        # Within a tolerance box the lever may lie ``position`` further out of the slot
+        # (``checks.tolerance``), so its bite must leave that much (less the re-check's
+        # contact tolerance: a necessary condition, so a proof under it stays one).
+        pos = model.problem.tolerance.position_m
         model.add(length_residual(label, "lift point's distance from the tip end (bite)", bite,
-                                  ">=", 0.0, BITE_AIM * depth))
+                                  ">=", max(0.0, pos - TOL.contact_m) if pos > 0 else 0.0,
+                                  BITE_AIM * depth))
         model.add(length_residual(label, "lift point's distance from the tip end (bite)", bite,
                                   "<=", depth if depth > 0 else float(args["bare_bite"])))
         if depth > 0:

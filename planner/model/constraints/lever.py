@@ -93,6 +93,8 @@ class LeverMoment(Template):
         model.quantities[("hand_force", lever.name)] = s["hand_force"]
         model.quantities[("push", lever.name)] = u
         model.quantities[("axis", lever.name)] = d
+        model.points[("fulcrum", lever.name)] = C
+        model.points[("lift", lever.name)] = A
         fmax = float(args["max_force"])
         force = lambda what, v, op, lim, polish=False: Residual(  # noqa: E731
             label, what, v, op, lim, "N", TOL.force_scale * fmax, TOL.margin_force_rel * fmax,
@@ -550,13 +552,18 @@ class StrokeStatics(Template):
             return dict(zip(_SAMPLE_ROWS, fn(*[design[k] if k in design else state[k]
                                                for k in names])))
 
+        # Within a tolerance box the lever may lie ``position`` deeper in the slot, or
+        # against its back wall, from where the stroke would push it through (a search
+        # device: the re-check's corners judge).
+        spare = model.problem.tolerance.position_m
+
         def conditions(o, at):
             add(length(f"lever reaches the load {at}", o["reach"], "<=", 0.0, 0.0))
             for i in range(o["corners"].numel()):
                 add(length(f"lever corner {i} height {at}", o["corners"][i], ">=", 0.0))
                 if slot is not None:
                     add(length(f"lever corner {i} short of the slot's back wall {at}",
-                               o["walls"][i], "<=", slot.depth_m))
+                               o["walls"][i], "<=", slot.depth_m - spare))
             add(length(f"lever arm of the tip force about the pivot {at}", o["tau_push"], ">=",
                        0.0))
             add(length(f"lever arm of the push about the fulcrum {at}", o["tau_hand"], ">=",

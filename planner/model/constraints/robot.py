@@ -123,8 +123,9 @@ class HandInReach(Template):
         F = model.quantities[("hand_force_end", lever)]
         z = ca.if_else(F <= 0, H[2], H[2] + 1.0)    # a stroke pushed to the end: no bound
         low, _ = hand_height_range(chain)
-        model.add(length_residual(label, "hand height where the push ends", z, ">=", low,
-                                  TOL.margin_m))
+        spare = _placement_spare(model, lever)
+        model.add(length_residual(label, "hand height where the push ends", z - spare, ">=",
+                                  low, TOL.margin_m))
         forces, heights = highest_hand(chain)
         if np.all(np.isfinite(heights)):
             # Piecewise linear in the lift-off push, as tabulated.
@@ -134,8 +135,28 @@ class HandInReach(Template):
             for (fa, ha), (fb, hb) in zip(zip(forces, heights), zip(forces[1:], heights[1:])):
                 top = ca.if_else(F0 > fa, ha + (hb - ha) * (F0 - fa) / (fb - fa), top)
             model.add(length_residual(label, "hand height at lift-off below the highest "
-                                      "reach", model.points[("hand", lever)][2] - top, "<=",
-                                      0.0, TOL.margin_m))
+                                      "reach", model.points[("hand", lever)][2] + spare - top,
+                                      "<=", 0.0, TOL.margin_m))
+
+
+def _placement_spare(model, lever: str):
+    """How far the hand's height may move when the lever and the fulcrum are placed within
+    the problem's tolerance (0 without one), to first order: the lever slid by ``position``
+    along its length moves the hand by position·|d_z| (d: the lever's axis), and the fulcrum
+    moved by ``position`` along the heading turns the lever about the lift point A by about
+    position·|d_z| / |A - C|_xy, which the hand at |H - C| beyond the fulcrum C feels
+    magnified. The turns' effect on the height is second order. A search device: the
+    re-check at the box's corners judges (measured on the 50 kg design at 2 cm: the hand 1.2
+    cm higher at lift-off, this gives 1.1 cm)."""
+    tol = model.problem.tolerance
+    if tol.position_m <= 0:
+        return 0.0
+    H = model.points[("hand", lever)]
+    C = model.points[("fulcrum", lever)]
+    A = model.points[("lift", lever)]
+    d = model.quantities[("axis", lever)]
+    reach = ca.sqrt((A[0] - C[0]) ** 2 + (A[1] - C[1]) ** 2 + 1e-6)
+    return tol.position_m * ca.fabs(d[2]) * (1 + ca.norm_2(H - C) / ca.fmax(reach, 0.05))
 
 
 def pose_for_push(model, args, label, H, F, name: str, report: str,
