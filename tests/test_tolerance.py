@@ -142,22 +142,57 @@ def test_without_tolerance_the_re_check_is_as_before(plan50):
     assert not any(": tolerance: " in c["name"] for c in v["checks"])
 
 
-def test_solve_with_a_tolerance_finds_a_design_that_passes_it(tmp_path, run, plan50):
+@pytest.fixture(scope="module")
+def tight():
+    """The 50 kg problem with a 3 mm / 0.005 rad box, solved once for the module."""
+    from conftest import EXAMPLES
+    from planner.api import load, solve
+    problem = load(EXAMPLES / "krang_lever_50kg.yaml")
+    return solve(dataclasses.replace(problem, tolerance=Tolerance(0.003, 0.005)))
+
+
+def test_solve_with_a_tolerance_finds_a_design_that_passes_it(tmp_path, run, plan50, tight):
     """3 mm and 0.005 rad already refuse the design of the plain problem (its stroke ends at
     the edge of Krang's reach); the search goes on to one that works at every corner, and
     the plan says so. ``smplan check`` repeats the corners from the plan alone."""
-    import json
-
-    from conftest import EXAMPLES
-    text = (EXAMPLES / "krang_lever_50kg.yaml").read_text().replace(
-        "goal:\n", "tolerance: {position: 0.003, yaw: 0.005}\ngoal:\n")
-    p = tmp_path / "p.yaml"
-    p.write_text(text)
-    res = run("solve", p, "-o", tmp_path / "plan.json")
-    assert res.exit_code == 0, res.output
-    plan = json.loads((tmp_path / "plan.json").read_text())
+    from planner.output.plan import dumps
+    assert tight.exit_code == 0, tight.plan["explanation"]
+    plan = tight.plan
     assert plan["scene"]["tolerance"] == {"position": 0.003, "yaw": 0.005, "friction": None}
     t = plan["verification"]["tolerance"]
     assert t["ok"] and t["stroke_runs"] == 32 and t["failures"] == []
     assert plan["design"]["objects"] != plan50["design"]["objects"]
+    (tmp_path / "plan.json").write_text(dumps(plan))
     assert run("check", tmp_path / "plan.json").exit_code == 0
+    assert run("validate", tmp_path / "plan.json").exit_code == 0
+
+
+def test_a_search_device_proves_nothing():
+    """A tolerance's margins are search devices: tighter than the design needs. A constant
+    one that fails must not end the node as proven infeasible (``Model.dead``, the constant
+    certificate), as the same condition untightened does."""
+    import casadi as ca
+
+    from conftest import EXAMPLES
+    from planner.api import load
+    from planner.model.continuous import Model, length_residual
+    problem = load(EXAMPLES / "krang_lever_50kg.yaml")
+    for device, dead in ((True, None), (False, 0)):
+        m = Model(problem)
+        m.add(length_residual("c", "a height", ca.SX(1.0), "<=", 0.5, device=device))
+        assert m.dead == dead
+
+
+def test_a_tolerance_tightens_the_search_devices_only_under_it(solved, tight):
+    """Without ``tolerance`` the lever's models are what they were (no device residuals);
+    with one, the bite is held ``position`` (less the contact tolerance) and the tightened
+    limits are marked as devices."""
+    plain = solved("krang_lever_50kg").search.model
+    assert not any(r.device for r in plain.residuals)
+    model = tight.search.model
+    devices = {r.what for r in model.residuals if r.device}
+    assert "hand height where the push ends" in devices
+    assert any(w.startswith("fulcrum centre of pressure") for w in devices)
+    bite = [r for r in model.residuals if r.what.startswith("lift point's distance") and
+            r.op == ">="]
+    assert bite and all(r.limit == pytest.approx(0.002) and not r.device for r in bite)

@@ -92,6 +92,8 @@ class Residual:
                            # holds it like the parent's constraints instead of bending it
     capacity: bool = False  # what the robot can give (a joint torque): blamed only when the
                             # node is feasible without every capacity limit
+    device: bool = False   # a limit tightened as a search device (a tolerance box's margins):
+                           # more than the design needs, so its failure proves nothing
 
     @functools.cached_property
     def _expr(self) -> ca.SX:
@@ -461,7 +463,8 @@ class Model:
     def add(self, r: Residual) -> None:
         self.residuals.append(r)
         v = r.value
-        if self.dead is None and (not isinstance(v, ca.SX) or v.is_constant()):
+        if self.dead is None and not r.device and (not isinstance(v, ca.SX) or
+                                                   v.is_constant()):
             # A condition the discrete choices alone decide (a column's height): if it fails,
             # no solve can help, and the search skips the rest of the node's constraints.
             if r.violation(float(ca.DM(v))) > TOL.check_slack:
@@ -469,5 +472,6 @@ class Model:
 
 
 def length_residual(constraint: str, what: str, value, op: str, limit: float,
-                    margin: float = 0.0) -> Residual:
-    return Residual(constraint, what, value, op, float(limit), "m", TOL.length_scale_m, margin)
+                    margin: float = 0.0, device: bool = False) -> Residual:
+    return Residual(constraint, what, value, op, float(limit), "m", TOL.length_scale_m, margin,
+                    device=device)

@@ -897,7 +897,7 @@ def affine_form(model: Model) -> AffineForm:
         c, A = np.array(ca.Function("affine", [x], [vals])(np.zeros(n)), dtype=float), None
     c = c.ravel()
     for i, r in enumerate(model.residuals):
-        if constant[i] and r.violation(float(c[i])) > TOL.check_slack:
+        if constant[i] and not r.device and r.violation(float(c[i])) > TOL.check_slack:
             return AffineForm(None, c, i)
     return AffineForm(A.reshape(len(c), n) if affine else None, c, None)
 

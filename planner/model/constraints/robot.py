@@ -124,8 +124,9 @@ class HandInReach(Template):
         z = ca.if_else(F <= 0, H[2], H[2] + 1.0)    # a stroke pushed to the end: no bound
         low, _ = hand_height_range(chain)
         spare = _placement_spare(model, lever)
+        tight = model.problem.tolerance.position_m > 0
         model.add(length_residual(label, "hand height where the push ends", z - spare, ">=",
-                                  low, TOL.margin_m))
+                                  low, TOL.margin_m, device=tight))
         forces, heights = highest_hand(chain)
         if np.all(np.isfinite(heights)):
             # Piecewise linear in the lift-off push, as tabulated.
@@ -136,27 +137,30 @@ class HandInReach(Template):
                 top = ca.if_else(F0 > fa, ha + (hb - ha) * (F0 - fa) / (fb - fa), top)
             model.add(length_residual(label, "hand height at lift-off below the highest "
                                       "reach", model.points[("hand", lever)][2] + spare - top,
-                                      "<=", 0.0, TOL.margin_m))
+                                      "<=", 0.0, TOL.margin_m, device=tight))
 
 
 def _placement_spare(model, lever: str):
     """How far the hand's height may move when the lever and the fulcrum are placed within
-    the problem's tolerance (0 without one), to first order: the lever slid by ``position``
-    along its length moves the hand by position·|d_z| (d: the lever's axis), and the fulcrum
-    moved by ``position`` along the heading turns the lever about the lift point A by about
-    position·|d_z| / |A - C|_xy, which the hand at |H - C| beyond the fulcrum C feels
-    magnified. The turns' effect on the height is second order. A search device: the
-    re-check at the box's corners judges (measured on the 50 kg design at 2 cm: the hand 1.2
-    cm higher at lift-off, this gives 1.1 cm)."""
+    the problem's tolerance (0 without one), to first order. The hand keeps its place on the
+    lever, and so its distance from the lift point A, where the lever bears: the lever slid
+    by ``position`` along its length moves it by position·|d_z| (d: the lever's axis, φ its
+    slope), and the fulcrum C moved by ``position`` along the heading turns the lever about A
+    by position·sin φ·cos φ / |A - C|_xy, which the hand at |H - A| feels as that times
+    |H - A|·cos φ (|A - C| taken ``position`` shorter: the worse side). The turns' effect is
+    second order. A search device: the re-check at the box's corners judges. Measured on the
+    50 kg design at 2 cm / 0.05 rad: the corners move the hand up to 3.0 cm (2.2 of it the
+    fulcrum's move, 0.6 the slide's); this gives 2.7 cm."""
     tol = model.problem.tolerance
     if tol.position_m <= 0:
         return 0.0
     H = model.points[("hand", lever)]
     C = model.points[("fulcrum", lever)]
     A = model.points[("lift", lever)]
-    d = model.quantities[("axis", lever)]
-    reach = ca.sqrt((A[0] - C[0]) ** 2 + (A[1] - C[1]) ** 2 + 1e-6)
-    return tol.position_m * ca.fabs(d[2]) * (1 + ca.norm_2(H - C) / ca.fmax(reach, 0.05))
+    dz = ca.fabs(model.quantities[("axis", lever)][2])
+    pos = tol.position_m
+    span = ca.fmax(ca.sqrt((A[0] - C[0]) ** 2 + (A[1] - C[1]) ** 2) - pos, 0.05)
+    return pos * dz * (1 + ca.norm_2(H - A) * (1 - dz ** 2) / span)
 
 
 def pose_for_push(model, args, label, H, F, name: str, report: str,
