@@ -72,7 +72,6 @@ class Scene:
         self.g = plan["scene"]["gravity"]
         self.friction = plan["scene"]["friction"]
         self.cache: dict = {}
-        self.first_failure = False      # see ``verify.analyse``
 
     def W(self, name: str, p_O) -> np.ndarray:
         R, p = self.poses[name]
@@ -98,6 +97,15 @@ class Scene:
     def inside(self, feat, p_W) -> float:
         """Smallest inward distance of p_W (projected into the face's plane) from its edges."""
         return float(min(face_inward_distances(self.face(feat), self.to_O(feat[0], p_W))))
+
+
+def point_of(sc: Scene, ref: dict) -> np.ndarray:
+    """A constraint's point reference in the world: the plan's hand point, or a load's
+    lift point."""
+    if ref["kind"] == "hand":
+        return np.array(sc.plan["mechanics"]["hand_point"])
+    lift = sc.plan["scene"]["objects"][ref["object"]]["lift"]
+    return sc.W1(ref["object"], lift)
 
 
 def edge_on_face(sc, a, label):
