@@ -192,7 +192,8 @@ def test_a_tolerance_tightens_the_search_devices_only_under_it(solved, tight):
     model = tight.search.model
     devices = {r.what for r in model.residuals if r.device}
     assert "hand height where the push ends" in devices
-    assert any(w.startswith("fulcrum centre of pressure") for w in devices)
+    assert any(w.startswith("hand height at lift-off") for w in devices)
+    assert any("short of the slot's back wall" in w for w in devices)
     bite = [r for r in model.residuals if r.what.startswith("lift point's distance") and
             r.op == ">="]
     assert bite and all(r.limit == pytest.approx(0.002) and not r.device for r in bite)

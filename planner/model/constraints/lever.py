@@ -44,13 +44,6 @@ def lever_geometry(model, bottom, edge_f, lift):
     return top, n, A, P, e_P, C, e_C
 
 
-def cop_spare(model) -> float:
-    """How far inside its base the fulcrum's centre of pressure is kept under a tolerance box
-    (0 without one): a quarter of ``position``. A search device, measured: on the 50 kg
-    design, 2 cm and 0.05 rad move it by up to 0.4 cm (the re-check's corners judge)."""
-    return model.problem.tolerance.position_m / 4
-
-
 class LeverMoment(Template):
     NAME = "lever_moment"
     ARGS = {"lever_face": "face", "tip": "face", "edge": "edge", "load": "object",
@@ -129,8 +122,7 @@ class LeverMoment(Template):
         cop_O = R_f.T @ (ca.vertcat(cop_x, cop_y, 0) - p_f)
         for i, dist in enumerate(face_inward_distances(fulc.body.faces[base], cop_O)):
             add(length_residual(label, f"fulcrum centre of pressure inside its base, edge {i}",
-                                dist, ">=", cop_spare(model), TOL.margin_m,
-                                device=cop_spare(model) > 0))
+                                dist, ">=", 0.0, TOL.margin_m))
         mu_g = fulc.friction if fulc.friction is not None else mu
         add(force(f"fulcrum ground friction needed beyond mu={mu_g:g} (fulcrum slides)",
                   horiz + mu_g * F[2], "<=", 0.0))
@@ -581,8 +573,7 @@ class StrokeStatics(Template):
                       o["friction"], "<=", 0.0))
             for i in range(len(base.vertices_O)):
                 add(length(f"fulcrum centre of pressure inside its base, edge {i} {at}",
-                           o["cop"][i], ">=", cop_spare(model), COP_MARGIN_M,
-                           device=cop_spare(model) > 0))
+                           o["cop"][i], ">=", 0.0, COP_MARGIN_M))
             add(force(f"fulcrum ground friction needed beyond mu={mu_g:g} {at} (fulcrum "
                       f"slides)", o["ground"], "<=", 0.0))
 

@@ -141,26 +141,24 @@ class HandInReach(Template):
 
 
 def _placement_spare(model, lever: str):
-    """How far the hand's height may move when the lever and the fulcrum are placed within
-    the problem's tolerance (0 without one), to first order. The hand keeps its place on the
-    lever, and so its distance from the lift point A, where the lever bears: the lever slid
-    by ``position`` along its length moves it by position·|d_z| (d: the lever's axis, φ its
-    slope), and the fulcrum C moved by ``position`` along the heading turns the lever about A
-    by position·sin φ·cos φ / |A - C|_xy, which the hand at |H - A| feels as that times
-    |H - A|·cos φ (|A - C| taken ``position`` shorter: the worse side). The turns' effect is
-    second order. A search device: the re-check at the box's corners judges. Measured on the
-    50 kg design at 2 cm / 0.05 rad: the corners move the hand up to 3.0 cm (2.2 of it the
-    fulcrum's move, 0.6 the slide's); this gives 2.7 cm."""
+    """How far the hand's height is kept from the robot's reach limits under the problem's
+    tolerance (0 without one): position·|d_z|·(1 + |H - C| / |A - C|_xy), d the lever's axis,
+    C the fulcrum's contact, A the lift point — the lever slid by ``position`` moves the hand
+    by position·|d_z|, and the fulcrum moved by ``position`` turns the lever about A, which
+    the hand beyond C feels magnified. A search device, deliberately short of the worst: on
+    the 50 kg design at 2 cm / 0.05 rad this gives 2.3 cm where the corners move the hand up
+    to 3.0 cm, and a spare that covered it (the hand's first-order shift about A, 2.7 cm) left
+    the search without a design on seeds 0-4 where this one finds one on 0-2 (measured with
+    ``smplan solve`` and ``tolerance: {}``). The re-check at the box's corners judges."""
     tol = model.problem.tolerance
     if tol.position_m <= 0:
         return 0.0
     H = model.points[("hand", lever)]
     C = model.points[("fulcrum", lever)]
     A = model.points[("lift", lever)]
-    dz = ca.fabs(model.quantities[("axis", lever)][2])
-    pos = tol.position_m
-    span = ca.fmax(ca.sqrt((A[0] - C[0]) ** 2 + (A[1] - C[1]) ** 2) - pos, 0.05)
-    return pos * dz * (1 + ca.norm_2(H - A) * (1 - dz ** 2) / span)
+    d = model.quantities[("axis", lever)]
+    reach = ca.sqrt((A[0] - C[0]) ** 2 + (A[1] - C[1]) ** 2 + 1e-6)
+    return tol.position_m * ca.fabs(d[2]) * (1 + ca.norm_2(H - C) / ca.fmax(reach, 0.05))
 
 
 def pose_for_push(model, args, label, H, F, name: str, report: str,
