@@ -174,8 +174,17 @@ def _summary(plan: dict) -> str:
     if plan["status"] == "solved" and plan.get("mechanics"):
         m = plan["mechanics"]
         roles = ", ".join(f"{k} = {v}" for k, v in plan["design"]["roles"].items())
-        return (f"{head}\n  {roles}\n  hand force {m['hand_force_N']:.1f} N of "
-                f"{m['max_hand_force_N']:.0f} N (margin {100 * m['force_margin']:.0f} %)")
+        out = (f"{head}\n  {roles}\n  hand force {m['hand_force_N']:.1f} N of "
+               f"{m['max_hand_force_N']:.0f} N (margin {100 * m['force_margin']:.0f} %)")
+        t = (plan.get("verification") or {}).get("tolerance")
+        if t and t["worst_peak_hand_force_N"] is not None:
+            box = t["box"]
+            fr = (f", friction {box['friction'][0]:g}-{box['friction'][1]:g}"
+                  if box["friction"] else "")
+            out += (f"\n  within tolerance ({box['position']:g} m, {box['yaw']:g} rad{fr}; "
+                    f"{t['pose_corners']} corners): peak up to "
+                    f"{t['worst_peak_hand_force_N']:.1f} N")
+        return out
     if plan.get("explanation") and plan["explanation"].get("closest"):
         c = plan["explanation"]["closest"]
         return f"{head}\n  closest: {c['failed_action']}\n    {c['message']}"
