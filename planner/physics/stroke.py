@@ -222,22 +222,20 @@ def _depth(s: Setup, theta: float, Y: np.ndarray):
     return s.slot.depth_of((np.asarray(Y) - p) @ R, s.load_half)
 
 
-def run(s: Setup, reach=None) -> dict:
-    """Follow the stroke. ``reach(H, u, F) -> (error_m, torque_ratio, config)`` re-solves the
-    robot's pose (None: no robot). Returns the ``mechanics.stroke`` block.
-
-    Once the hand force needed is <= 0 for the rest of the stroke, the load goes over by
-    itself (the quasi-static balance no longer holds: it accelerates): the robot's part, and
-    the friction and reach conditions on it, end there. A force <= 0 before that point means
-    the load runs away from the hand mid-stroke (the lever's own weight lifts it) and then
-    stops where it is needed again: ``min_hand_force_N`` says so, and the re-check refuses it
-    (in MuJoCo such a design tipped with no push at all)."""
+def trace(s: Setup) -> tuple[list[dict], str | None, float]:
+    """The stroke step by step, from lift-off to tip-over or to where it fails: per step the
+    load's tilt ``theta``, the hand force ``F``, the hand point ``H``, the lever's lowest
+    corner ``low``, the bite ``bite``, the statics ``st`` (``mechanics.lever_statics``), the
+    contact (``A`` where, ``n`` its normal on the load, ``ceiling``: the tip's corner on the
+    slot's ceiling, else the lever's top face on its front edge) and the fulcrum contact
+    ``C``. Returns the steps, why the stroke stopped early (None: it did not) and the
+    lever's total turn (rad)."""
     q = s.q
     theta_star = tip_over_angle(q.P, q.e_P, q.c_M)
     e_C = q.e_C * np.sign(np.cross(q.e_C, q.A - q.C)[2])      # + lifts the tip
     q = LeverInput(**{**q.__dict__, "e_C": e_C})
     s = Setup(**{**s.__dict__, "q": q})
-    steps, failure, turned = [], None, 0.0
+    out, failure, turned = [], None, 0.0
     for theta, s_k, c, motion, total in _follow(s, np.linspace(0.0, theta_star, STEPS + 1)):
         turned = total
         if c is None:
@@ -266,8 +264,27 @@ def run(s: Setup, reach=None) -> dict:
             failure = "the push no longer turns the load"
             break
         bite = float(-(R @ s_k.tip_n) @ (A - pose(s_k.tip_c)[0])) if kind == "edge" else 0.0
-        steps.append({"theta": theta, "F": F, "H": H, "low": low, "bite": bite, "st": st,
-                      "ceiling": kind == "ceiling", "C": q.C})
+        out.append({"theta": theta, "F": F, "H": H, "low": low, "bite": bite, "st": st,
+                    "ceiling": kind == "ceiling", "C": q.C, "A": A, "n": n})
+    return out, failure, turned
+
+
+def run(s: Setup, reach=None) -> dict:
+    """Follow the stroke. ``reach(H, u, F) -> (error_m, torque_ratio, config)`` re-solves the
+    robot's pose (None: no robot). Returns the ``mechanics.stroke`` block.
+
+    Once the hand force needed is <= 0 for the rest of the stroke, the load goes over by
+    itself (the quasi-static balance no longer holds: it accelerates): the robot's part, and
+    the friction and reach conditions on it, end there. A force <= 0 before that point means
+    the load runs away from the hand mid-stroke (the lever's own weight lifts it) and then
+    stops where it is needed again: ``min_hand_force_N`` says so, and the re-check refuses it
+    (in MuJoCo such a design tipped with no push at all)."""
+    q = s.q
+    theta_star = tip_over_angle(q.P, q.e_P, q.c_M)
+    e_C = q.e_C * np.sign(np.cross(q.e_C, q.A - q.C)[2])      # + lifts the tip
+    q = LeverInput(**{**q.__dict__, "e_C": e_C})
+    s = Setup(**{**s.__dict__, "q": q})
+    steps, failure, turned = trace(s)
     # The robot's part: up to the last step that needs a push.
     pushed = [k for k, x in enumerate(steps) if x["F"] > 0]
     own = steps[: pushed[-1] + 1] if pushed else steps[:1]
