@@ -51,40 +51,70 @@ class Run:
 
 
 def _geoms(name: str, spec: dict, friction: float) -> str:
+    """The body's collision geoms, named ``name/0``, ``name/1``... (``_pairs`` names them)."""
     mu = spec.get("friction", friction)
     fr = f'friction="{mu} 0.005 0.0001"'
     if spec["shape"] == "box" and spec.get("lift_depth"):
         slot = make_slot(spec["size"], spec["lift"], spec["lift_depth"])
-        return "".join(f'<geom type="box" size="{_v(np.asarray(s) / 2)}" pos="{_v(c)}" {fr}/>'
-                       for c, s in slot.parts)
+        return "".join(f'<geom name="{name}/{i}" type="box" size="{_v(np.asarray(s) / 2)}" '
+                       f'pos="{_v(c)}" {fr}/>' for i, (c, s) in enumerate(slot.parts))
     if spec["shape"] == "box":
-        return f'<geom type="box" size="{_v(np.asarray(spec["size"]) / 2)}" {fr}/>'
-    return f'<geom type="mesh" mesh="{name}_mesh" {fr}/>'
+        return (f'<geom name="{name}/0" type="box" size="{_v(np.asarray(spec["size"]) / 2)}" '
+                f'{fr}/>')
+    return f'<geom name="{name}/0" type="mesh" mesh="{name}_mesh" {fr}/>'
+
+
+def _pairs(contact_friction: dict, n_geoms: dict) -> str:
+    """A ``<contact>`` section giving the contacts between two bodies their own Coulomb
+    coefficient: ``contact_friction`` {(body, body): mu}, ``"ground"`` for the ground plane;
+    ``n_geoms``: each body's number of geoms. MuJoCo mixes two geoms' coefficients by their
+    maximum, so one coefficient per object cannot give three contacts three coefficients;
+    instead the bodies' own contacts are excluded and explicit pairs stand in for them, with
+    the geoms' other contact settings."""
+    out = []
+    for (a, b), mu in contact_friction.items():
+        names = []
+        for body in (a, b):
+            names.append(["ground"] if body == "ground" else
+                         [f"{body}/{i}" for i in range(n_geoms[body])])
+        out.append(f'<exclude body1="{_body(a)}" body2="{_body(b)}"/>')
+        out += [f'<pair geom1="{g1}" geom2="{g2}" condim="4" solref="0.002 1" '
+                f'friction="{mu} {mu} 0.005 0.0001 0.0001"/>'
+                for g1 in names[0] for g2 in names[1]]
+    return f'<contact>{"".join(out)}</contact>' if out else ""
+
+
+def _body(name: str) -> str:
+    return "world" if name == "ground" else name
 
 
 def _v(a) -> str:
     return " ".join(f"{float(x):.9g}" for x in np.ravel(a))
 
 
-def build_xml(plan: dict, static_fixed: bool = False, extra: list[dict] = ()) -> str:
+def build_xml(plan: dict, static_fixed: bool = False, extra: list[dict] = (),
+              contact_friction: dict | None = None) -> str:
     """The plan's scene as MJCF. ``static_fixed``: fixed objects are part of the world (a
     wall, a platform) rather than free bodies (a lever's load); ``extra``: more free boxes
-    ({name, size, mass, position}), such as test vehicles."""
+    ({name, size, mass, position}), such as test vehicles; ``contact_friction``: {(body,
+    body): mu} for contacts whose coefficient is not the objects' own (``_pairs``)."""
     scene = plan["scene"]
     design = plan["design"]["objects"]
     mu = scene["friction"]
-    assets, bodies = [], []
+    assets, bodies, n_geoms = [], [], {}
     used = [n for n, s in scene["objects"].items() if s.get("fixed") or n in design]
     for name in used:
         spec = scene["objects"][name]
         pose = spec if spec.get("fixed") else design[name]
         mesh = make_mesh(spec["shape"], spec["size"], trimesh.load(spec["file"], force="mesh")
                          if spec["shape"] == "mesh" else None)
+        geoms = _geoms(name, spec, mu)
+        n_geoms[name] = geoms.count("<geom ")
         if spec["shape"] != "box":
             assets.append(f'<mesh name="{name}_mesh" vertex="{_v(mesh.convex_hull.vertices)}"/>')
         if static_fixed and spec.get("fixed"):
             bodies.append(f'<body name="{name}" pos="{_v(pose["position"])}" '
-                          f'quat="{_v(pose["quaternion_wxyz"])}">{_geoms(name, spec, mu)}</body>')
+                          f'quat="{_v(pose["quaternion_wxyz"])}">{geoms}</body>')
             continue
         m = spec["mass_kg"]
         I = np.asarray(mesh.moment_inertia) * (m / float(mesh.mass))
@@ -93,7 +123,7 @@ def build_xml(plan: dict, static_fixed: bool = False, extra: list[dict] = ()) ->
             f'<body name="{name}" pos="{_v(pose["position"])}" '
             f'quat="{_v(pose["quaternion_wxyz"])}">'
             f'<freejoint/><inertial pos="{_v(spec["com"])}" mass="{m}" fullinertia="{full}"/>'
-            f'{_geoms(name, spec, mu)}</body>')
+            f'{geoms}</body>')
     for e in extra:
         bodies.append(
             f'<body name="{e["name"]}" pos="{_v(e["position"])}" '
@@ -106,15 +136,16 @@ def build_xml(plan: dict, static_fixed: bool = False, extra: list[dict] = ()) ->
             f'<default><geom solref="0.002 1" condim="4"/></default>'
             f'<asset>{"".join(assets)}</asset><worldbody>'
             f'<geom name="ground" type="plane" size="20 20 0.1" friction="{mu} 0.005 0.0001"/>'
-            f'{"".join(bodies)}</worldbody></mujoco>')
+            f'{"".join(bodies)}</worldbody>{_pairs(contact_friction or {}, n_geoms)}</mujoco>')
 
 
 class LeverSim:
     """One plan's scene, reset and pushed with a given force as many times as asked."""
 
-    def __init__(self, plan: dict):
+    def __init__(self, plan: dict, contact_friction: dict | None = None):
         self.plan = plan
-        self.model = mujoco.MjModel.from_xml_string(build_xml(plan))
+        self.model = mujoco.MjModel.from_xml_string(
+            build_xml(plan, contact_friction=contact_friction))
         self.data = mujoco.MjData(self.model)
         lever = next(n for n, o in plan["design"]["objects"].items() if o["role"] == "lever")
         self.load = next(n for n, s in plan["scene"]["objects"].items() if s.get("fixed"))
