@@ -164,6 +164,21 @@ def _design(plan: dict) -> dict:
                         for n, o in objs.items()}}
 
 
+def in_box(plan: dict, box: dict) -> dict:
+    """The re-check of ``plan`` at the corners of ``box`` (``verify._within_tolerance``): what
+    a tolerance-on solve would have said of this design, to set beside MuJoCo's trials."""
+    import copy
+
+    from planner.checks.verify import analyse
+    p = copy.deepcopy(plan)
+    p["scene"]["tolerance"] = box
+    tol = analyse(p).verification["tolerance"]
+    return {"ok": tol["ok"], "worst_peak_N": tol["worst_peak_hand_force_N"],
+            "unseated": len(tol["unseated"]),
+            "failures": [{k: f[k] for k in ("check", "value", "op", "limit", "at_text")}
+                         for f in tol["failures"]]}
+
+
 def run_problem(key: str, path: Path, data: dict, k: int, timeout_s: float,
                 box_list: list[dict]) -> dict:
     from planner.physics.simulate import planned_force
@@ -186,6 +201,7 @@ def run_problem(key: str, path: Path, data: dict, k: int, timeout_s: float,
     rec["box"] = box
     st = off["mechanics"]["stroke"]
     rec["off"].update(design=_design(off), peak_N=st["peak_hand_force_N"],
+                      in_box=in_box(off, box),
                       **trials(off, planned_force(off), box, key, k))
     if on is not None:
         tol = on["verification"]["tolerance"]
