@@ -225,6 +225,8 @@ def summary(recs: list[dict]) -> list[dict]:
                 row[f"{side}_force_N"] = s["force_N"]
                 row[f"{side}_nominal"] = s["nominal_tipped"]
                 row[f"{side}_tipped"] = (s["tipped"], len(s["trials"]))
+        box_check = (r["off"].get("in_box") or {}).get("ok")
+        row["off_in_box"] = {True: "passes", False: "refused", None: "-"}[box_check]
         row["on"] = (r.get("on") or {}).get("status") or \
             " / ".join(a["status"] for a in r.get("on_attempts", [])) or "-"
         rows.append(row)
@@ -234,7 +236,7 @@ def summary(recs: list[dict]) -> list[dict]:
 def table(recs: list[dict]) -> str:
     rows = summary(recs)
     lines = [f"{'problem':36} {'box (m, rad)':>14} {'off: F (N)':>10} {'tipped':>9}"
-             f" {'on: F (N)':>10} {'tipped':>9}  on-plan status"]
+             f" {'re-check':>8} {'on: F (N)':>10} {'tipped':>9}  on-plan status"]
     tot = {"off": [0, 0], "on": [0, 0]}
     for row in rows:
         box = row["box"]
@@ -245,16 +247,20 @@ def table(recs: list[dict]) -> str:
                 n, m = row[f"{side}_tipped"]
                 tot[side][0] += n
                 tot[side][1] += m
-                cells += [f"{row[f'{side}_force_N']:10.1f}", f"{n:>4}/{m:<4}"]
+                mark = " " if row[f"{side}_nominal"] else "*"
+                cells += [f"{row[f'{side}_force_N']:10.1f}", f"{n:>4}/{m:<3}{mark}"]
             else:
                 cells += [f"{'-':>10}", f"{'-':>9}"]
+            if side == "off":
+                cells.append(f"{row['off_in_box']:>8}")
         cells.append(f" {row['on'] if row['off'] == 'solved' else 'off: ' + row['off']}")
         lines.append(" ".join(cells))
     pct = {s: 100 * n / m if m else float("nan") for s, (n, m) in tot.items()}
     lines.append(f"{'all':36} {'':14} {'':10} {tot['off'][0]:>4}/{tot['off'][1]:<4}"
-                 f" {'':10} {tot['on'][0]:>4}/{tot['on'][1]:<4}")
+                 f" {'':8} {'':10} {tot['on'][0]:>4}/{tot['on'][1]:<4}")
     lines.append(f"tipped with the planned force: tolerance off {pct['off']:.1f} %, "
-                 f"on {pct['on']:.1f} %")
+                 f"on {pct['on']:.1f} % (random trials; *: the nominal trial did not tip either; "
+                 f"'re-check': the off design's re-check in the box)")
     return "\n".join(lines)
 
 
@@ -266,15 +272,19 @@ def main() -> None:
     ap.add_argument("-o", "--output", default="perturbation_trials.jsonl")
     ap.add_argument("--timeout", type=float, default=120.0, help="per solve (s)")
     ap.add_argument("--boxes", default=BOXES, help="position:yaw,... to try, largest first")
-    ap.add_argument("--only", default=None, help="problems whose key contains this")
+    ap.add_argument("--only", default=None,
+                    help="keys to run, comma-separated: sweep:8,example: (a ':' at the end: "
+                         "every key it begins)")
     ap.add_argument("--summary-only", action="store_true")
     args = ap.parse_args()
     out = Path(args.output)
     recs = [json.loads(line) for line in out.read_text().splitlines()] if out.exists() else []
     if not args.summary_only:
         done = {r["key"] for r in recs}
+        only = None if args.only is None else args.only.split(",")
         todo = [p for p in problems(args.n) if p[0] not in done
-                and (args.only is None or args.only in p[0])]
+                and (only is None or any(p[0] == o or o.endswith(":") and p[0].startswith(o)
+                                         for o in only))]
         with ProcessPoolExecutor(args.jobs) as pool, out.open("a") as f:
             futures = {pool.submit(run_problem, *p, args.k, args.timeout,
                                    boxes(args.boxes)): p[0] for p in todo}
