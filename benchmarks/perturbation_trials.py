@@ -51,18 +51,20 @@ EXAMPLES = ["krang_lever_50kg", "krang_lever_50kg_yawed", "krang_lever_100kg",
             "pedestal_arm_lever", "prism_lever_mesh_log", "krang_lever_short_plank_steep"]
 # Sweep seeds whose problem has a design (lever_sweep.problem): the first ten that solve.
 SWEEP_SEEDS = [0, 2, 8, 11, 13, 19, 21, 22, 25, 33]
-FRICTION = [0.45, 0.75]
+FRICTION = "0.45:0.75"
 # The boxes (position m, yaw rad) a problem's tolerance-on plan is solved in, largest first
 # (``--boxes``); the first that solves is used.
 BOXES = "0.02:0.05,0.01:0.025,0.005:0.0125"
 
 
-def boxes(text: str) -> list[dict]:
-    """``--boxes`` "0.02:0.05,0.01:0.025" as tolerance mappings, friction FRICTION."""
+def boxes(text: str, friction: str = FRICTION) -> list[dict]:
+    """``--boxes`` "0.02:0.05,0.01:0.025" and ``--friction`` "0.45:0.75" (or "none": the
+    plan's own coefficients, the pose alone perturbed) as tolerance mappings."""
+    mu = None if friction == "none" else [float(v) for v in friction.split(":")]
     out = []
     for item in text.split(","):
         pos, yaw = (float(v) for v in item.split(":"))
-        out.append({"position": pos, "yaw": yaw, "friction": FRICTION})
+        out.append({"position": pos, "yaw": yaw, "friction": mu})
     return out
 
 
@@ -80,12 +82,15 @@ def problems(n_sweep: int) -> list[tuple[str, Path, dict]]:
 
 def draw(rng: np.random.Generator, box: dict):
     """One perturbation uniform within ``box``: the pose's and the three contacts'
-    coefficients (tip on load, lever on fulcrum, fulcrum on ground)."""
+    coefficients (tip on load, lever on fulcrum, fulcrum on ground; None: the plan's)."""
     from planner.checks.tolerance import Perturbation
     p, y = box["position"], box["yaw"]
     pert = Perturbation(*(float(v) for v in rng.uniform(-1, 1, 5) * [p, p, y, p, y]))
+    mu = rng.uniform(0, 1, 3)                      # drawn either way: the same poses follow
+    if box["friction"] is None:
+        return pert, None
     lo, hi = box["friction"]
-    return pert, tuple(float(v) for v in rng.uniform(lo, hi, 3))
+    return pert, tuple(float(lo + (hi - lo) * v) for v in mu)
 
 
 def lever_use(plan: dict) -> dict:
@@ -191,7 +196,9 @@ def run_problem(key: str, path: Path, data: dict, k: int, timeout_s: float,
     attempts = []
     on = box = None
     for b in box_list:
-        status, on, secs = _solve(path, {**data, "tolerance": b}, timeout_s)
+        # A problem's friction range not written: its own coefficients (null is refused).
+        tol = {k: v for k, v in b.items() if v is not None}
+        status, on, secs = _solve(path, {**data, "tolerance": tol}, timeout_s)
         attempts.append({"box": b, "status": status, "solve_s": secs})
         if on is not None:
             box = b
@@ -272,6 +279,8 @@ def main() -> None:
     ap.add_argument("-o", "--output", default="perturbation_trials.jsonl")
     ap.add_argument("--timeout", type=float, default=120.0, help="per solve (s)")
     ap.add_argument("--boxes", default=BOXES, help="position:yaw,... to try, largest first")
+    ap.add_argument("--friction", default=FRICTION,
+                    help="the boxes' friction range low:high, or none (the plan's own)")
     ap.add_argument("--only", default=None,
                     help="keys to run, comma-separated: sweep:8,example: (a ':' at the end: "
                          "every key it begins)")
@@ -287,7 +296,7 @@ def main() -> None:
                                          for o in only))]
         with ProcessPoolExecutor(args.jobs) as pool, out.open("a") as f:
             futures = {pool.submit(run_problem, *p, args.k, args.timeout,
-                                   boxes(args.boxes)): p[0] for p in todo}
+                                   boxes(args.boxes, args.friction)): p[0] for p in todo}
             for i, fut in enumerate(as_completed(futures), 1):
                 try:
                     rec = fut.result()
