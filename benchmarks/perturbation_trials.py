@@ -155,7 +155,8 @@ def _solve(path: Path, data: dict, timeout_s: float) -> tuple[str, dict | None, 
     try:
         out = solve(load(path, data=data), timeout_s)
     except Exception as exc:                       # one bad problem never stops the run
-        return f"crashed: {type(exc).__name__}: {exc}", None, time.monotonic() - t
+        why = str(exc).replace(f"{ROOT}{os.sep}", "")      # the record names no machine path
+        return f"crashed: {type(exc).__name__}: {why}", None, time.monotonic() - t
     plan = out.plan if out.status.value == "solved" else None
     return out.status.value, plan, time.monotonic() - t
 
@@ -219,6 +220,17 @@ def run_problem(key: str, path: Path, data: dict, k: int, timeout_s: float,
                      "worst_peak_at": tol["worst_peak_at"],
                      **trials(on, tol["worst_peak_hand_force_N"], box, key, k)}
     return rec
+
+
+def rounded(x, digits: int = 6):
+    """A record with its floats to ``digits`` significant digits (the file stays small)."""
+    if isinstance(x, float):
+        return float(f"{x:.{digits}g}")
+    if isinstance(x, dict):
+        return {k: rounded(v, digits) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [rounded(v, digits) for v in x]
+    return x
 
 
 def summary(recs: list[dict]) -> list[dict]:
@@ -303,6 +315,7 @@ def main() -> None:
                 except Exception as exc:           # a worker that died: record and go on
                     rec = {"key": futures[fut], "off": {"status": "crashed"},
                            "error": repr(exc)}
+                rec = rounded(rec)
                 f.write(json.dumps(rec) + "\n")
                 f.flush()
                 os.fsync(f.fileno())
