@@ -237,7 +237,10 @@ def rounded(x, digits: int = 6):
 def summary(recs: list[dict]) -> list[dict]:
     """One row per problem, and the overall row: trials tipped, tolerance off and on."""
     rows = []
-    for r in sorted(recs, key=lambda r: r["key"]):
+    def order(r):                                  # examples by name, then seeds by number
+        kind, name = r["key"].split(":", 1)
+        return kind != "example", int(name) if name.isdigit() else 0, name
+    for r in sorted(recs, key=order):
         row = {"key": r["key"], "off": r["off"]["status"], "box": r.get("box")}
         for side in ("off", "on"):
             s = r.get(side) or {}
@@ -255,12 +258,12 @@ def summary(recs: list[dict]) -> list[dict]:
 
 def table(recs: list[dict]) -> str:
     rows = summary(recs)
-    lines = [f"{'problem':36} {'box (m, rad)':>14} {'off: F (N)':>10} {'tipped':>9}"
+    lines = [f"{'problem':38} {'box (m, rad)':>14} {'off: F (N)':>10} {'tipped':>9}"
              f" {'re-check':>8} {'on: F (N)':>10} {'tipped':>9}  on-plan status"]
     tot = {"off": [0, 0], "on": [0, 0]}
     for row in rows:
         box = row["box"]
-        cells = [f"{row['key']:36}",
+        cells = [f"{row['key']:38}",
                  f"{box['position']:g}, {box['yaw']:g}".rjust(14) if box else " " * 14]
         for side in ("off", "on"):
             if f"{side}_tipped" in row:
@@ -276,7 +279,7 @@ def table(recs: list[dict]) -> str:
         cells.append(f" {row['on'] if row['off'] == 'solved' else 'off: ' + row['off']}")
         lines.append(" ".join(cells))
     pct = {s: 100 * n / m if m else float("nan") for s, (n, m) in tot.items()}
-    lines.append(f"{'all':36} {'':14} {'':10} {tot['off'][0]:>4}/{tot['off'][1]:<4}"
+    lines.append(f"{'all':38} {'':14} {'':10} {tot['off'][0]:>4}/{tot['off'][1]:<4}"
                  f" {'':8} {'':10} {tot['on'][0]:>4}/{tot['on'][1]:<4}")
     lines.append(f"tipped with the planned force: tolerance off {pct['off']:.1f} %, "
                  f"on {pct['on']:.1f} % (random trials; *: the nominal trial did not tip either; "
