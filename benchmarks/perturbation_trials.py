@@ -199,7 +199,7 @@ def run_problem(key: str, path: Path, data: dict, k: int, timeout_s: float,
     on = box = None
     for b in box_list:
         # A problem's friction range not written: its own coefficients (null is refused).
-        tol = {k: v for k, v in b.items() if v is not None}
+        tol = {name: v for name, v in b.items() if v is not None}
         status, on, secs = _solve(path, {**data, "tolerance": tol}, timeout_s)
         attempts.append({"box": b, "status": status, "solve_s": secs})
         if on is not None:
