@@ -162,6 +162,10 @@ def test_solve_with_a_tolerance_finds_a_design_that_passes_it(tmp_path, run, pla
     t = plan["verification"]["tolerance"]
     assert t["ok"] and t["stroke_runs"] == 32 and t["failures"] == []
     assert plan["design"]["objects"] != plan50["design"]["objects"]
+    push = next(step for step in plan["executor"] if step["primitive"] == "push")
+    assert push["force_N"] == pytest.approx(t["worst_peak_hand_force_N"])
+    assert push["nominal_force_N"] == pytest.approx(plan["mechanics"]["stroke"]["peak_hand_force_N"])
+    assert push["force_N"] > push["nominal_force_N"]
     from planner.cli import _summary
     assert "within tolerance (0.003 m, 0.005 rad; 32 corners): peak up to" in _summary(plan)
     (tmp_path / "plan.json").write_text(dumps(plan))

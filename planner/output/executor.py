@@ -220,15 +220,23 @@ def _place(name, body, R, p, role, plan) -> dict:
 
 def _push(sc, plan, m) -> dict:
     """The push: where, which way, and from the whole-stroke model (``stroke.run``) how hard
-    (the peak over the stroke, which the robot must be ready to give), how far the hand goes
+    (the peak over the stroke, which the robot must be ready to give; under a tolerance box
+    the worst corner's, if larger; ``nominal_force_N``: the planned pose's), how far the hand goes
     and the force over the load's tilt (for ``smplan show --forces``)."""
     st = m.get("stroke")
     if st is None:                       # a plan being re-checked before its stroke is stated
         use = next(u for u in plan["design"]["constraints"] if u["template"] == "lever_moment")
         st = stroke_of(sc, use["args"])
     F = st["peak_hand_force_N"] if st["peak_hand_force_N"] is not None else m["hand_force_N"]
+    nominal = F
+    box = (plan.get("verification") or {}).get("tolerance")
+    if box and box["worst_peak_hand_force_N"] is not None:
+        # Placed anywhere in the tolerance box, the robot cannot know where: it must be
+        # ready for the worst corner's peak.
+        F = max(F, float(box["worst_peak_hand_force_N"]))
     return {"primitive": "push", "object": plan["design"]["roles"]["lever"],
             "point": m["hand_point"], "direction": m["push_direction"], "force_N": F,
+            "nominal_force_N": nominal,
             "initial_force_N": m["hand_force_N"], "tilt_needed_rad": st["tilt_needed_rad"],
             "stroke_m": st["stroke_m"], "stroke_model": "quasi-static, whole stroke",
             "force_curve": {"tilt_rad": [x[0] for x in st["samples"]],

@@ -254,10 +254,15 @@ def _tip_over(plan: dict, load: str) -> float:
 
 
 def planned_force(plan: dict) -> float:
-    """The force the plan tells the robot to push with: the stroke's peak, else lift-off's."""
+    """The force the plan tells the robot to push with: the stroke's peak, else lift-off's;
+    under a tolerance box the worst corner's peak if larger (the executor's push step)."""
     mech = plan["mechanics"]
     st = mech.get("stroke") or {}
-    return float(st.get("peak_hand_force_N") or mech["hand_force_N"])
+    F = float(st.get("peak_hand_force_N") or mech["hand_force_N"])
+    box = (plan.get("verification") or {}).get("tolerance")
+    if box and box.get("worst_peak_hand_force_N") is not None:
+        F = max(F, float(box["worst_peak_hand_force_N"]))
+    return F
 
 
 def simulate(plan: dict, bisect: bool = True, n_frames: int = 0,
