@@ -172,7 +172,7 @@ def _design(plan: dict) -> dict:
 
 
 def in_box(plan: dict, box: dict) -> dict:
-    """The re-check of ``plan`` at the corners of ``box`` (``verify._within_tolerance``): what
+    """The re-check of ``plan`` at the corners of ``box`` (``verify_tolerance.within_tolerance``): what
     a tolerance-on solve would have said of this design, to set beside MuJoCo's trials."""
     import copy
 
