@@ -67,15 +67,17 @@ def test_a_lever_slid_into_the_slot_stops_at_its_back_wall(plan50):
     """A slide past the slot's back wall is the slide to it: the robot lets the lever slide
     into the load, and the wall stops it (``reseat``)."""
     a = _lever_use(plan50)
-    deep = Perturbation(lever_slide_m=0.05)
-    moved, made = applied(plan50, a, deep)
-    assert made.to_wall and 0 < made.lever_slide_m < 0.05
-    assert "(to its back wall)" in made.describe()
-    sc = Scene(moved)
     slot = next(u["args"] for u in plan50["design"]["constraints"] if u["template"] == "in_slot")
-    V = sc.W(a["lever_face"][0], sc.bodies[a["lever_face"][0]].mesh.convex_hull.vertices)
-    deepest = -min(sc.plane_dist(slot["plane"], v) for v in V)
-    assert deepest == pytest.approx(plan50["scene"]["objects"]["load"]["lift_depth"], abs=1e-7)
+    for deep in (Perturbation(lever_slide_m=0.05),
+                 dataclasses.replace(CORNER, lever_slide_m=0.12, fulcrum_along_m=-0.02)):
+        moved, made = applied(plan50, a, deep)
+        assert made.to_wall and 0 < made.lever_slide_m < deep.lever_slide_m
+        assert "(to its back wall)" in made.describe()
+        sc = Scene(moved)
+        V = sc.W(a["lever_face"][0], sc.bodies[a["lever_face"][0]].mesh.convex_hull.vertices)
+        deepest = -min(sc.plane_dist(slot["plane"], v) for v in V)
+        assert deepest == pytest.approx(plan50["scene"]["objects"]["load"]["lift_depth"],
+                                        abs=1e-7)
     short, made = applied(plan50, a, Perturbation(lever_slide_m=0.005))
     assert not made.to_wall and made.lever_slide_m == 0.005
 

@@ -14,8 +14,9 @@ then tilted and lifted until its bottom face lies on the moved fulcrum's edge an
 touches the lift point again — the rest pose a lever finds when let go there. The robot's hand
 keeps its place on the lever and its push direction. The whole stroke is then followed
 (``stroke.run``, the robot re-solved along it) and every stroke condition of the re-check is
-asked of it, with the conditions of the rest pose itself: the lever on the edge over its whole
-width, the tip in the slot, nothing through the ground or another body.
+asked of it, with the conditions of the rest pose itself: the lever's centre line over the
+edge, the tip in the slot (a lever slid past the slot's back wall stops at it), nothing through
+the ground or another body (``verify_tolerance``).
 
 Numpy and scipy only, from the plan's numbers, like the rest of the re-check.
 """
@@ -164,24 +165,19 @@ def reseat(sc: Scene, a: dict, pert: Perturbation):
     seated = seat(slide)
     wall = _back_wall(sc, a)
     if seated is not None and slide > 0 and wall is not None:
-        deepest = lambda Rp: wall(Rp[0], Rp[1]) # noqa: E731
-        d1 = deepest(seated)
+        d1 = wall(*seated)
         if d1 > 0:
             # Past the wall: the slide to it, by the secant on depth against slide (nearly
             # linear: the lever's tip moves along its length).
-            s0, d0 = 0.0, deepest(seat(0.0) or seated)
-            s1 = slide
-            for _ in range(4):
-                if d0 >= 0 or abs(d1 - d0) < 1e-15:
-                    s1 = s0 if d0 >= 0 else s1
-                    break
+            s0, d0 = 0.0, wall(*(seat(0.0) or seated))
+            s1 = 0.0 if d0 >= 0 else slide       # against the wall already as planned
+            for _ in range(6 if d0 < 0 else 0):
                 s_new = s0 - d0 * (s1 - s0) / (d1 - d0)
-                s0, d0, s1 = s1, d1, s_new
-                nxt = seat(s1)
+                nxt = seat(s_new)
                 if nxt is None:
                     break
-                d1 = deepest(nxt)
-                if abs(d1) < 1e-9:
+                s0, d0, s1, d1 = s1, d1, s_new, wall(*nxt)
+                if abs(d1) < 1e-9 or abs(d1 - d0) < 1e-15:
                     break
             slide = max(0.0, min(slide, s1))
             seated = seat(slide)
