@@ -117,6 +117,16 @@ def test_the_friction_range_is_decided_at_its_ends(plan50):
         assert np.all(at(mu) <= ends + 1e-9), mu
 
 
+def test_a_plans_box_reads_back_as_a_problems(tmp_path):
+    """``friction: null``, as a plan writes a box without a range, is a problem's too."""
+    from conftest import EXAMPLES
+    from planner.api import load
+    p = tmp_path / "p.yaml"
+    p.write_text((EXAMPLES / "krang_lever_50kg.yaml").read_text().replace(
+        "goal:\n", "tolerance: {position: 0.01, friction: null}\ngoal:\n"))
+    assert load(p).tolerance == Tolerance(0.01, 0.05, None)       # yaw: Krang's placement
+
+
 def test_pose_corners():
     assert len(pose_corners(Tolerance(0.02, 0.05))) == 32
     assert len(pose_corners(Tolerance(0.02, 0.0))) == 8

@@ -49,7 +49,7 @@ def read_tolerance(t: Reader, placement: tuple[float, float] | None) -> Toleranc
     pos = t.number("position", pos0, nonnegative=True, within="placement_error")
     yaw = t.number("yaw", yaw0, nonnegative=True, within="placement_yaw")
     friction = None
-    if t.has("friction"):
+    if t.has("friction") and t.data["friction"] is not None:     # null: as a plan writes none
         lo, hi = t.vector("friction", 2, within="friction")
         if hi < lo:
             raise t.error(f"a range [low, high]: {hi:g} is below {lo:g}", "friction")
