@@ -84,7 +84,7 @@ def _slack(c: Check) -> float:
 def _rest_checks(sc, a, slot_use, label) -> list:
     """The rest pose's conditions at a corner: the lever's centre line crossing the fulcrum's
     edge between its ends (the lever's weight, on that line, then falls between the edge and
-    the lift point: it does not roll off the edge's end), the tip in the slot (``_in_slot``),
+    the lift point: it does not roll off the edge's end), the tip in the slot (``in_slot``),
     the lever and the fulcrum above the ground and through no other body."""
     lever, bottom = a["lever_face"]
     fulc, edge_name = a["edge"]
@@ -96,7 +96,7 @@ def _rest_checks(sc, a, slot_use, label) -> list:
     long_ax = Lb.long_axis
     w_ax = next(i for i in range(3) if i != long_ax and abs(face.normal_O[i]) < 0.5)
     d = e1 - e0
-    over = -np.inf
+    over = -1.0                  # an edge along the lever: it lies on it, not across (m, JSON)
     if abs(d[w_ax]) > 1e-12:
         u = (Lb.com_O[w_ax] - e0[w_ax]) / d[w_ax]     # where the centre line crosses it
         length = float(np.linalg.norm(d))
