@@ -70,7 +70,7 @@ def test_a_lever_slid_into_the_slot_stops_at_its_back_wall(plan50):
     slot = next(u["args"] for u in plan50["design"]["constraints"] if u["template"] == "in_slot")
     for deep in (Perturbation(lever_slide_m=0.05),
                  dataclasses.replace(CORNER, lever_slide_m=0.12, fulcrum_along_m=-0.02)):
-        moved, made = applied(plan50, a, deep)
+        moved, made = applied(Scene(plan50), a, deep)
         assert made.to_wall and 0 < made.lever_slide_m < deep.lever_slide_m
         assert "(to its back wall)" in made.describe()
         sc = Scene(moved)
@@ -78,7 +78,7 @@ def test_a_lever_slid_into_the_slot_stops_at_its_back_wall(plan50):
         deepest = -min(sc.plane_dist(slot["plane"], v) for v in V)
         assert deepest == pytest.approx(plan50["scene"]["objects"]["load"]["lift_depth"],
                                         abs=1e-7)
-    short, made = applied(plan50, a, Perturbation(lever_slide_m=0.005))
+    short, made = applied(Scene(plan50), a, Perturbation(lever_slide_m=0.005))
     assert not made.to_wall and made.lever_slide_m == 0.005
 
 

@@ -218,8 +218,7 @@ def _lift_point(sc: Scene, a: dict) -> np.ndarray:
 def perturbed_plan(plan: dict, a: dict, pert: Perturbation) -> dict | None:
     """The plan with the fulcrum and the lever where a corner puts them (``reseat``) and the
     robot's hand at the same place on the lever; None if the lever cannot rest there."""
-    seated = reseat(Scene(plan), a, pert)
-    return None if seated is None else _with_poses(plan, a, seated)
+    return applied(Scene(plan), a, pert)[0]
 
 
 def _with_poses(plan: dict, a: dict, seated) -> dict:
@@ -235,14 +234,13 @@ def _with_poses(plan: dict, a: dict, seated) -> dict:
     return out
 
 
-def applied(plan: dict, a: dict, pert: Perturbation) -> tuple[dict | None, Perturbation]:
-    """``perturbed_plan`` and the perturbation as made: its slide the one to the slot's back
-    wall where the corner's would go through it (``reseat``)."""
-    sc = Scene(plan)
+def applied(sc: Scene, a: dict, pert: Perturbation) -> tuple[dict | None, Perturbation]:
+    """``perturbed_plan`` of the plan's scene ``sc`` and the perturbation as made: its slide
+    the one to the slot's back wall where the corner's would go through it (``reseat``)."""
     seated = reseat(sc, a, pert)
     if seated is None:
         return None, pert
     slide = seated[2]
     made = pert if slide == pert.lever_slide_m else replace(pert, lever_slide_m=slide,
                                                            to_wall=True)
-    return _with_poses(plan, a, seated), made
+    return _with_poses(sc.plan, a, seated), made

@@ -26,8 +26,9 @@ def within_tolerance(sc, a, label, tol: Tolerance, first_failure: bool = False) 
                      if u["template"] == "in_slot" and u["args"]["lever"] == lever), None)
     worst: dict[str, tuple[Check, Perturbation]] = {}
     unseated, runs, peak = [], 0, None
-    for pose in pose_corners(tol):
-        p2, pose = applied(sc.plan, a, pose)
+    poses = pose_corners(tol)
+    for pose in poses:
+        p2, pose = applied(sc, a, pose)
         if p2 is None:
             unseated.append(pose)
             continue
@@ -52,7 +53,7 @@ def within_tolerance(sc, a, label, tol: Tolerance, first_failure: bool = False) 
                 break
         if first_failure and (unseated or any(not c.ok for c, _ in worst.values())):
             break
-    n = len(pose_corners(tol))
+    n = len(poses)
     out = [Check(f"{label}: tolerance: corners where the lever cannot rest on the moved "
                  f"fulcrum and the lift point (of {n})", float(len(unseated)), "==", 0.0, 0.0)]
     for c, corner in worst.values():

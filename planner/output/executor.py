@@ -17,6 +17,7 @@ import numpy as np
 from ..checks.scene import Scene
 from ..checks.verify import stroke_of
 from ..core.geometry import R_align, R_to_quat, quat_to_R
+from ..physics.stroke import ready_for
 from ..robots import load_robot
 from .lmr import LMRParams
 
@@ -228,12 +229,7 @@ def _push(sc, plan, m) -> dict:
         use = next(u for u in plan["design"]["constraints"] if u["template"] == "lever_moment")
         st = stroke_of(sc, use["args"])
     F = st["peak_hand_force_N"] if st["peak_hand_force_N"] is not None else m["hand_force_N"]
-    nominal = F
-    box = (plan.get("verification") or {}).get("tolerance")
-    if box and box["worst_peak_hand_force_N"] is not None:
-        # Placed anywhere in the tolerance box, the robot cannot know where: it must be
-        # ready for the worst corner's peak.
-        F = max(F, float(box["worst_peak_hand_force_N"]))
+    nominal, F = F, ready_for(plan, F)
     return {"primitive": "push", "object": plan["design"]["roles"]["lever"],
             "point": m["hand_point"], "direction": m["push_direction"], "force_N": F,
             "nominal_force_N": nominal,

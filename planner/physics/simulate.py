@@ -25,6 +25,7 @@ from ..inputs.catalog import make_mesh
 from ..inputs.slot import make_slot
 from .placements import placements, vehicles  # noqa: F401  (vehicles: re-exported)
 from .shared_geometry import tip_over_angle
+from .stroke import ready_for
 
 TIMESTEP = 1e-3
 SETTLE_S = 0.5
@@ -258,11 +259,7 @@ def planned_force(plan: dict) -> float:
     under a tolerance box the worst corner's peak if larger (the executor's push step)."""
     mech = plan["mechanics"]
     st = mech.get("stroke") or {}
-    F = float(st.get("peak_hand_force_N") or mech["hand_force_N"])
-    box = (plan.get("verification") or {}).get("tolerance")
-    if box and box.get("worst_peak_hand_force_N") is not None:
-        F = max(F, float(box["worst_peak_hand_force_N"]))
-    return F
+    return ready_for(plan, st.get("peak_hand_force_N") or mech["hand_force_N"])
 
 
 def simulate(plan: dict, bisect: bool = True, n_frames: int = 0,

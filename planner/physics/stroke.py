@@ -281,10 +281,7 @@ def run(s: Setup, reach=None) -> dict:
     (in MuJoCo such a design tipped with no push at all)."""
     q = s.q
     theta_star = tip_over_angle(q.P, q.e_P, q.c_M)
-    e_C = q.e_C * np.sign(np.cross(q.e_C, q.A - q.C)[2])      # + lifts the tip
-    q = LeverInput(**{**q.__dict__, "e_C": e_C})
-    s = Setup(**{**s.__dict__, "q": q})
-    steps, failure, turned = trace(s)
+    steps, failure, turned = trace(s)          # (which orients the fulcrum axis itself)
     # The robot's part: up to the last step that needs a push.
     pushed = [k for k, x in enumerate(steps) if x["F"] > 0]
     own = steps[: pushed[-1] + 1] if pushed else steps[:1]
@@ -386,6 +383,16 @@ def _fulcrum_stays(s: Setup, R_on_lever, worst, C=None) -> None:
     cop_O = s.fulcrum_R.T @ (np.array([cx, cy, 0.0]) - s.fulcrum_p)
     worst["cop"] = min(worst["cop"], float(min(face_inward_distances(s.fulcrum_base, cop_O))))
     worst["ground"] = max(worst["ground"], float(horiz / max(-F[2], 1e-12)))
+
+
+def ready_for(plan: dict, peak_N: float) -> float:
+    """The push force the robot must be ready for, given the planned pose's peak: under a
+    tolerance box the worst corner's peak if larger (placed anywhere in the box, the robot
+    cannot know where). The executor's push step and ``simulate.planned_force`` hold it."""
+    box = (plan.get("verification") or {}).get("tolerance")
+    if box and box.get("worst_peak_hand_force_N") is not None:
+        return max(float(peak_N), float(box["worst_peak_hand_force_N"]))
+    return float(peak_N)
 
 
 def robot_reach(plan: dict):
