@@ -22,7 +22,7 @@ from .model.constraints import TEMPLATES
 from .output.executor import check_executor
 from .output.plan import build_plan, partial_plan
 from .search.algorithm import VARIANTS, SearchResult, plan_search
-from .search.ground import check_static_args
+from .search.ground import check_static_args, path_key
 from .search.solve import (Refusal, SolveResult, compiled, phase_one, snapped, solve_held,
                            solve_node)
 
@@ -175,7 +175,7 @@ def _stepped_margin(problem: Problem, result: SearchResult, accept, deadline) ->
     one, not wherever the first feasible point fell: two problems that differ by millimetres
     get designs that differ by about as much. Otherwise (no stages) re-solve the goal node
     with the limits tightened, largest margin first. Deterministic like the search."""
-    key = " ; ".join(map(str, result.path))
+    key = path_key(problem, result.path)           # seeds the restarts: names never do
     names = [v.name for v in result.model.vars]
     design = result.model.design_stage
     now = dict(zip(names, result.x))

@@ -3,6 +3,7 @@ turned about z (a reach's wall plane with it: its point and its ``facing``) keep
 roles and actions; and a design far from the origin is found: the search's floor box follows
 the problem's anchors (fixed objects, the goal's points), and no proof uses it. Every example
 moved and turned, in the `slow` sweep."""
+import json
 import math
 
 import numpy as np
@@ -222,27 +223,29 @@ def _renamed(data: dict, prefix: str) -> tuple[dict, dict]:
     return d, names
 
 
-@pytest.mark.parametrize("name", SOLVABLE)
-def test_renamed_and_reordered_objects_give_the_same_answer(tmp_path, solved, name):
-    """Names and order are labels: the status and the roles (renamed with them; among
-    identical objects, any one of them) stay, and a lever's forces (``_same_force``; the
-    restarts' seeds come from the node's key, which holds the names, so the search's design
-    differs, but the polish takes it to the same optimum: 50 kg 85.2 N as shipped, 85.4 N
-    renamed, 86.0 N reordered; before the largest-margin polish 99.4 N and 108.5 N)."""
+def _named_back(plan: dict, prefix: str) -> str:
+    """The plan's design and mechanics as JSON, the prefix taken off every name."""
+    return json.dumps({k: plan.get(k) for k in ("design", "mechanics", "structure")},
+                      sort_keys=True).replace(prefix, "")
+
+
+@pytest.mark.parametrize("name", SOLVABLE + ["krang_lever_100kg"])
+def test_renamed_and_reordered_objects_give_the_same_plan(tmp_path, solved, name):
+    """Names and the file's order are labels: the search meets the objects in a canonical
+    order and seeds its restarts by their places in it (``Problem.tokens``), so a renamed or
+    reordered problem gets the same design, number for number, its names changed with it.
+    Before, names seeded the restarts: the 50 kg design's force moved by 0.3 % renamed, the
+    100 kg one's from 247.5 to 228.0 N, and the short plank renamed ``zz_`` ended
+    "incomplete" at seed 0."""
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
     want = solved(name, seed=0)
-    renamed, names = _renamed(data, "zz_")
+    renamed, _ = _renamed(data, "zz_")
     reordered = yaml.safe_load(yaml.safe_dump(data))
     reordered["objects"] = reordered["objects"][::-1]
-    classes = {o["name"]: o.get("from", o["name"]) for o in data["objects"]}
-    for variant, back in ((renamed, {v: k for k, v in names.items()}), (reordered, {})):
+    for variant, prefix in ((renamed, "zz_"), (reordered, "")):
         got = solve_file(_write(tmp_path, name, variant), seed=0)
-        assert got.status.value == want.status.value
-        roles = {r: back.get(o, o) for r, o in got.plan["design"]["roles"].items()}
-        assert {r: classes[o] for r, o in roles.items()} == \
-            {r: classes[o] for r, o in want.plan["design"]["roles"].items()}
-        if got.plan.get("mechanics"):
-            _same_force(got, want, name)
+        assert got.status.value == want.status.value == "solved"
+        assert _named_back(got.plan, prefix) == _named_back(want.plan, prefix)
 
 
 @pytest.mark.parametrize("rpy, want", [

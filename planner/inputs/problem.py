@@ -10,6 +10,7 @@ import hashlib
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -94,6 +95,17 @@ class Problem:
     @property
     def by_name(self) -> dict[str, SceneObject]:
         return {o.name: o for o in self.objects}
+
+    @cached_property
+    def tokens(self) -> dict[str, str]:
+        """Each object's name-free label, its place in the canonical order: the search keys
+        its nodes' seeds by these, so names never choose a restart."""
+        return {o.name: f"#{i}" for i, o in enumerate(self.objects)}
+
+    def in_order(self, names) -> list[str]:
+        """``names`` (objects') in the canonical order."""
+        rank = {o.name: i for i, o in enumerate(self.objects)}
+        return sorted(names, key=lambda n: rank[n])
 
 
 def load_problem(path: Path | str, templates: Mapping[str, Any],
@@ -253,12 +265,28 @@ def _objects(r: Reader, folder: Path) -> list[SceneObject]:
 
 
 def _with_classes(objs: list[SceneObject]) -> list[SceneObject]:
+    """The objects in a canonical order, each with its class: names and the file's order are
+    labels, so neither may change a design. The search meets objects in this order, and its
+    restarts' seeds name them by their place in it (``Problem.tokens``), so a renamed or
+    reordered problem is searched exactly as written. Objects that tie on everything but
+    their names are identical, and which of them comes first does not matter."""
+    def r9(v) -> tuple:
+        return () if v is None else tuple(float(x) for x in np.round(np.ravel(v), 9))
+
+    def kind(o: SceneObject) -> tuple:          # what a class of interchangeable objects shares
+        return (o.shape, r9(o.size), round(o.mass_kg, 9), o.fixed, r9(o.body.com_O),
+                str(o.file), -1.0 if o.friction is None else o.friction)
+
+    def where(o: SceneObject) -> tuple:
+        s = o.slot
+        return (r9(o.p_WO), r9(o.R_WO), r9(o.lift_O),
+                () if s is None else (s.axis, s.sign, round(s.depth_m, 9)))
+
+    objs = sorted(objs, key=lambda o: (kind(o), where(o), o.name))
     keys: dict[tuple, int] = {}
     out = []
     for i, o in enumerate(objs):
-        key = (o.shape, tuple(round(s, 9) for s in o.size), round(o.mass_kg, 9), o.fixed,
-               tuple(np.round(o.body.com_O, 9)), str(o.file), o.friction)
-        cid = keys.setdefault(key, i)
+        cid = keys.setdefault(kind(o), i)
         out.append(SceneObject(**{**o.__dict__, "class_id": cid}))
     return out
 

@@ -25,7 +25,7 @@ from ..model.constraints import TEMPLATES
 from ..model.continuous import Model
 from ..physics.collision import penetrations
 from .ground import GroundAction, applicable, apply, constants, goal_literals, initial_state, \
-    resolve, resolve_args
+    path_key, resolve, resolve_args
 from .solve import SolveResult, push_inside, solve_node
 
 log = logging.getLogger(__name__)
@@ -260,6 +260,7 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
         """Solve one child. Returns (node or None, is_goal); records stats and failures."""
         path = parent.path + (ga,)
         key = " ; ".join(map(str, path))
+        seed_key = path_key(problem, path)
         try:
             model = extend(problem, parent.model, ga, defer_robot=opt.staged)
         except (ValueError, ArithmeticError) as exc:
@@ -289,7 +290,7 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
         warm = (dict(zip((v.name for v in parent.model.vars), parent.x))
                 if opt.warm_start and parent.x is not None else None)
         solve = lambda m, w, chk, inh, **kw: solve_node(  # noqa: E731
-            m, key, problem.seed, problem.solver.restarts, w, deadline, TOL, chk,
+            m, seed_key, problem.seed, problem.solver.restarts, w, deadline, TOL, chk,
             inherited=inh, finite_differences=opt.finite_differences, linear=opt.linear,
             scored=opt.scored, **kw)
         sol = None

@@ -31,6 +31,15 @@ class GroundAction:
     def __str__(self) -> str:
         return f"{self.action.name}({', '.join(f'{k}={v}' for k, v in self.binding)})"
 
+    def key(self, tokens: dict[str, str]) -> str:
+        """As ``str``, with objects named by their tokens (``Problem.tokens``)."""
+        return f"{self.action.name}({', '.join(f'{k}={tokens.get(v, v)}' for k, v in self.binding)})"
+
+
+def path_key(problem: Problem, path) -> str:
+    """A node's name-free key, which seeds its restarts: a renamed problem gets the same."""
+    return " ; ".join(ga.key(problem.tokens) for ga in path)
+
 
 def initial_state(problem: Problem) -> frozenset[Literal]:
     objs = {("fixed" if o.fixed else "free", o.name) for o in problem.objects}
@@ -72,7 +81,7 @@ def applicable(problem: Problem, state: frozenset, prune: bool = True):
     mentioned |= {o.name for o in objs if ("free", o.name) not in state}
     for action in problem.domain.actions:
         for binding in _param_bindings(action, objs, mentioned, prune):
-            for full in _match_pre(action.pre, 0, binding, state, consts):
+            for full in _match_pre(action.pre, 0, binding, state, consts, problem.tokens):
                 yield from _choices(problem, action, full, prune)
 
 
@@ -102,13 +111,15 @@ def _param_bindings(action: Action, objs, mentioned: set, prune: bool):
     yield from rec(0, [])
 
 
-def _match_pre(pre, i, binding: dict, state, consts):
+def _match_pre(pre, i, binding: dict, state, consts, tokens: dict):
     if i == len(pre):
         yield dict(binding)
         return
     lit = pre[i]
     pred = lit[0].value
-    for fact in sorted(f for f in state if f[0] == pred and len(f) == len(lit)):
+    # In the objects' canonical order, not their names' (``Problem.tokens``).
+    tok = lambda f: tuple(tokens.get(a, a) for a in f)  # noqa: E731
+    for fact in sorted((f for f in state if f[0] == pred and len(f) == len(lit)), key=tok):
         b = dict(binding)
         ok = True
         for e, v in zip(lit[1:], fact[1:]):
@@ -119,7 +130,7 @@ def _match_pre(pre, i, binding: dict, state, consts):
                 ok = False
                 break
         if ok:
-            yield from _match_pre(pre, i + 1, b, state, consts)
+            yield from _match_pre(pre, i + 1, b, state, consts, tokens)
 
 
 def _choices(problem: Problem, action: Action, binding: dict, prune: bool):

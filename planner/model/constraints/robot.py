@@ -234,7 +234,7 @@ def pose_for_push(model, args, label, H, F, name: str, report: str,
                      0.1 * j.torque_Nm, TOL.margin_force_rel * j.torque_Nm,
                      capacity=True))
     clear = float(args.get("clearance", 0.02))
-    objects = sorted(set(model.poses) | {o.name for o in prob.objects if o.fixed})
+    objects = prob.in_order(set(model.poses) | {o.name for o in prob.objects if o.fixed})
     for k, (link, c, r) in enumerate(spheres(chain, base, lean, q)):
         if not link.touches_ground:
             add(length_residual(label, f"{link.name} above the ground", c[2], ">=", r))
