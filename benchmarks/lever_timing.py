@@ -3,13 +3,14 @@ measured in the same run, and the whole commands' times.
 
     python benchmarks/lever_timing.py [--seeds 0-9] [--baseline REV] [--commands]
 
-For each example and seed: the status and the time of ``planner.api.solve`` (search,
-independent re-check, plan JSON; loading excluded), in this checkout and, with
-``--baseline``, in a git worktree of REV made for the run (the same worker code imported
-from there, solving this checkout's problem files). Prints one JSON record per (tree, example) with the per-seed times and the
-median, then a table with the ratios. ``--commands`` also times whole commands (median of 5:
-``smplan solve`` on the 50 kg example, ``smplan --help``, ``smplan validate``). Never asserts
-on time.
+For each example and seed: the status, the time of ``planner.api.solve`` (search,
+independent re-check, plan JSON; loading excluded) and the planned force (the stroke's peak
+hand force), in this checkout and, with ``--baseline``, in a git worktree of REV made for
+the run (the same worker code imported from there, solving this checkout's problem files).
+Prints one JSON record per (tree, example) with the per-seed figures and the median time,
+then a table with the ratios and the planned forces' range over the seeds. ``--commands``
+also times whole commands (median of 5: ``smplan solve`` on the 50 kg example, ``smplan
+--help``, ``smplan validate``). Never asserts on time.
 """
 from __future__ import annotations
 
@@ -39,7 +40,9 @@ for seed in seeds:
     p = load(sys.argv[4] + "/" + name, seed)
     t = time.perf_counter()
     o = solve(p)
-    out.append({"seed": seed, "status": o.status.value, "time_s": time.perf_counter() - t})
+    peak = ((o.plan.get("mechanics") or {}).get("stroke") or {}).get("peak_hand_force_N")
+    out.append({"seed": seed, "status": o.status.value, "time_s": time.perf_counter() - t,
+                "peak_N": peak})
 print(json.dumps(out))
 """
 
@@ -92,22 +95,23 @@ def main() -> None:
                 med = statistics.median(r["time_s"] for r in recs)
                 rec = {"tree": tree_name, "example": name, "median_s": med,
                        "statuses": [r["status"] for r in recs],
-                       "times_s": [round(r["time_s"], 3) for r in recs]}
+                       "times_s": [round(r["time_s"], 3) for r in recs],
+                       "peaks_N": [r.get("peak_N") for r in recs]}
                 print(json.dumps(rec), flush=True)
                 rows[(tree_name, name)] = rec
     finally:
         if tmp:
             subprocess.run(["git", "worktree", "remove", "--force", tmp], cwd=ROOT,
                            capture_output=True)
-    print(f"\n{'example':36s} {'median s':>9s} {'statuses':>28s}" +
-          (f" {'baseline s':>11s} {'baseline statuses':>28s} {'speedup':>8s}"
+    print(f"\n{'example':36s} {'median s':>9s} {'statuses':>28s} {'peak N':>13s}" +
+          (f" {'baseline s':>11s} {'baseline statuses':>28s} {'peak N':>13s} {'speedup':>8s}"
            if args.baseline else ""))
     for name in args.examples:
         a = rows[("this", name)]
-        line = f"{name:36s} {a['median_s']:9.2f} {_counts(a['statuses']):>28s}"
+        line = f"{name:36s} {a['median_s']:9.2f} {_counts(a['statuses']):>28s} {_span(a):>13s}"
         if args.baseline:
             b = rows[("baseline", name)]
-            line += (f" {b['median_s']:11.2f} {_counts(b['statuses']):>28s} "
+            line += (f" {b['median_s']:11.2f} {_counts(b['statuses']):>28s} {_span(b):>13s} "
                      f"{b['median_s'] / a['median_s']:7.1f}x")
         print(line)
     if args.commands:
@@ -119,6 +123,12 @@ def main() -> None:
                            ("smplan validate krang_lever_50kg.yaml", smplan + ["validate",
                                                                                 ex])):
             print(json.dumps({"command": label, "median_s": whole(cmd)}), flush=True)
+
+
+def _span(rec: dict) -> str:
+    """The planned (peak hand) forces' range over the seeds that solved."""
+    peaks = [f for f in rec.get("peaks_N", []) if f is not None]
+    return f"{min(peaks):.1f}-{max(peaks):.1f}" if peaks else "-"
 
 
 def _counts(statuses: list[str]) -> str:

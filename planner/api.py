@@ -23,8 +23,8 @@ from .output.executor import check_executor
 from .output.plan import build_plan, partial_plan
 from .search.algorithm import VARIANTS, SearchResult, plan_search
 from .search.ground import check_static_args, path_key
-from .search.solve import (Refusal, SolveResult, compiled, phase_one, snapped, solve_held,
-                           solve_node)
+from .search.solve import (Refusal, SolveResult, compiled, design_starts, exact_margin,
+                           phase_one, snapped, solve_held, solve_node)
 
 log = logging.getLogger(__name__)
 
@@ -100,6 +100,8 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
 # the design cannot be solved in stages (no robot pose).
 MARGIN_STEPS = (0.5, 0.3, 0.15)
 POLISH_RESTARTS = 2
+# The design's exact margin: optima tried for the robot, at most (``_exact_design_margin``).
+DESIGN_TRIES = 3
 # With stages: the largest margin met, by bisection over [0, MAX_MARGIN] (resolution
 # 0.9 / 2**6 = 1.4 % of the limit).
 MAX_MARGIN = 0.9
@@ -108,11 +110,14 @@ BISECTIONS = 6
 
 def polish_margin(problem: Problem, result: SearchResult, accept, deadline) -> None:
     """Give the robot headroom: a feasible design may sit exactly at the force limit, since
-    feasibility is all the search asks. First by steps (``_stepped_margin``, whose LM runs
+    feasibility is all the search asks. The design's exact optimum where the robot follows
+    it (``_exact_design_margin``); otherwise first by steps (``_stepped_margin``, whose LM runs
     may move the design far), then the largest margin near where they ended and near the
     search's own design (``largest_margin``; from both: either may end at a local optimum
     the other's start does not), each kept where its margin is larger and the re-check
     accepts it."""
+    if _exact_design_margin(problem, result, accept, deadline):
+        return
     x_search = result.x.copy()
     _stepped_margin(problem, result, accept, deadline)
     check = lambda x: accept(result.model, x, result.path)       # noqa: E731
@@ -122,15 +127,60 @@ def polish_margin(problem: Problem, result: SearchResult, accept, deadline) -> N
         largest_margin(result, x_search, check, deadline)
 
 
+def _exact_design_margin(problem: Problem, result: SearchResult, accept, deadline) -> bool:
+    """Where the node was solved in stages: the designs of the largest margin of the
+    hand-force limits with every other design condition met (``exact_margin``), from the
+    search's design and from DESIGN_STARTS points spread over the design's variables, then,
+    largest margin first (up to DESIGN_TRIES of them), the robot's poses for one (apart, with
+    the design held); the first that the robot follows and the re-check accepts is kept
+    (True). The hand force is the design's alone, so no robot pose gives that design a larger
+    margin, and the spread starts are the same for every seed, name and frame: the search's
+    own design decides only between optima of equal margin (the 100 kg and pedestal
+    examples' design stages have one each: 247.5 and 81.3 N from every start that
+    converged). Otherwise (False: the 50 kg design's optimum puts the hand 0.84 m along the
+    plank, beyond Krang's reach) ``polish_margin``'s steps and local search take over."""
+    design = result.model.design_stage
+    if design is None:
+        return False
+    names = [v.name for v in result.model.vars]
+    now = dict(zip(names, result.x))
+    comp = compiled(design)
+    focus = np.array([r.polish for r in design.residuals], dtype=bool)
+    span = np.array([max(v.hi - v.lo, 1e-12) for v in design.vars])
+    found: list[tuple[float, np.ndarray]] = []
+    for x0 in [np.array([now[v.name] for v in design.vars])] + design_starts(design):
+        x = exact_margin(design, comp, x0, focus, deadline)
+        result.stats.solves += 1
+        if x is None:
+            continue
+        x, E = snapped(comp, x)
+        margin = _force_margin(design, comp, x, focus)
+        if E <= TOL.feasible_E and margin >= 0 and \
+                not any(np.max(np.abs(x - y) / span) < 1e-4 for _, y in found):
+            found.append((margin, x))
+    key = path_key(problem, result.path)
+    for margin, x in sorted(found, key=lambda f: -f[0])[:DESIGN_TRIES]:
+        held = dict(zip((v.name for v in design.vars), x))
+        x_all, E = solve_held(result.model, held, problem.seed, f"{key} ; optimum ; robot",
+                              POLISH_RESTARTS, deadline, TOL, hint=now)
+        result.stats.solves += 1
+        if x_all is not None and E <= TOL.feasible_E and \
+                accept(result.model, x_all, result.path):
+            result.x = x_all
+            result.solve = dataclasses.replace(result.solve, x=x_all, E=E)
+            result.margin_target = round(margin, 6)
+            return True
+    return False
+
+
 def largest_margin(result: SearchResult, x0: np.ndarray, check, deadline) -> bool:
     """The goal node's design and robot poses, together, moved from ``x0`` to where the least
     margin of the hand-force limits is largest with every other condition held (``phase_one``
     with the polishable residuals as its focus); kept (True) if that margin is larger than
     the result's, it meets every condition and ``check`` (the re-check) accepts it. A local
-    optimum, but one that the designs the search and the steps find for a node mostly share:
-    the 50 kg problem moved, turned or renamed gets 85.1-89.8 N, where the steps alone gave
-    99.4-113.9 N over seeds 0-2; the 100 kg one keeps two optima, 8.6 % apart (figures in
-    docs/engine.md)."""
+    optimum, and a start's misses within LM's tolerance are kept: the fallback where the
+    robot cannot follow the design's exact optimum (the 50 kg problem, moved and turned,
+    gets 84.9-85.1 N; figures in docs/engine.md)."""
     model = result.model
     comp = compiled(model)
     focus = np.array([r.polish for r in model.residuals], dtype=bool)

@@ -54,12 +54,16 @@ def _write(tmp_path, name: str, data: dict):
     return p
 
 
-# Lever examples whose node's designs the margin polish takes to one force (``api.
-# largest_margin``), within FORCE_SPREAD of each other: measured over seeds 0-2 and the moved,
-# turned, renamed and reordered 50 kg problem, 85.1-89.8 N (5.3 %); yawed 85.0-85.6 N;
-# pedestal 81.28 N. The 100 kg example keeps two local optima (228.0 and 247.5 N, by seed),
-# so there, as for the others, the forces are held to the goal's limit only.
-FORCE_INVARIANT = {"krang_lever_50kg", "krang_lever_50kg_yawed", "pedestal_arm_lever"}
+# Lever examples whose margin polish takes a node's designs to one force, within FORCE_SPREAD
+# of each other. The 100 kg and pedestal ones reach their design's exact optimum
+# (``api._exact_design_margin``): 100 kg 247.5 N at seeds 0-2, moved, turned 0.7 and moved
+# and turned 2.3 rad (228.0-247.5 N by seed before); pedestal 81.28 N at seeds 0-2, moved,
+# and moved and turned 2.3 rad. The 50 kg ones stop where Krang's reach holds them
+# (``api.largest_margin``): 50 kg 84.9 N, 85.1 N moved, turned and both; yawed 84.8-85.7 N.
+# Not held: the pedestal turned 0.7 rad, whose search reaches another node first (the block
+# turned a quarter about its base: its other edge under the plank), at 71.5 N.
+FORCE_INVARIANT = {"krang_lever_50kg", "krang_lever_50kg_yawed", "pedestal_arm_lever",
+                   "krang_lever_100kg"}
 FORCE_SPREAD = 0.08
 
 
@@ -82,6 +86,19 @@ def _same_answer(got, want, name: str):
     assert names(got.plan) == names(want.plan)
     if got.plan.get("mechanics"):
         _same_force(got, want, name)
+
+
+def test_the_100kg_design_reaches_one_optimum_at_every_seed(solved):
+    """The polish takes the design to its exact optimum (``exact_margin``: the largest margin
+    with every other condition met, not met within LM's tolerance), so seeds that find
+    different designs end at one: before, seeds 0, 1, 2 gave 228.0, 236.4 and 247.5 N, the
+    lower two missing a fulcrum-pressure condition's aim by up to 0.8 mm."""
+    a, b = solved("krang_lever_100kg", seed=0), solved("krang_lever_100kg", seed=1)
+    fa, fb = (o.plan["mechanics"]["stroke"]["peak_hand_force_N"] for o in (a, b))
+    assert fa == pytest.approx(fb, rel=1e-6)
+    la, lb = (o.plan["mechanics"]["lever"] for o in (a, b))
+    for k in ("load_arm_m", "effort_arm_m", "hand_offset_m"):
+        assert la[k] == pytest.approx(lb[k], abs=1e-4)
 
 
 def test_stairs_far_along_x_without_the_wall_solves(tmp_path):

@@ -136,20 +136,13 @@ def test_the_wall_is_a_lower_bound(run, tmp_path):
     assert flags == [True, True, True]
 
 
-# Lever examples whose margin polish ends at one optimum (``api.largest_margin``; see
-# tests/test_invariance.py): the 100 kg one has several local optima of the peak force (228.0,
-# 236.4, 247.5 N over seeds 0-2; 253.3 N with its load fitted), so there the recovered force
-# is held to the limit only.
-ONE_OPTIMUM = {"krang_lever_50kg"}
-
-
 @pytest.mark.parametrize("example,load_entry",
                          [(e, None) for e in CASES] + [("krang_lever_100kg", False)],
                          ids=list(CASES) + ["krang_lever_100kg-load_fitted"])
 def test_recovered_problem_solves_like_the_original(run, tmp_path, solved, example, load_entry):
     """The test that matters: the scene from the scan, with the original goal, gives the same
-    design — roles and actions — and (levers whose polish ends at one optimum) a peak hand force
-    within 10 % of the original's, at the same seed. The 100 kg lever twice: its load from a catalog entry and fitted."""
+    design — roles and actions — and (levers) a peak hand force within 10 % of the original's,
+    at the same seed. The 100 kg lever twice: its load from a catalog entry and fitted."""
     _, out, _ = recover(run, tmp_path, example, load_entry)
     want = solved(example, seed=0)
     got = solve_file(out, seed=0)
@@ -166,10 +159,7 @@ def test_recovered_problem_solves_like_the_original(run, tmp_path, solved, examp
         case = example + ("" if load_entry is not False else " (load fitted)")
         print(f"\n{case}: roles {got.plan['design']['roles']}, peak hand force original "
               f"{f_want:.1f} N, recovered {f_got:.1f} N ({100 * (f_got / f_want - 1):+.1f} %)")
-        if example in ONE_OPTIMUM:
-            assert abs(f_got - f_want) <= 0.10 * f_want, (f_got, f_want)
-        else:
-            assert f_got <= got.plan["mechanics"]["max_hand_force_N"]
+        assert abs(f_got - f_want) <= 0.10 * f_want, (f_got, f_want)
 
 
 # --- the shipped scans -------------------------------------------------------------------------

@@ -742,6 +742,11 @@ PHASE_ONE_HELD_SLACK = 1e-6
 MARGIN_ROUNDS = 40
 MARGIN_ITERS = 8
 MARGIN_MIN_GAIN = 5e-3
+# SLSQP's iterations for ``exact_margin`` at most (the 100 kg and pedestal examples' design
+# stages converge in 2-6 from the search's design).
+EXACT_MARGIN_ITERS = 100
+# Spread starts of the design's exact margin besides the search's design (``design_starts``).
+DESIGN_STARTS = 8
 
 
 def phase_one(comp: _Compiled, x0: np.ndarray, deadline: float | None = None,
@@ -849,6 +854,78 @@ def phase_one(comp: _Compiled, x0: np.ndarray, deadline: float | None = None,
         else:
             step /= 4
     return x if improved else None
+
+
+def design_starts(model: Model, count: int = DESIGN_STARTS) -> list[np.ndarray]:
+    """``count`` points spread over the variables' box (an unscrambled Sobol sequence after
+    its first point, the box's corner): the same for every seed, name and frame."""
+    d = len(model.vars)
+    u = qmc.Sobol(d, scramble=False).random_base2(math.ceil(math.log2(count + 1)))[1:count + 1]
+    lo = np.array([v.lo for v in model.vars])
+    hi = np.array([v.hi for v in model.vars])
+    return list(lo + u * (hi - lo))
+
+
+def exact_margin(model: Model, comp: _Compiled, x0: np.ndarray, focus: np.ndarray,
+                 deadline: float | None = None) -> np.ndarray | None:
+    """max t s.t. s_i(x) + t <= 0 for the ``focus`` inequalities, s_j(x) <= 0 for every other
+    one, s_k(x) = 0 for the equalities and the variables within their bounds, by one SLSQP
+    run from x0 over all of them (no trust region, no subset): the point, or None where
+    SLSQP fails or its point misses a condition by more than PHASE_ONE_HELD_SLACK. Meant for
+    a design stage's few variables (the 100 kg lever's 3; the whole goal model's robot
+    poses make it a problem for ``phase_one``'s rounds). Unlike ``phase_one``'s rounds, a
+    start that meets the other conditions only within LM's tolerance (feasible_E) does not
+    keep what that tolerance lends it: that is what made the 100 kg design's force depend
+    on the start (228.0-247.5 N by seed, the lower ones riding ~0.8 mm inside a
+    fulcrum-pressure condition's aim; held met, all 247.5 N)."""
+    if deadline is not None and time.monotonic() > deadline:
+        return None
+    n = comp.n
+    s, J, eq = comp.slack(x0)
+    if not np.all(np.isfinite(s)) or not np.all(np.isfinite(J)):
+        return None
+    moves = np.max(np.abs(J), axis=1) > 1e-10
+    limits, held, eqs = ~eq & moves & focus, ~eq & moves & ~focus, eq & moves
+    if not limits.any():
+        return None
+    cache: dict[bytes, tuple] = {}
+
+    def at(z):
+        k = z[:n].tobytes()
+        if k not in cache:
+            cache.clear()
+            cache[k] = comp.slack(z[:n])
+        return cache[k]
+
+    def rows(mask, t_coef):
+        c = int(mask.sum())
+        return {"type": "ineq",
+                "fun": lambda z: -at(z)[0][mask] + t_coef * z[n],
+                "jac": lambda z: np.hstack([-at(z)[1][mask], np.full((c, 1), t_coef)])}
+    cons = [rows(limits, -1.0)]
+    if held.any():
+        cons.append(rows(held, 0.0))
+    if eqs.any():
+        m_e = int(eqs.sum())
+        cons.append({"type": "eq", "fun": lambda z: at(z)[0][eqs],
+                     "jac": lambda z: np.hstack([at(z)[1][eqs], np.zeros((m_e, 1))])})
+    z0 = np.concatenate([x0, [float(np.min(-s[limits]))]])
+    bounds = [(v.lo, v.hi) for v in model.vars] + [(None, None)]
+    with np.errstate(all="ignore"):
+        try:
+            res = minimize(lambda z: -z[n], z0, method="SLSQP", constraints=cons,
+                           jac=lambda z: np.concatenate([np.zeros(n), [-1.0]]),
+                           bounds=bounds, options={"maxiter": EXACT_MARGIN_ITERS})
+        except (ValueError, np.linalg.LinAlgError):
+            return None
+    x = np.asarray(res.x[:n], float)
+    if not res.success or not np.all(np.isfinite(x)):
+        return None
+    s = comp.slack(x)[0]
+    if np.max(s[held], initial=0.0) > PHASE_ONE_HELD_SLACK or \
+            np.max(np.abs(s[eqs]), initial=0.0) > PHASE_ONE_HELD_SLACK:
+        return None
+    return x
 
 
 def worst_condition(model: Model, comp: _Compiled, x: np.ndarray) -> Worst | None:
