@@ -58,10 +58,16 @@ def test_lm_answer_does_not_depend_on_the_heap_layout():
         plan_search(load(EX50, seed=3))
     finally:
         S._lm = real
-    rng, keep = np.random.default_rng(1), []
+    # The first ten LM calls of each model size (the search makes 113 at this seed: 84 of 6
+    # variables, 1 of the whole goal model's 27), each 30 times under churn: every size's
+    # conditioning, in a quarter of the time all of them took 60 times (16 s against 61 s).
+    rng, keep, per_size = np.random.default_rng(1), [], {}
     for comp, x0 in caught:
+        per_size[comp.n] = per_size.get(comp.n, 0) + 1
+        if per_size[comp.n] > 10:
+            continue
         answers = set()
-        for _ in range(60):
+        for _ in range(30):
             keep.append(np.empty(int(rng.integers(1, 4000)), dtype=np.uint8))   # churn
             if len(keep) > 50:
                 keep.pop(int(rng.integers(0, 50)))
