@@ -26,7 +26,7 @@ from ..model.continuous import Model
 from ..physics.collision import penetrations
 from .ground import GroundAction, applicable, apply, constants, goal_literals, initial_state, \
     path_key, resolve, resolve_args
-from .solve import SolveResult, push_inside, solve_node
+from .solve import SolveResult, compiled, exact_margin, push_inside, snapped, solve_node
 
 log = logging.getLogger(__name__)
 
@@ -111,6 +111,24 @@ class _Node:
     model: Model
     x: np.ndarray | None
     path: tuple[GroundAction, ...]
+
+
+def with_optimum(design: Model, xs: list, deadline: float | None):
+    """The designs ``xs``, then, if the robot's poses failed for all of them, the design of
+    the largest hand-force margin from the first (``exact_margin``): a design that needs less
+    force needs less of the robot's joints too. Measured: the 100 kg example at seed 11 found
+    a design whose push needs 23.1 N·m of Krang's 20.7 N·m wrist; its optimum (247.5 N, from
+    the same node) Krang follows."""
+    yield from xs
+    comp = compiled(design)
+    focus = np.array([r.polish for r in design.residuals], dtype=bool)
+    if not focus.any():
+        return
+    x = exact_margin(design, comp, xs[0], focus, deadline)
+    if x is not None:
+        x, E = snapped(comp, x)
+        if E <= TOL.feasible_E and not any(np.array_equal(x, y) for y in xs):
+            yield x
 
 
 def extend(problem: Problem, model: Model, ga: GroundAction, defer_robot: bool = False
@@ -336,17 +354,18 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
                     result.reason = f"could not build the constraints of {ga}: {exc}"
                     return None, False
                 cset = frozenset(model.constraint_keys)
-                refused = 0
-                for x_d in [first.x] + first.alternatives:
+                refused = tried = 0
+                for x_d in with_optimum(design, [first.x] + first.alternatives, deadline):
                     # Each design moved inside its conditions where it can be: the re-check
                     # follows the stroke at every step, the design stage at a few.
                     warm = named(design, push_inside(design, x_d))
                     sol = run(model, warm, check_of(model), held, by_parts=True,
                               parts_only=True)
+                    tried += 1
                     if sol.feasible:
                         break
                     refused += sol.refusal is not None
-                if not sol.feasible and refused < 1 + len(first.alternatives):
+                if not sol.feasible and refused < tried:
                     # Some design's robot poses failed apart: design and poses together (a
                     # design the re-check refused is not what an LM run on the model fixes).
                     warm = named(design, first.x)

@@ -436,6 +436,9 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
                              (1 + REFUSED_RESTARTS_FACTOR) * (1 + restarts))
     if not found and ends and scored and not best.timed_out:
         found = _phase_one_runs(comp, ends, span, best, accept, tol, collect, deadline)
+    if not found and scored and not best.timed_out and comp.n <= SPREAD_MAX_VARS and \
+            best.E <= PHASE_ONE_MAX_E * tol.feasible_E:
+        found = _spread_runs(model, comp, span, best, accept, tol, collect, deadline)
     if found:
         best.feasible, (best.x, best.E) = True, found[0]
         best.alternatives = [x for x, _ in found[1:]]
@@ -464,6 +467,35 @@ def _phase_one_runs(comp, ends, span, best, accept, tol, collect: int = 1,
             best.timed_out = True
             break
         x = phase_one(comp, x0, deadline)
+        best.phase_one += 1
+        if x is None:
+            continue
+        x, E = snapped(comp, x)
+        if E < best.E:
+            best.x, best.E = x, E
+        if E <= tol.feasible_E and _offer(x, E, found, span, accept, best) and \
+                len(found) >= collect:
+            break
+    return found
+
+
+def _spread_runs(model, comp, span, best, accept, tol, collect: int = 1,
+                 deadline: float | None = None) -> list[tuple[np.ndarray, float]]:
+    """For a node of few variables whose LM runs ended near a design: the point of largest
+    least slack of all its inequalities (``exact_margin`` with every one in focus) from
+    ``design_starts``, the same for every seed; the designs it gives that ``accept`` does not
+    refuse, up to ``collect``. LM's runs can all end in a basin where the conditions cannot
+    all hold while another basin holds designs: the 100 kg example at seed 7 (of 0-19, three
+    ended "incomplete" so) had its design stage's 8 LM runs end at E = 1.1e-4, where the
+    largest least slack is still short of met; from 5 of the 8 spread starts it is met
+    (E ~ 1e-30)."""
+    found: list[tuple[np.ndarray, float]] = []
+    every = np.ones(len(model.residuals), dtype=bool)
+    for x0 in design_starts(model):
+        if deadline is not None and time.monotonic() > deadline:
+            best.timed_out = True
+            break
+        x = exact_margin(model, comp, x0, every, deadline)
         best.phase_one += 1
         if x is None:
             continue
@@ -720,6 +752,9 @@ PHASE_ONE_RUNS = 3
 # spared the 50 kg example ~8 % (runs from the robot's poses at E ~ 4e-3 that found
 # nothing), but the short-plank example then failed seeds 9, 11 and 19 of 0-19.
 PHASE_ONE_MAX_E = 100.0
+# Nodes of at most this many variables whose LM runs ended within PHASE_ONE_MAX_E of a design
+# also get ``_spread_runs`` (a lever's design stage has 3).
+SPREAD_MAX_VARS = 8
 # Where the rounds stop: every condition met with its own margin (t >= 0). Not deeper: the
 # least slack grows towards an edge of the design region that is not the robot's (measured:
 # driven to t = 0.017 the 100 kg design's hand offset went from 0.60 to 0.72 m, with 294 N
