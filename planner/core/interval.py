@@ -22,16 +22,37 @@ WIDEN = 2.0 ** -50
 TINY = 5e-324
 
 
+# _down and _up are most of a certificate's time: on arrays, in place, one temporary
+# (measured on the 400 kg example's proofs: 5.3 of 9.7 s in them under cProfile with three
+# temporaries and np.where). Numbers (0-d) take the plain form.
 def _down(x):
-    with np.errstate(invalid="ignore"):
-        x = x - np.abs(x) * WIDEN - TINY
-    return np.where(np.isnan(x), -np.inf, x)
+    t = np.abs(x)
+    if not isinstance(t, np.ndarray):
+        return _plain(x, -1.0)
+    t *= WIDEN
+    with np.errstate(invalid="ignore"):          # inf - inf: no claim (NaN, then -inf)
+        np.subtract(x, t, out=t)
+    t -= TINY
+    np.copyto(t, -np.inf, where=np.isnan(t))
+    return t
 
 
 def _up(x):
+    t = np.abs(x)
+    if not isinstance(t, np.ndarray):
+        return _plain(x, 1.0)
+    t *= WIDEN
     with np.errstate(invalid="ignore"):
-        x = x + np.abs(x) * WIDEN + TINY
-    return np.where(np.isnan(x), np.inf, x)
+        np.add(x, t, out=t)
+    t += TINY
+    np.copyto(t, np.inf, where=np.isnan(t))
+    return t
+
+
+def _plain(x, way: float):
+    with np.errstate(invalid="ignore"):
+        x = x + way * np.abs(x) * WIDEN + way * TINY
+    return np.where(np.isnan(x), way * np.inf, x)
 
 
 class Interval:
@@ -76,11 +97,13 @@ class Interval:
         o = Interval.of(o)
         with np.errstate(invalid="ignore"):
             a, b, c, d = self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi
-        # fmin/fmax skip a NaN (0 * inf, whose bound's product is 0): with all four NaN-free
-        # this is the plain min and max; a skipped product is included as 0 below.
-        lo = np.fmin(np.fmin(a, b), np.fmin(c, d))
-        hi = np.fmax(np.fmax(a, b), np.fmax(c, d))
-        if np.isnan(a).any() or np.isnan(b).any() or np.isnan(c).any() or np.isnan(d).any():
+        lo = np.minimum(np.minimum(a, b), np.minimum(c, d))
+        hi = np.maximum(np.maximum(a, b), np.maximum(c, d))
+        if np.isnan(lo).any():
+            # A NaN product (0 * inf, whose bound's product is 0; np.minimum passes it on):
+            # fmin/fmax skip it, and a skipped product is included as 0.
+            lo = np.fmin(np.fmin(a, b), np.fmin(c, d))
+            hi = np.fmax(np.fmax(a, b), np.fmax(c, d))
             nan = np.isnan(a) | np.isnan(b) | np.isnan(c) | np.isnan(d)
             lo = np.where(nan, np.fmin(lo, 0.0), lo)
             hi = np.where(nan, np.fmax(hi, 0.0), hi)

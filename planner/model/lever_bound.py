@@ -36,10 +36,9 @@ from ..physics.shared_geometry import tip_over_angle
 
 # Boxes examined before giving up (no certificate): a node that survives that many is near
 # feasible, where a proof would cost more than it is worth. The shipped proofs take up to
-# 13 271 (the 400 kg example's stroke ends); a failing one run to the limit costs ~0.9 s
-# (9 s of the prism example's solve): 5 000 lost the 400 kg proof.
+# 13 271 (the 400 kg example's stroke ends); 5 000 lost the 400 kg proof. The proofs are
+# asked for only once a search has ended without a design, so a solvable problem pays none.
 MAX_BOXES = 20000
-BATCH = 4096
 # Sample placements at which the planar expressions are compared with the model's residuals.
 CHECK_POINTS = 64
 
@@ -488,11 +487,10 @@ def _refute(s: Section, conditions, cases, claim: str, dims: str,
         lo, hi = lo[~dead], hi[~dead]
         if not len(lo):
             break
-        c = (lo + hi) / 2
-        point = conditions(*[c[:, i] for i in range(c.shape[1])])
-        if np.any(np.all([g.lo <= 0 for g, _ in point.values()], axis=0)):
+        at = _at_points(conditions, lo, hi)
+        if np.any(np.all([g[0] <= 0 for g in at.values()], axis=0)):
             return None       # a placement meets the conditions: nothing to refute
-        k = _split_axis(conditions, lo, hi)
+        k = _split_axis(at)
         rows = np.arange(len(lo))
         mid = (lo[rows, k] + hi[rows, k]) / 2
         lo2, hi1 = lo.copy(), hi.copy()
@@ -504,26 +502,39 @@ def _refute(s: Section, conditions, cases, claim: str, dims: str,
     return f"{claim} ({seen} boxes of {dims} refuted by: {why})"
 
 
-def _split_axis(conditions, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """For each box, the side to split: where the conditions change most across it (their
-    change over half the side at the box's centre, each relative to its own change over the
-    box), so that a box is cut where its enclosures are widest, not where it merely is
-    longest (near an upright lever the geometry turns fast with the contact and barely with
-    the hand: splitting the longest side instead took 20 000 boxes where this takes 100)."""
+def _at_points(conditions, lo: np.ndarray, hi: np.ndarray) -> dict[str, np.ndarray]:
+    """The conditions' lower bounds at each box's centre and at the centre moved to the box's
+    upper side along each axis in turn: ``{name: array (1 + n, boxes)}``, row 0 the centres.
+    One call on all the points stacked (the conditions are elementwise over boxes): a
+    call's cost is mostly numpy's per-operation overhead, not its rows, and one call per
+    point set made the centre and split points 5 of a lift-off round's 8 calls."""
     c = (lo + hi) / 2
     n = lo.shape[1]
-    base = conditions(*[c[:, i] for i in range(n)])
-    moved = []
+    pts = [c]
     for i in range(n):
         x = c.copy()
         x[:, i] = hi[:, i]
-        moved.append(conditions(*[x[:, j] for j in range(n)]))
-    smear = np.zeros_like(lo)
-    for name, (g, _) in base.items():
+        pts.append(x)
+    X = np.vstack(pts)
+    got = conditions(*[X[:, j] for j in range(n)])
+    return {name: np.broadcast_to(g.lo, (len(X),)).reshape(1 + n, len(lo))
+            for name, (g, _) in got.items()}
+
+
+def _split_axis(at: dict[str, np.ndarray]) -> np.ndarray:
+    """For each box, the side to split: where the conditions change most across it (their
+    change over half the side at the box's centre, from ``_at_points``, each relative to its
+    own change over the box), so that a box is cut where its enclosures are widest, not
+    where it merely is longest (near an upright lever the geometry turns fast with the
+    contact and barely with the hand: splitting the longest side instead took 20 000 boxes
+    where this takes 100)."""
+    smear = None
+    for g in at.values():
         with np.errstate(invalid="ignore"):          # -inf - -inf: a condition standing aside
-            dg = np.stack([np.abs(m[name][0].lo - g.lo) for m in moved], axis=1)
+            dg = np.abs(g[1:] - g[0]).T
         dg = np.where(np.isfinite(dg), dg, 1e300)
-        smear += dg / np.maximum(dg.max(axis=1, keepdims=True), 1e-300)
+        part = dg / np.maximum(dg.max(axis=1, keepdims=True), 1e-300)
+        smear = part if smear is None else smear + part
     return np.argmax(smear, axis=1)
 
 

@@ -470,9 +470,8 @@ def _certify_late(unproven, stats, deadline) -> bool:
     the node turns the failure into a proof, for the node and for every node the cache
     skipped because it contains it. Run only when the search has exhausted its choices
     without a design (the proofs decide between exit 10 and 12; a solved plan, a node budget
-    spent, report none): measured on
-    krang_lever_100kg, 14 certificates took ~1 s of a ~7 s solve that found a design. False
-    if the deadline passed first."""
+    spent, report none), so a problem with a design pays for none. False if the deadline
+    passed first."""
     for failure, att, model, uses in unproven:
         if deadline is not None and time.monotonic() > deadline:
             return False
