@@ -60,8 +60,9 @@ def _write(tmp_path, name: str, data: dict):
 # and turned 2.3 rad (228.0-247.5 N by seed before); pedestal 81.28 N at seeds 0-2, moved,
 # and moved and turned 2.3 rad. The 50 kg ones stop where Krang's reach holds them
 # (``api.largest_margin``): 50 kg 84.9 N, 85.1 N moved, turned and both; yawed 84.8-85.7 N.
-# Not held: the pedestal turned 0.7 rad, whose search reaches another node first (the block
-# turned a quarter about its base: its other edge under the plank), at 71.5 N.
+# The pedestal turned 0.7 rad once reached another node first (the block's other edge under
+# the plank, 71.5 N, at 9aa800e); at 16e94dd it takes the same path, at 81.28 N turned 0.3,
+# 0.7 and 1.2 rad.
 FORCE_INVARIANT = {"krang_lever_50kg", "krang_lever_50kg_yawed", "pedestal_arm_lever",
                    "krang_lever_100kg"}
 FORCE_SPREAD = 0.08
@@ -146,8 +147,9 @@ def _square_to(plan: dict, u: np.ndarray) -> float:
     return worst
 
 
-@pytest.mark.parametrize("name", ["bridge_gap", "krang_lever_50kg", "stairs_two_step_window",
-                                  "ramp_platform", "ramp_raised_window"])
+@pytest.mark.parametrize("name", ["bridge_gap", "krang_lever_50kg", "pedestal_arm_lever",
+                                  "stairs_two_step_window", "ramp_platform",
+                                  "ramp_raised_window"])
 def test_turned_scene_gives_the_same_design(tmp_path, solved, name):
     """Turned 0.7 rad. The bridge's level plank lies square to the turned docks: a resting
     object's quarter turns count from its support's yaw (``Model.square_yaw``), not the
