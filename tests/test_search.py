@@ -8,6 +8,7 @@ from conftest import EXAMPLES
 from planner.api import load, solve, solve_file
 from planner.inputs.problem import Status
 from planner.search.ground import applicable, initial_state
+from planner.search.solve import few_var_runs
 
 EX50 = EXAMPLES / "krang_lever_50kg.yaml"
 
@@ -213,3 +214,13 @@ def test_phase_one_keeps_the_equalities_while_it_raises_the_least_slack():
     assert np.min(-s1[~eq]) > np.min(-s0[~eq])
     assert np.max(np.abs(s1[eq])) <= max(np.max(np.abs(s0[eq])), 1e-3)
     assert np.sum(comp.r(x1) ** 2) < np.sum(comp.r(x0) ** 2)
+
+
+def test_more_restarts_mean_more_runs_on_small_nodes():
+    """A node of few variables gets 2 + 2n LM runs up to the default 12 restarts and more in
+    proportion past them: a problem's ``solver: {restarts: 96}`` once left every lever
+    design stage (n = 3) at the default's 8 runs."""
+    assert few_var_runs(3, 12) == 8
+    assert few_var_runs(3, 2) == 8          # solve_node caps it at 1 + restarts as well
+    assert few_var_runs(3, 96) == 64
+    assert few_var_runs(27, 24) == 112

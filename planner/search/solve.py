@@ -22,6 +22,7 @@ from scipy.stats import qmc
 
 from ..core.lm import levenberg_marquardt
 from ..core.tolerances import TOL, Tolerances
+from ..inputs.problem import SolverSettings
 from ..model.continuous import Model, Residual
 
 
@@ -406,9 +407,9 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
         order = [0] + [i + 1 for i in order]
     span = np.array([max(v.hi - v.lo, 1e-12) for v in model.vars])
     # A node of few variables has its box covered by the scored candidates: LM from the best
-    # few distinct ones decides it as well as from many (2 + 2n runs; all of them for the
-    # unscored baseline).
-    budget = 1 + restarts if not scored else min(1 + restarts, 2 + 2 * comp.n)
+    # few distinct ones decides it as well as from many (2 + 2n runs at the default restarts;
+    # all of them for the unscored baseline).
+    budget = 1 + restarts if not scored else min(1 + restarts, few_var_runs(comp.n, restarts))
     used: list[np.ndarray] = []
     found: list[tuple[np.ndarray, float]] = []
     ends: list[tuple[float, np.ndarray]] = []       # every LM run's (E, end point)
@@ -477,6 +478,16 @@ def _phase_one_runs(comp, ends, span, best, accept, tol, collect: int = 1,
                 len(found) >= collect:
             break
     return found
+
+
+def few_var_runs(n: int, restarts: int) -> int:
+    """At most this many LM runs for a scored node of ``n`` variables: 2 + 2n up to the
+    default restarts, in proportion past them (``solver: {restarts: 96}`` gives 8x), so that
+    asking for more restarts asks for more everywhere. Measured before it scaled: a random
+    lever problem searched with 96 restarts made the same 236 LM runs as with 12 (every
+    design stage held at 2 + 2n), so the completeness benchmark's "8x the restarts" reruns
+    were the default search again."""
+    return math.ceil((2 + 2 * n) * max(1.0, restarts / SolverSettings().restarts))
 
 
 def _spread_runs(model, comp, span, best, accept, tol, collect: int = 1,
