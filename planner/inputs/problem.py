@@ -163,6 +163,7 @@ def load_problem(path: Path | str, templates: Mapping[str, Any],
     objects = _objects(r, folder)
     goal = _goal(r, domain, robot, {o.name for o in objects},
                  {o.name for o in objects if o.fixed})
+    objects = _with_classes(objects, _goal_frame(domain, goal, objects))
     expect = None
     if r.has("expect"):
         expect = Status(r.str("expect", choices=[s.value for s in Status]))
@@ -261,15 +262,54 @@ def _objects(r: Reader, folder: Path) -> list[SceneObject]:
         out.append(SceneObject(name, shape, tuple(size), float(mass), fixed, body, source,
                                fields.get("file"), fields.get("friction"), R, p, lift,
                                slot, line=o.marks.line(o.path)))
-    return _with_classes(out)
+    return out
 
 
-def _with_classes(objs: list[SceneObject]) -> list[SceneObject]:
-    """The objects in a canonical order, each with its class: names and the file's order are
-    labels, so neither may change a design. The search meets objects in this order, and its
-    restarts' seeds name them by their place in it (``Problem.tokens``), so a renamed or
-    reordered problem is searched exactly as written. Objects that tie on everything but
-    their names are identical, and which of them comes first does not matter."""
+def _goal_frame(domain: Domain, goal: dict, objects: list[SceneObject]
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """The goal's own frame (origin, rotation about z): the first of the goal's anchors the
+    domain lists — an object it names (the lever's load: its position and its x axis's yaw),
+    a reach (its point and facing) or a span (from its first object towards the second) —
+    else the world's. Poses seen from it are the same however the whole scene is moved or
+    turned, and for an anchor square to the world they order as the world's do."""
+    by_name = {o.name: o for o in objects}
+    for k, spec in domain.goal_keys.items():
+        if k not in goal:
+            continue
+        if spec.kind == "object" and by_name[goal[k]].p_WO is not None:
+            o = by_name[goal[k]]
+            R = o.R_WO
+            j = 0 if abs(R[2, 0]) < 1 - 1e-9 else 1          # a horizontal body axis
+            return np.asarray(o.p_WO, float), _Rz(float(np.arctan2(R[1, j], R[0, j])))
+        if spec.kind == "reach":
+            at = goal[k]["at"]
+            return (np.array([at["x"], at.get("y", 0.0), 0.0]),
+                    _Rz(float(goal[k].get("facing", 0.0))))
+        if spec.kind == "span":
+            a, b = (np.asarray(by_name[goal[k][e]].p_WO, float) for e in ("from", "to"))
+            return a, _Rz(float(np.arctan2(b[1] - a[1], b[0] - a[0])))
+    return np.zeros(3), np.eye(3)
+
+
+def _Rz(yaw: float) -> np.ndarray:
+    if yaw == 0.0:
+        return np.eye(3)
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _with_classes(objs: list[SceneObject], frame: tuple[np.ndarray, np.ndarray]
+                  ) -> list[SceneObject]:
+    """The objects in a canonical order, each with its class: names, the file's order and
+    where the whole scene stands are not the problem, so none may change a design. The
+    search meets objects in this order, and its restarts' seeds name them by their place in
+    it (``Problem.tokens``), so a renamed, reordered, moved or turned problem is searched as
+    written: within a class by pose seen from the goal's frame (``_goal_frame``; before,
+    the world's: the 100 kg example moved and turned 2.3 rad took the other cinder block as
+    its fulcrum). Objects that tie on everything but their names are identical, and which
+    of them comes first does not matter."""
+    origin, R_G = frame
+
     def r9(v) -> tuple:
         return () if v is None else tuple(float(x) for x in np.round(np.ravel(v), 9))
 
@@ -279,7 +319,9 @@ def _with_classes(objs: list[SceneObject]) -> list[SceneObject]:
 
     def where(o: SceneObject) -> tuple:
         s = o.slot
-        return (r9(o.p_WO), r9(o.R_WO), r9(o.lift_O),
+        p = None if o.p_WO is None else R_G.T @ (np.asarray(o.p_WO, float) - origin)
+        R = None if o.R_WO is None else R_G.T @ o.R_WO
+        return (r9(p), r9(R), r9(o.lift_O),
                 () if s is None else (s.axis, s.sign, round(s.depth_m, 9)))
 
     objs = sorted(objs, key=lambda o: (kind(o), where(o), o.name))
