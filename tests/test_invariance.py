@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from conftest import EXAMPLES
-from planner.api import solve_file
+from planner.api import load, solve_file
 from planner.checks.verify import verify_plan
 from planner.core.geometry import quat_to_R
 
@@ -265,6 +265,21 @@ def test_renamed_and_reordered_objects_give_the_same_plan(tmp_path, solved, name
         got = solve_file(_write(tmp_path, name, variant), seed=0)
         assert got.status.value == want.status.value == "solved"
         assert _named_back(got.plan, prefix) == _named_back(want.plan, prefix)
+
+
+@pytest.mark.parametrize("name", ["krang_lever_100kg", "krang_lever_50kg_yawed",
+                                  "stairs_six_box", "bridge_gap"])
+@pytest.mark.parametrize("shift", [(20.0, -30.0, 2.3), (0.0, 0.0, 0.7), (-12.5, 41.0, -1.9)])
+def test_objects_are_met_in_one_order_however_the_scene_stands(tmp_path, name, shift):
+    """Same-class objects are ordered by their poses seen from the goal's frame (the load,
+    the reach, the span), so a moved or turned scene is searched in the untransformed one's
+    order (before, the world's: the 100 kg example turned 2.3 rad took the other cinder
+    block as its fulcrum)."""
+    data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
+    want = [o.name for o in load(_write(tmp_path, name, data), 0).objects]
+    dx, dy, yaw = shift
+    got = [o.name for o in load(_write(tmp_path, name, moved(data, dx, dy, yaw=yaw)), 0).objects]
+    assert got == want
 
 
 @pytest.mark.parametrize("rpy, want", [
