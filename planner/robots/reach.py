@@ -75,9 +75,31 @@ def _extreme(chain: Chain, sign: float, force: float = 0.0, start=None):
     clear = ca.vertcat(*[c[2] - r for link, c, r in spheres(chain, base, z[0], q)
                          if not link.touches_ground])
     height = sign * height
-    f = ca.Function("lowest", [z], [height, ca.gradient(height, z), balance,
-                                    ca.gradient(balance, z), clear, ca.jacobian(clear, z)])
-    ev = lambda x, k: np.array(f(x)[k]).squeeze()            # noqa: E731
+    # Dense outputs: a buffer holds each output's nonzeros only.
+    f = ca.Function("lowest", [z], [ca.densify(e) for e in (
+        height, ca.gradient(height, z), balance, ca.gradient(balance, z), clear,
+        ca.jacobian(clear, z))])
+    # SLSQP asks for the objective, the constraints and their derivatives apart, at the same
+    # x: one evaluation serves all six, through ``Function.buffer()`` into numpy arrays (as
+    # ``search.solve._Compiled``; the DM conversions of plain calls were most of the time).
+    arg = np.zeros(z.numel())
+    outs = [np.zeros(f.size_out(i)[0] * f.size_out(i)[1]) for i in range(f.n_out())]
+    buf, run = f.buffer()
+    buf.set_arg(0, memoryview(arg))
+    for i, o in enumerate(outs):
+        buf.set_res(i, memoryview(o))
+    shapes = [f.size_out(i) for i in range(f.n_out())]
+    last: list = [None, buf]        # the buffer lives as long as ev is called
+
+    def ev(x, k):
+        key = np.asarray(x, float).tobytes()
+        if last[0] != key:
+            arg[:] = x
+            run()
+            last[0] = key
+        o = outs[k]
+        # A copy: SLSQP may keep what it was given while the buffer moves on.
+        return (o.reshape(shapes[k][::-1]).T if o.size > 1 else o).squeeze().copy()
     bounds = [(-ml, ml)] + [(chain.joints[i].lower, chain.joints[i].upper) for i in free]
     cons = [{"type": "ineq", "fun": lambda x: np.atleast_1d(ev(x, 4)),
              "jac": lambda x: np.atleast_2d(ev(x, 5))}]
