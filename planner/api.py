@@ -24,7 +24,7 @@ from .output.plan import build_plan, partial_plan
 from .search.algorithm import VARIANTS, SearchResult, plan_search
 from .search.ground import check_static_args, path_key
 from .search.solve import (Refusal, SolveResult, compiled, design_starts, exact_margin,
-                           phase_one, snapped, solve_held, solve_node)
+                           phase_one, polish_focus, snapped, solve_held, solve_node)
 
 log = logging.getLogger(__name__)
 
@@ -145,7 +145,7 @@ def _exact_design_margin(problem: Problem, result: SearchResult, accept, deadlin
     names = [v.name for v in result.model.vars]
     now = dict(zip(names, result.x))
     comp = compiled(design)
-    focus = np.array([r.polish for r in design.residuals], dtype=bool)
+    focus = polish_focus(design)
     span = np.array([max(v.hi - v.lo, 1e-12) for v in design.vars])
     found: list[tuple[float, np.ndarray]] = []
     for x0 in [np.array([now[v.name] for v in design.vars])] + design_starts(design):
@@ -183,7 +183,7 @@ def largest_margin(result: SearchResult, x0: np.ndarray, check, deadline) -> boo
     gets 84.9-85.1 N; figures in docs/engine.md)."""
     model = result.model
     comp = compiled(model)
-    focus = np.array([r.polish for r in model.residuals], dtype=bool)
+    focus = polish_focus(model)
     trail: list[np.ndarray] = []
     phase_one(comp, x0, deadline, focus=focus, trail=trail)
     result.stats.solves += 1

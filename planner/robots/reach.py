@@ -14,6 +14,7 @@ import numpy as np
 from scipy.optimize import minimize
 from scipy.stats import qmc
 
+from ..core.buffers import bound
 from .kinematics import centre_of_mass, hand_point, spheres
 from .model import Chain
 
@@ -80,15 +81,12 @@ def _extreme(chain: Chain, sign: float, force: float = 0.0, start=None):
         height, ca.gradient(height, z), balance, ca.gradient(balance, z), clear,
         ca.jacobian(clear, z))])
     # SLSQP asks for the objective, the constraints and their derivatives apart, at the same
-    # x: one evaluation serves all six, through ``Function.buffer()`` into numpy arrays (as
-    # ``search.solve._Compiled``; the DM conversions of plain calls were most of the time).
+    # x: one evaluation serves all six, in place (the DM conversions of plain calls were
+    # most of the time).
     arg = np.zeros(z.numel())
-    outs = [np.zeros(f.size_out(i)[0] * f.size_out(i)[1]) for i in range(f.n_out())]
-    buf, run = f.buffer()
-    buf.set_arg(0, memoryview(arg))
-    for i, o in enumerate(outs):
-        buf.set_res(i, memoryview(o))
     shapes = [f.size_out(i) for i in range(f.n_out())]
+    outs = [np.zeros(r * c) for r, c in shapes]
+    buf, run = bound(f, (arg,), outs)
     last: list = [None, buf]        # the buffer lives as long as ev is called
 
     def ev(x, k):

@@ -26,7 +26,8 @@ from ..model.continuous import Model
 from ..physics.collision import penetrations
 from .ground import GroundAction, applicable, apply, constants, goal_literals, initial_state, \
     path_key, resolve, resolve_args
-from .solve import SolveResult, compiled, exact_margin, push_inside, snapped, solve_node
+from .solve import SolveResult, compiled, exact_margin, polish_focus, push_inside, snapped, \
+    solve_node
 
 log = logging.getLogger(__name__)
 
@@ -121,7 +122,7 @@ def with_optimum(design: Model, xs: list, deadline: float | None):
     the same node) Krang follows."""
     yield from xs
     comp = compiled(design)
-    focus = np.array([r.polish for r in design.residuals], dtype=bool)
+    focus = polish_focus(design)
     if not focus.any():
         return
     x = exact_margin(design, comp, xs[0], focus, deadline)

@@ -20,6 +20,7 @@ import numpy as np
 from scipy.optimize import least_squares, linprog, minimize
 from scipy.stats import qmc
 
+from ..core.buffers import bound
 from ..core.lm import levenberg_marquardt
 from ..core.tolerances import TOL, Tolerances
 from ..inputs.problem import SolverSettings
@@ -113,18 +114,6 @@ BATCH_ROWS = 512                # candidates evaluated at once, between looks at
 MIN_START_SEPARATION = 0.05
 
 
-def _bound(f: ca.Function, args, results):
-    """``f.buffer()`` with its inputs and outputs bound to these numpy arrays: (buffer, run);
-    each run reads the arguments' current values and writes the results in place. The buffer
-    must be kept alive as long as run is called."""
-    buf, run = f.buffer()
-    for i, a in enumerate(args):
-        buf.set_arg(i, memoryview(a))
-    for i, a in enumerate(results):
-        buf.set_res(i, memoryview(a))
-    return buf, run
-
-
 class _Compiled:
     """r(x) and J(x) from one CasADi Function call, cached per x (scipy asks for them apart).
     Evaluated through ``Function.buffer()`` into preallocated numpy arrays, which avoids the
@@ -152,7 +141,7 @@ class _Compiled:
         self._pbuf = np.zeros(p.numel())
         self._rbuf = np.zeros(self.m)
         self._Jbuf = np.zeros(self.m * self.n)          # column-major, as CasADi stores it
-        self._buf, self._run = _bound(self.f, (self._xbuf, self._pbuf),
+        self._buf, self._run = bound(self.f, (self._xbuf, self._pbuf),
                                       (self._rbuf, self._Jbuf))
         self._x = None
         self.calls = 0
@@ -208,7 +197,7 @@ class _Compiled:
             # Through a buffer, as ``_eval`` (measured: the DM conversions of a plain call
             # were half of a 50 kg margin polish's 2.1 s).
             self._sl = (np.zeros(self.n), np.zeros(self.m), np.zeros(self.m * self.n))
-            self._sl_run = _bound(self._slack_f, (self._sl[0], self._pbuf), self._sl[1:])
+            self._sl_run = bound(self._slack_f, (self._sl[0], self._pbuf), self._sl[1:])
         xb, sb, Jb = self._sl
         xb[:] = x
         self._sl_run[1]()
@@ -456,28 +445,14 @@ def _phase_one_runs(comp, ends, span, best, accept, tol, collect: int = 1,
                     deadline: float | None = None) -> list[tuple[np.ndarray, float]]:
     """``phase_one`` from the best distinct LM end points: the distinct designs it gives that
     ``accept`` does not refuse, up to ``collect``, as ``solve_node``'s ``found``."""
-    found: list[tuple[np.ndarray, float]] = []
     starts: list[np.ndarray] = []
     for E, x in sorted(ends, key=lambda e: e[0]):
         if len(starts) >= PHASE_ONE_RUNS or not E <= PHASE_ONE_MAX_E * tol.feasible_E:
             break
         if not any(np.max(np.abs(x - y) / span) < MIN_START_SEPARATION for y in starts):
             starts.append(x)
-    for x0 in starts:
-        if deadline is not None and time.monotonic() > deadline:
-            best.timed_out = True
-            break
-        x = phase_one(comp, x0, deadline)
-        best.phase_one += 1
-        if x is None:
-            continue
-        x, E = snapped(comp, x)
-        if E < best.E:
-            best.x, best.E = x, E
-        if E <= tol.feasible_E and _offer(x, E, found, span, accept, best) and \
-                len(found) >= collect:
-            break
-    return found
+    return _local_runs(starts, lambda x0: phase_one(comp, x0, deadline), comp, span, best,
+                       accept, tol, collect, deadline)
 
 
 def few_var_runs(n: int, restarts: int) -> int:
@@ -500,13 +475,23 @@ def _spread_runs(model, comp, span, best, accept, tol, collect: int = 1,
     ended "incomplete" so) had its design stage's 8 LM runs end at E = 1.1e-4, where the
     largest least slack is still short of met; from 5 of the 8 spread starts it is met
     (E ~ 1e-30)."""
-    found: list[tuple[np.ndarray, float]] = []
     every = np.ones(len(model.residuals), dtype=bool)
-    for x0 in design_starts(model):
+    return _local_runs(design_starts(model),
+                       lambda x0: exact_margin(model, comp, x0, every, deadline), comp, span,
+                       best, accept, tol, collect, deadline)
+
+
+def _local_runs(starts, local, comp, span, best, accept, tol, collect: int,
+                deadline: float | None) -> list[tuple[np.ndarray, float]]:
+    """``local`` (a constrained solve: a point or None) from each of ``starts`` until
+    ``collect`` distinct designs that ``accept`` does not refuse are found; each run counts
+    in ``best.phase_one`` and the best point is kept in ``best``."""
+    found: list[tuple[np.ndarray, float]] = []
+    for x0 in starts:
         if deadline is not None and time.monotonic() > deadline:
             best.timed_out = True
             break
-        x = exact_margin(model, comp, x0, every, deadline)
+        x = local(x0)
         best.phase_one += 1
         if x is None:
             continue
@@ -900,6 +885,12 @@ def phase_one(comp: _Compiled, x0: np.ndarray, deadline: float | None = None,
         else:
             step /= 4
     return x if improved else None
+
+
+def polish_focus(model: Model) -> np.ndarray:
+    """The residuals the margin polish maximises the least slack of (the hand-force limits):
+    a mask over ``model.residuals``."""
+    return np.array([r.polish for r in model.residuals], dtype=bool)
 
 
 def design_starts(model: Model, count: int = DESIGN_STARTS) -> list[np.ndarray]:
