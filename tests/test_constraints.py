@@ -1,4 +1,6 @@
 """Templates as CasADi residuals: zero on a configuration that meets them, not otherwise."""
+from types import SimpleNamespace
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -7,6 +9,7 @@ from conftest import EXAMPLES
 from planner.api import load
 from planner.model.constraints import TEMPLATES, Feature
 from planner.model.continuous import Model
+from planner.search import solve as solve_module
 from planner.search.solve import BATCH_ROWS, compiled
 
 
@@ -73,16 +76,21 @@ def test_clear_of_keeps_corners_outside_another_hull(problem):
     assert np.abs(r(_on_floor(m, 1.8, 0))).max() > 0.0       # corners inside the load
 
 
-def test_candidates_are_scored_only_until_the_deadline(problem):
-    """A solve's candidate scoring looks at the deadline between batches: past it, the rest
-    score inf (not evaluated), the evaluated ones exactly as without a deadline."""
+def test_candidates_are_scored_only_until_the_deadline(problem, monkeypatch):
+    """A solve's candidate scoring looks at the deadline before each batch: the batches
+    begun before it score exactly as without a deadline, the rest inf (not evaluated), and
+    past it none is evaluated. (A clock of the test's own: the deadline passes after the
+    first look, whatever the machine's speed.)"""
     m = Model(problem)
     m.place_on_ground("block1", "-z")
     TEMPLATES["clear_of"].build(m, {"a": "block1", "b": "load", "min": 0.0}, "c")
     comp = compiled(m)
     X = np.random.default_rng(0).uniform(-1.0, 1.0, (2 * BATCH_ROWS + 3, len(m.vars)))
     full = comp.batch_E(X)
-    cut = comp.batch_E(X, deadline=0.0)
+    looks = iter([0.0] + [2.0] * 10)
+    monkeypatch.setattr(solve_module, "time", SimpleNamespace(monotonic=lambda: next(looks)))
+    cut = comp.batch_E(X, deadline=1.0)
     assert np.isfinite(full).all()
     assert np.array_equal(cut[:BATCH_ROWS], full[:BATCH_ROWS])
     assert np.isinf(cut[BATCH_ROWS:]).all()
+    assert np.isinf(comp.batch_E(X, deadline=1.0)).all()

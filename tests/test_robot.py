@@ -3,6 +3,7 @@ and infeasibility from reach or torque is named."""
 import copy
 import json
 import re
+import time
 
 import casadi as ca
 import numpy as np
@@ -10,9 +11,11 @@ import pytest
 
 from conftest import EXAMPLES, ROOT
 from planner.checks.verify import verify_plan
+from planner.core import budget
 from planner.physics.collision import penetrations
 from planner.robots import load_robot
 from planner.robots.kinematics import hand_point, hand_jacobian
+from planner.robots.reach import highest_hand
 
 KRANG = ROOT / "planner" / "robots" / "krang.yaml"
 
@@ -152,3 +155,16 @@ def test_balance_puts_the_mass_ahead_when_pushing_down_ahead(plan100):
     F = plan100["mechanics"]["hand_force_N"]
     assert a * h > 0
     assert chain.mass_kg * 9.81 * a == pytest.approx(F * h, rel=1e-3, abs=0.5)
+
+
+def test_hand_height_tables_stop_at_the_search_deadline():
+    """The reach tables are built inside a node's constraints, where no deadline argument
+    reaches: inside a budget scope whose deadline has passed they raise Timeout and cache
+    nothing, so the next build (no budget) is whole and the same as one never stopped."""
+    chain = copy.deepcopy(load_robot(KRANG).chain)     # a chain of its own: nothing cached
+    with budget.until(time.monotonic() - 1.0):
+        with pytest.raises(budget.Timeout):
+            highest_hand(chain)
+    forces, heights = highest_hand(chain)
+    again = highest_hand(copy.deepcopy(load_robot(KRANG).chain))
+    assert np.array_equal(heights, again[1]) and np.isfinite(heights).all()

@@ -14,6 +14,7 @@ import numpy as np
 from scipy.optimize import minimize
 from scipy.stats import qmc
 
+from ..core import budget
 from ..core.buffers import bound
 from .kinematics import centre_of_mass, hand_point, spheres
 from .model import Chain
@@ -115,6 +116,7 @@ def _extreme(chain: Chain, sign: float, force: float = 0.0, start=None):
     best, where = np.inf, None
     for z0 in ([start] if start is not None else
                [np.concatenate([[0.0], z]) for z in starts]):
+        budget.check()      # a table is cached only once whole
         res = minimize(lambda x: float(ev(x, 0)), z0,
                        jac=lambda x: np.atleast_1d(ev(x, 1)), method="SLSQP", bounds=bounds,
                        constraints=cons)

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core import budget
 from ..core.tolerances import TOL
 from ..inputs.problem import Problem, Status
 from ..model.constraints import TEMPLATES
@@ -392,7 +393,7 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
         if progress:
             progress(stats, key)
         if sol.timed_out and not sol.feasible:
-            raise _Timeout
+            raise budget.Timeout
         if not sol.feasible:
             proof = None if sol.refusal else sol.certificate
             failure = _Failure(cset, proof)
@@ -413,7 +414,7 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
 
     def budget_left() -> bool:
         if deadline is not None and time.monotonic() > deadline:
-            raise _Timeout
+            raise budget.Timeout
         if stats.nodes_expanded >= problem.solver.max_nodes:
             result.status = Status.INCOMPLETE
             result.reason = f"node budget of {problem.solver.max_nodes} spent"
@@ -422,11 +423,12 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
 
     root = _Node(initial_state(problem), Model(problem), None, ())
     try:
-        if opt.eager:
-            _eager(root, attempt, budget_left, stats, problem, opt)
-        else:
-            _lazy(root, attempt, budget_left, stats, problem, opt)
-    except _Timeout:
+        with budget.until(deadline):    # also for the steps no deadline argument reaches
+            if opt.eager:
+                _eager(root, attempt, budget_left, stats, problem, opt)
+            else:
+                _lazy(root, attempt, budget_left, stats, problem, opt)
+    except budget.Timeout:
         result.status, result.reason = Status.TIMEOUT, "the time budget ran out"
     if result.status is Status.INFEASIBLE and not _certify_late(unproven, stats, deadline):
         # Exhausted, but out of time before every failed node was offered to its proofs.
@@ -450,10 +452,6 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
                              f"certificate: their {runs} LM runs found no design, which "
                              f"proves nothing")
     return result
-
-
-class _Timeout(Exception):
-    pass
 
 
 @dataclass

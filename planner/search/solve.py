@@ -206,10 +206,11 @@ class _Compiled:
     def batch_E(self, X: np.ndarray, deadline: float | None = None) -> np.ndarray:
         """E (sum of squared residuals) at each row of X (k, n); inf where not finite, and
         for the rows not reached by the ``deadline`` (evaluated BATCH_ROWS at a time: 4096
-        candidates of a robot's model took ~1 s, which ``--timeout`` overran)."""
+        candidates of a robot's model took ~1 s, which ``--timeout`` overran; none at all
+        past it: a first batch always evaluated cost the weak-arm example 0.25 s past it)."""
         E = np.full(len(X), np.inf)
         for i in range(0, len(X), BATCH_ROWS):
-            if deadline is not None and i and time.monotonic() > deadline:
+            if deadline is not None and time.monotonic() > deadline:
                 break
             chunk = X[i:i + BATCH_ROWS]
             k = len(chunk)
