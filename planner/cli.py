@@ -168,14 +168,14 @@ def solve_cmd(ctx, problem, output, seed, timeout, png, glb):
 
 
 def _summary(plan: dict) -> str:
+    from .output.plan import force_line
     st = plan["stats"]
     head = (f"{plan['problem']['name']}: {plan['status']} in {st['time_s']:.3f} s "
             f"({st['nodes_expanded']} nodes, {st['solves']} solves, {st['restarts']} restarts)")
     if plan["status"] == "solved" and plan.get("mechanics"):
         m = plan["mechanics"]
         roles = ", ".join(f"{k} = {v}" for k, v in plan["design"]["roles"].items())
-        out = (f"{head}\n  {roles}\n  hand force {m['hand_force_N']:.1f} N of "
-               f"{m['max_hand_force_N']:.0f} N (margin {100 * m['force_margin']:.0f} %)")
+        out = f"{head}\n  {roles}\n  {force_line(m)}"
         t = (plan.get("verification") or {}).get("tolerance")
         if t and t["worst_peak_hand_force_N"] is not None:
             box = t["box"]

@@ -48,3 +48,16 @@ def test_install_adds_only_the_package():
     tool = conf["tool"]["setuptools"]
     assert "py-modules" not in tool
     assert all(p == "planner" or p.startswith("planner.") for p in tool["packages"])
+
+
+def test_the_summary_holds_the_limit_against_the_strokes_peak(solved):
+    """The line a user reads after ``smplan solve``: the lift-off force, and the stroke's
+    peak (the 50 kg design's rises past twice its lift-off force) with the margin the limit
+    leaves it."""
+    from planner.cli import _summary
+    m = solved("krang_lever_50kg").plan["mechanics"]
+    line = _summary(solved("krang_lever_50kg").plan).splitlines()[-1]
+    peak, fmax = m["stroke"]["peak_hand_force_N"], m["max_hand_force_N"]
+    assert peak > 1.5 * m["hand_force_N"]
+    assert line == (f"  hand force {m['hand_force_N']:.1f} N at lift-off, peak {peak:.1f} N "
+                    f"of {fmax:.0f} N (margin {100 * (fmax - peak) / fmax:.0f} %)")

@@ -13,6 +13,7 @@ from ..core.geometry import climb_frame
 from ..physics.simulate import planned_force
 from ..robots import robot_config
 from ..robots.kinematics import frames
+from .plan import force_line
 
 ROLE_COLORS = {"load": "#c0504d", "fulcrum": "#9bbb59", "lever": "#d9a441"}
 
@@ -102,8 +103,7 @@ def _caption(plan: dict) -> str:
     rb = plan.get("robot") or {}
     line = f"{plan['problem']['name']} — {plan['status']} — {roles}"
     if m:
-        line += (f"\nhand force {m['hand_force_N']:.0f} N of {m['max_hand_force_N']:.0f} N "
-                 f"(margin {100 * m['force_margin']:.0f} %), lever IMA "
+        line += (f"\n{force_line(m)}, lever IMA "
                  f"{m['lever']['ideal_mechanical_advantage']:.2f}")
     st = plan.get("structure") or {}
     if st.get("kind") == "stairs":
