@@ -356,22 +356,32 @@ def plan_search(problem: Problem, deadline: float | None = None, progress=None,
                     result.reason = f"could not build the constraints of {ga}: {exc}"
                     return None, False
                 cset = frozenset(model.constraint_keys)
-                refused = tried = 0
+                joint = None
                 for x_d in with_optimum(design, [first.x] + first.alternatives, deadline):
                     # Each design moved inside its conditions where it can be: the re-check
                     # follows the stroke at every step, the design stage at a few.
                     warm = named(design, push_inside(design, x_d))
                     sol = run(model, warm, check_of(model), held, by_parts=True,
                               parts_only=True)
-                    tried += 1
                     if sol.feasible:
                         break
-                    refused += sol.refusal is not None
-                if not sol.feasible and refused < tried:
-                    # Some design's robot poses failed apart: design and poses together (a
-                    # design the re-check refused is not what an LM run on the model fixes).
-                    warm = named(design, first.x)
-                    sol = run(model, warm, check_of(model), held, by_parts=True)
+                    if joint is None and sol.refusal is None:
+                        # The robot's poses failed apart (not a design the re-check refused,
+                        # which an LM run on the model does not fix): design and poses
+                        # together, once, before the other designs. The design stage chose
+                        # them blind to where the robot can reach along the stroke, the
+                        # usual failure: on the 50 kg and yawed examples every design failed
+                        # so, and only the joint solve, which moves the design, found the
+                        # robot a way (the other designs' parts were 27 % of those solves).
+                        # Where it fails the other designs go on: the last, of the largest
+                        # margin, needs the least torque.
+                        joint = run(model, named(design, first.x), check_of(model), held,
+                                    by_parts=True)
+                        if joint.feasible:
+                            sol = joint
+                            break
+                if not sol.feasible and joint is not None:
+                    sol = joint
             else:
                 sol = first
         staged = opt.staged and model.stage_split and model.stage_split[0] > held \
