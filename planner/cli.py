@@ -34,6 +34,27 @@ class BadInput(click.ClickException):
         return self.message
 
 
+class _Output(click.Path):
+    """A file the command writes: its folder must exist and take files, checked when the
+    command line is read, before any work (``solve -o missing/plan.json`` searched for its
+    whole time and then ended in an internal error, the plan lost)."""
+
+    def __init__(self):
+        super().__init__(dir_okay=False)
+
+    def convert(self, value, param, ctx):
+        value = super().convert(value, param, ctx)
+        folder = Path(os.path.abspath(value)).parent
+        if not folder.is_dir():
+            raise BadInput(f"{value}: {param.opts[-1]}: no folder {folder} to write it in")
+        if not os.access(folder, os.W_OK):
+            raise BadInput(f"{value}: {param.opts[-1]}: folder {folder} is not writable")
+        return value
+
+
+OUTPUT = _Output()
+
+
 def _guard(fn):
     """Bad input -> one line and exit 31; anything unexpected -> exit 35, never a traceback
     unless --verbose."""
@@ -137,12 +158,12 @@ def _run(ctx, problem_path: str, seed, timeout):
 
 @main.command("solve")
 @click.argument("problem", type=click.Path(dir_okay=False))
-@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write the plan here.")
+@click.option("-o", "--output", type=OUTPUT, help="Write the plan here.")
 @click.option("--seed", type=click.IntRange(min=0), help="Override the problem's seed.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True),
               help="Wall-clock budget for the whole run (s).")
-@click.option("--png", type=click.Path(dir_okay=False), help="Also draw the design here.")
-@click.option("--glb", type=click.Path(dir_okay=False),
+@click.option("--png", type=OUTPUT, help="Also draw the design here.")
+@click.option("--glb", type=OUTPUT,
               help="Also write the design's scene here as glTF binary.")
 @_verbosity
 @click.pass_context
@@ -279,10 +300,10 @@ def check_cmd(ctx, plan):
 
 @main.command("show")
 @click.argument("plan", type=click.Path(dir_okay=False))
-@click.option("--png", type=click.Path(dir_okay=False), help="Write the picture here.")
-@click.option("--forces", type=click.Path(dir_okay=False),
+@click.option("--png", type=OUTPUT, help="Write the picture here.")
+@click.option("--forces", type=OUTPUT,
               help="Write the executor steps' forces against the robot's limits here.")
-@click.option("--glb", type=click.Path(dir_okay=False),
+@click.option("--glb", type=OUTPUT,
               help="Write the scene (objects, robot links) here as glTF binary.")
 @_guard
 def show_cmd(plan, png, forces, glb):
@@ -323,7 +344,7 @@ def _write_glb(plan: dict, out: str) -> Path:
 @click.argument("plan", type=click.Path(dir_okay=False))
 @click.option("--port", type=click.IntRange(0, 65535), default=8765, show_default=True,
               help="Serve on this port of 127.0.0.1 (0: any free port).")
-@click.option("--html", type=click.Path(dir_okay=False),
+@click.option("--html", type=OUTPUT,
               help="Write the viewer as one self-contained file here instead of serving it.")
 @_guard
 def view_cmd(plan, port, html):
@@ -362,10 +383,10 @@ def _run_place(kind: str, run: dict) -> str:
 
 @main.command("simulate")
 @click.argument("plan", type=click.Path(dir_okay=False))
-@click.option("--frames", type=click.Path(dir_okay=False),
+@click.option("--frames", type=OUTPUT,
               help="Write side views of the planned push (a PNG strip) here.")
 @click.option("--no-bisect", is_flag=True, help="Skip the search for the threshold force.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False),
+@click.option("-o", "--output", type=OUTPUT,
               help="Also write the report as JSON here.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True),
               help="Wall-clock budget in seconds; past it, exit 23 and no report.")
@@ -454,12 +475,12 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output, timeout):
 
 @main.command("bench")
 @click.argument("suite", required=False, type=click.Path(exists=False))
-@click.option("-o", "--output", type=click.Path(dir_okay=False), default="results.jsonl",
+@click.option("-o", "--output", type=OUTPUT, default="results.jsonl",
               show_default=True, help="JSONL results; a rerun skips the jobs it holds.")
 @click.option("-j", "--jobs", "n_jobs", type=click.IntRange(min=1), default=os.cpu_count() or 1,
               show_default="the number of cores", help="Local worker processes.")
 @click.option("--scheduler", metavar="ADDR", help="Run on this Dask distributed scheduler.")
-@click.option("--csv", "csv_path", type=click.Path(dir_okay=False),
+@click.option("--csv", "csv_path", type=OUTPUT,
               help="CSV of all records (default: the output with .csv).")
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False),
               help="Folder for the PNG plots (default: OUTPUT_plots).")
@@ -546,7 +567,7 @@ class _Bar:
 
 @main.command("scene")
 @click.argument("scans", nargs=-1, required=True, type=click.Path(dir_okay=False))
-@click.option("-o", "--output", type=click.Path(dir_okay=False),
+@click.option("-o", "--output", type=OUTPUT,
               help="Write the problem file here (default: stdout).")
 @click.option("--domain", type=click.Choice(["lever", "stairs", "ramp", "bridge"]),
               default="lever", show_default=True, help="The problem's domain.")
@@ -567,7 +588,7 @@ class _Bar:
 @click.option("--robot", help="The problem's robot (a built-in name or a path).")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="Seed of the RANSAC and mesh sampling, and of the problem.")
-@click.option("--png", type=click.Path(dir_okay=False),
+@click.option("--png", type=OUTPUT,
               help="Also draw the points with the fitted objects here.")
 @_verbosity
 @click.pass_context

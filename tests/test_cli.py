@@ -61,3 +61,20 @@ def test_the_summary_holds_the_limit_against_the_strokes_peak(solved):
     assert peak > 1.5 * m["hand_force_N"]
     assert line == (f"  hand force {m['hand_force_N']:.1f} N at lift-off, peak {peak:.1f} N "
                     f"of {fmax:.0f} N (margin {100 * (fmax - peak) / fmax:.0f} %)")
+
+
+def test_an_output_in_a_missing_folder_is_bad_input_before_any_work(run, tmp_path):
+    """``-o`` (and every option naming a file to write) into a folder that does not exist:
+    exit 31 with the path and the option, before the search (it used to search for its
+    whole time and end in an internal error, the plan lost)."""
+    missing = tmp_path / "no_such_folder"
+    for args in (["solve", EXAMPLES / "krang_lever_400kg_no_design.yaml", "-o",
+                  missing / "plan.json"],
+                 ["solve", EXAMPLES / "krang_lever_400kg_no_design.yaml", "--png",
+                  missing / "p.png"],
+                 ["bench", ROOT / "benchmarks" / "suites" / "scaling.yaml", "-o",
+                  missing / "results.jsonl"]):
+        res = run(*args)
+        assert res.exit_code == 31, res.stderr
+        assert f"no folder {missing}" in res.stderr and "Traceback" not in res.stderr
+        assert res.stderr.count("\n") == 1 and not missing.exists()
