@@ -30,6 +30,8 @@ ODD = [None, True, "", "x", [], {}, [1, 2], {"a": 1}, 0, -1, 0.0, -0.0, 1e-300, 
 
 
 def _paths(v, prefix=()):
+    """Every key path into a YAML value (tests/test_fuzz.py walks them the same way; not
+    imported from there: a test module imports pytest's and hypothesis' machinery)."""
     yield prefix
     if isinstance(v, dict):
         for k, x in v.items():
