@@ -22,37 +22,29 @@ WIDEN = 2.0 ** -50
 TINY = 5e-324
 
 
-# _down and _up are most of a certificate's time: on arrays, in place, one temporary
-# (measured on the 400 kg example's proofs: 5.3 of 9.7 s in them under cProfile with three
-# temporaries and np.where). Numbers (0-d) take the plain form.
 def _down(x):
-    t = np.abs(x)
-    if not isinstance(t, np.ndarray):
-        return _plain(x, -1.0)
-    t *= WIDEN
-    with np.errstate(invalid="ignore"):          # inf - inf: no claim (NaN, then -inf)
-        np.subtract(x, t, out=t)
-    t -= TINY
-    np.copyto(t, -np.inf, where=np.isnan(t))
-    return t
+    return _widened(x, -1.0)
 
 
 def _up(x):
+    return _widened(x, 1.0)
+
+
+def _widened(x, way: float):
+    """x moved outward by a relative WIDEN and an absolute TINY, down (way -1) or up (+1);
+    NaN (inf - inf: no claim) becomes -inf or +inf. Most of a certificate's time is here: on
+    arrays in place, one temporary (measured on the 400 kg example's proofs: 5.3 of 9.7 s
+    under cProfile with three temporaries and np.where); numbers (0-d) the plain way."""
     t = np.abs(x)
-    if not isinstance(t, np.ndarray):
-        return _plain(x, 1.0)
-    t *= WIDEN
     with np.errstate(invalid="ignore"):
+        if not isinstance(t, np.ndarray):
+            x = x + way * t * WIDEN + way * TINY
+            return np.where(np.isnan(x), way * np.inf, x)
+        t *= way * WIDEN
         np.add(x, t, out=t)
-    t += TINY
-    np.copyto(t, np.inf, where=np.isnan(t))
+    t += way * TINY
+    np.copyto(t, way * np.inf, where=np.isnan(t))
     return t
-
-
-def _plain(x, way: float):
-    with np.errstate(invalid="ignore"):
-        x = x + way * np.abs(x) * WIDEN + way * TINY
-    return np.where(np.isnan(x), way * np.inf, x)
 
 
 class Interval:
