@@ -2,13 +2,18 @@
 import copy
 import json
 
+import casadi as ca
+import numpy as np
 import pytest
 
+import planner.api as api
 from conftest import EXAMPLES
 from planner.api import load, solve, solve_file
 from planner.inputs.problem import Status
-from planner.search.ground import applicable, initial_state
-from planner.search.solve import few_var_runs
+from planner.model.continuous import Model
+from planner.search.algorithm import extend
+from planner.search.ground import applicable, apply, constants, initial_state
+from planner.search.solve import compiled, few_var_runs
 
 EX50 = EXAMPLES / "krang_lever_50kg.yaml"
 
@@ -44,7 +49,6 @@ def test_same_problem_and_seed_give_the_same_json():
 def test_lm_answer_does_not_depend_on_the_heap_layout():
     """scipy's MINPACK returns last-bit-different answers as the heap changes (the cause of an
     intermittent determinism failure); the snapped answer must not."""
-    import numpy as np
 
     import planner.search.solve as S
     from planner.search.algorithm import plan_search
@@ -158,7 +162,6 @@ def _wedge_model():
 
 
 def test_phase_one_reaches_a_point_meeting_every_condition():
-    import numpy as np
 
     from planner.search.solve import compiled, phase_one
     comp = compiled(_wedge_model())
@@ -182,6 +185,73 @@ def test_100kg_example_solves_on_the_seeds_that_found_no_design(seed):
     assert o.plan["verification"]["ok"]
 
 
+def test_no_design_offered_to_the_recheck_stops_pushing_before_a_contact_switch(monkeypatch):
+    """The pedestal example at seed 0 offered the re-check 8 designs in a row that met every
+    design condition and were refused "push needed until the load goes on by itself": the
+    hand force fell a few newtons below zero just before a contact switch (the slot's ceiling
+    taking over, the lever coming down on the block's face) and jumped back after it, between
+    the stroke's fixed samples. With the condition just before each switch, none is."""
+    checked, refused = [], []
+    analyse = api.analyse
+
+    def recorded(plan, first_failure=False):
+        a = analyse(plan, first_failure)
+        checked.append(a)
+        refused.extend(c["name"] for c in a.verification["checks"] if not c["ok"])
+        return a
+    monkeypatch.setattr(api, "analyse", recorded)
+    o = solve(load(EXAMPLES / "pedestal_arm_lever.yaml", 0))
+    assert o.status is Status.SOLVED
+    assert checked
+    assert not [n for n in refused if "push needed until the load goes on by itself" in n]
+
+
+PUSHED_UP_TO = "push needed just before {}, where it is needed after"
+
+
+def _values(model, x):
+    return dict(zip((r.what for r in model.residuals),
+                    np.array(compiled(model).values(np.asarray(x, float))).ravel()))
+
+
+def test_the_push_just_before_the_ceiling_takes_over_is_the_rechecks(solved):
+    """The condition's force before the jump is the stroke's own there: the re-check's last
+    two steps on the front edge, carried on to the switch's tilt, give it within 2 %."""
+    out = solved("krang_lever_100kg", 0)
+    m, x = out.search.model, out.search.x
+    pre = _values(m, x)[PUSHED_UP_TO.format("the slot's ceiling takes over")]
+    tilt = float(ca.Function("t", [m.x], [m.reports["stroke_switch"]["tilt_rad"]])(x))
+    st = out.plan["mechanics"]["stroke"]
+    steps = np.array(st["samples"])
+    (t0, F0), (t1, F1) = steps[steps[:, 0] < st["ceiling_contact_from_tilt_rad"]][-2:]
+    assert t1 <= tilt <= st["ceiling_contact_from_tilt_rad"]
+    assert pre == pytest.approx(F1 + (F1 - F0) * (tilt - t1) / (t1 - t0), rel=0.02)
+
+
+def test_a_lever_losing_the_load_at_the_tip_over_is_no_switch_onto_the_fulcrum():
+    """Near the 100 kg example's design are designs whose lever has no contact about the
+    block's edge at the tip-over: they read as coming down on its face between the last two
+    samples, at an interpolated tilt that is no switch's (there the push about the edge is a
+    few newtons below zero and on the face ~250 N). The condition before the switch holds
+    only where its tilt is located (it cost 3 seeds of 18 there)."""
+    prob = load(EXAMPLES / "krang_lever_100kg.yaml", 0)
+    consts = constants(prob)
+    m, s = Model(prob), initial_state(prob)
+    labels = ["place_fulcrum(f=block1, base=+y)",
+              "place_lever(l=plank_short, f=block1, base=+y, edge=+x-y, tip=+x, bottom=+z)",
+              "push(l=plank_short, bottom=+z, tip=+x, f=block1, edge=+x-y)"]
+    for k, label in enumerate(labels):
+        g = next(g for g in applicable(prob, s) if str(g) == label)
+        m, s = extend(prob, m, g, defer_robot=k == 2), apply(s, g, consts)
+    assert [v.name for v in m.vars] == [
+        "plank_short.contact", "plank_short.bite", "plank_short.hand_offset"]
+    v = _values(m, [0.3464, 0.0561, 0.539])
+    face = "the lever comes down on the fulcrum's face"
+    assert v[f"hand force where {face}"] > 200            # read as on the face
+    assert v[PUSHED_UP_TO.format(face)] == 300.0           # the force limit: no condition
+    assert v[PUSHED_UP_TO.format("the slot's ceiling takes over")] < 300.0
+
+
 def test_short_plank_example_solves_where_no_staged_design_was_reachable():
     """Seed 1 exited 12: the design stage's designs put the hand ~0.33 m up, where Krang
     cannot push, and the joint solve of design and poses, started from random poses, found
@@ -196,7 +266,6 @@ def test_phase_one_keeps_the_equalities_while_it_raises_the_least_slack():
     """With an equality among the conditions, from a point on it: the least slack rises and
     the equality stays met (SLSQP holds it; a round that left it further off would not
     count)."""
-    import numpy as np
 
     from planner.search.solve import compiled, phase_one
     m = _wedge_model()

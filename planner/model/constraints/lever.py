@@ -310,17 +310,20 @@ def stroke_contact(g: dict, theta_in: dict, slot, half, force_ceiling=0.0, force
     """CasADi: ``_touch`` about the fulcrum edge, or, where the lever would come down on the
     fulcrum's face before it touches the load (``_switch``, with the face's corners
     ``g["V"]`` and the lever's bottom normal ``g["n_b"]``), about that face's far edge from
-    the pose in which it lies on the face (``stroke.samples``; with ``force_pivot`` (1)
-    wherever the face is reached at all). Returns the lever's motion from rest (M, t:
-    X -> M X + t), the pivot point it turns about, the contact point and normal, how far from
-    any contact (<= 0 when there is one), 1 where the contact is on the ceiling, the
-    ceiling's turn less the front edge's (``_touch``), and the turn at which the lever comes
-    down on the face less the turn about the edge to the contact (it changes sign there)."""
+    the pose in which it lies on the face (``stroke.samples``; with ``force_pivot`` 1
+    wherever the face is reached at all, with -1 never: about the edge). Returns the lever's
+    motion from rest (M, t: X -> M X + t), the pivot point it turns about, the contact point
+    and normal, how far from any contact (<= 0 when there is one), 1 where the contact is on
+    the ceiling, the ceiling's turn less the front edge's (``_touch``), the turn at which the
+    lever comes down on the face less the turn about the edge to the contact (it changes sign
+    there; -1 where there is no contact about the edge), and 1 where that difference is known
+    (there is a contact about the edge)."""
     C, e_C = g["C"], g["e_C"]
     R1, point, normal, reach, ceiling, gap, phi1 = _touch(g, theta_in, slot, half,
                                                          force_ceiling)
     if not g.get("V"):
-        return R1, C - R1 @ C, C, point, normal, reach, ceiling, gap, ca.SX(_NO_TURN)
+        return R1, C - R1 @ C, C, point, normal, reach, ceiling, gap, ca.SX(_NO_TURN), \
+            ca.SX(1.0)
     phi_s, C2 = _switch(e_C, C, g["n_b"], g["V"])
     R_s = _rot_sx(e_C, phi_s)
     on = lambda X: C + R_s @ (X - C)                                # noqa: E731
@@ -330,14 +333,15 @@ def stroke_contact(g: dict, theta_in: dict, slot, half, force_ceiling=0.0, force
                                                              force_ceiling)
     # The lever lies on the face first where its contact about the edge is farther than
     # the face, or where it has none (it turns on until it lies there).
-    sw = ca.logic_and(ca.logic_or(ca.logic_or(phi1 > phi_s, reach > 0), force_pivot),
-                      phi_s < _NO_TURN)
+    sw = ca.logic_and(ca.logic_and(ca.logic_or(ca.logic_or(phi1 > phi_s, reach > 0),
+                                               force_pivot > 0), phi_s < _NO_TURN),
+                      ca.logic_not(force_pivot < 0))
     pick = lambda a, b: ca.if_else(sw, a, b)                        # noqa: E731
     return (pick(R2 @ R_s, R1), pick(C2 + R2 @ (C - R_s @ C - C2), C - R1 @ C), pick(C2, C),
             pick(point2, point), pick(normal2, normal), pick(reach2, reach),
             pick(ceiling2, ceiling), pick(gap2, gap),
             # (no contact about the edge: the lever lies on the face, past the change)
-            ca.if_else(reach <= 0, phi_s - phi1, -1.0))
+            ca.if_else(reach <= 0, phi_s - phi1, -1.0), reach <= 0)
 
 
 def _touch(g: dict, theta_in: dict, slot, half, force_ceiling=0.0):
@@ -348,7 +352,8 @@ def _touch(g: dict, theta_in: dict, slot, half, force_ceiling=0.0):
     contact line C, e_C oriented so that a positive turn lifts the tip, the top normal n, the
     lift point A0, the tip face's normal and centre, its top corners), ``theta_in`` the
     load's state at the tilt (the lift point A, the ceiling's normal ``up``, the load's pose
-    R1, p1). With ``force_ceiling`` (1) the contact is the ceiling's, whichever is smaller.
+    R1, p1). With ``force_ceiling`` 1 the contact is the ceiling's, whichever is smaller;
+    with -1 the front edge's (the state just before the ceiling takes over).
     Returns (rotation, contact point, contact normal, how far from any contact: <= 0 when
     there is one, 1 where the contact is on the ceiling, the ceiling's turn less the front
     edge's: it changes sign where the ceiling takes over, and the turn)."""
@@ -358,7 +363,7 @@ def _touch(g: dict, theta_in: dict, slot, half, force_ceiling=0.0):
     phi_e, miss_e = _turn_to(e_C, n, A - C, ca.dot(n, g["A0"] - C))
     R_e = _rot_sx(e_C, phi_e)
     bite = ca.dot(R_e @ g["tip_n"], A - (C + R_e @ (g["tip_c"] - C)))
-    ok_e = ca.logic_and(ca.logic_and(miss_e <= 0, bite <= 1e-9), ca.logic_not(force_ceiling))
+    ok_e = ca.logic_and(ca.logic_and(miss_e <= 0, bite <= 1e-9), ca.logic_not(force_ceiling > 0))
     cands = [(ca.if_else(ok_e, phi_e, _NO_TURN), A, R_e @ n, miss_e)]
     phi_c_least = ca.SX(_NO_TURN)
     if slot is not None:
@@ -370,7 +375,8 @@ def _touch(g: dict, theta_in: dict, slot, half, force_ceiling=0.0):
             # Forced to the ceiling at an interpolated switch, the corner's depth is the one
             # just at the switch, not yet a condition.
             inside = ca.logic_and(depth >= 0, depth <= slot.depth_m)
-            ok_c = ca.logic_and(miss_c <= 0, ca.logic_or(inside, force_ceiling))
+            ok_c = ca.logic_and(ca.logic_and(miss_c <= 0, ca.logic_or(inside, force_ceiling > 0)),
+                                ca.logic_not(force_ceiling < 0))
             cands.append((ca.if_else(ok_c, phi_c, _NO_TURN), Y, up, miss_c))
             phi_c_least = ca.fmin(phi_c_least, ca.if_else(miss_c <= 0, phi_c, _NO_TURN))
     phi, point, normal, miss = cands[0]
@@ -397,7 +403,7 @@ def _touch(g: dict, theta_in: dict, slot, half, force_ceiling=0.0):
 # The per-sample conditions of ``stroke_statics``, in order (names for the residuals).
 _SAMPLE_ROWS = ("reach", "corners", "walls", "tau_push", "tau_hand", "hand_force",
                 "friction", "cop", "ground", "hand_point", "ceiling", "switch_gap",
-                "pivot_gap")
+                "pivot_gap", "pivot_gap_known")
 
 
 def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges, n_switch):
@@ -423,7 +429,7 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges
     g = dict(ins, tip_top=[ins["X1"], ins["X2"]],
              V=[ins["V"][:, j] for j in range(n_switch)])
     half = load.body.extents_m / 2
-    R, t, C, A, n_c, reach, ceiling, gap, pivot_gap = stroke_contact(
+    R, t, C, A, n_c, reach, ceiling, gap, pivot_gap, gap_known = stroke_contact(
         g, ins, slot, half, ins["force_ceiling"], ins["force_pivot"])
     moved = lambda X: R @ X + t                                 # noqa: E731
     corners = [moved(ins["R_L"] @ ca.DM(v) + ins["p_L"]) for v in Lb.mesh.convex_hull.vertices]
@@ -451,7 +457,7 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges
     outs = [reach, heights, walls, s["tau_push"], s["tau_hand"], F,
             when(s["R_t"] - mu_f * s["R_n"], -fmax),
             ca.vertcat(*[when(cop[i], 1.0) for i in range(n_edges)]),
-            when(horiz + mu_g * Fg[2], -fmax), H_k, ceiling, gap, pivot_gap]
+            when(horiz + mu_g * Fg[2], -fmax), H_k, ceiling, gap, pivot_gap, gap_known]
     names = list(ins)
     return ca.Function("stroke_sample", [ins[k] for k in names], outs, names,
                        list(_SAMPLE_ROWS)), names
@@ -580,12 +586,14 @@ class StrokeStatics(Template):
         H_end, F_end, done, prev = None, None, None, None
         o = sample(state_at(0.0))
         thetas, gaps, pivot_gaps = [0.0], [o["switch_gap"]], [o["pivot_gap"]]
+        known = [o["pivot_gap_known"]]
         for step in range(every, STEPS + 1, every):
             theta = theta_star * step / STEPS
             o = sample(state_at(theta))
             thetas.append(theta)
             gaps.append(o["switch_gap"])
             pivot_gaps.append(o["pivot_gap"])
+            known.append(o["pivot_gap_known"])
             conditions(o, f"at {np.degrees(theta):.1f}° of tilt")
             F = o["hand_force"]
             H_k = o["hand_point"]
@@ -600,25 +608,45 @@ class StrokeStatics(Template):
                                    ca.fmax(F, 0.0))
                 done = ca.logic_or(done, F <= 0)
             prev = (H_k, F)
-        def crossing(gaps):
+
+        def crossing(gaps, known=None):
             """The tilt where ``gaps`` first turns from positive to not (interpolated
-            between the samples that bracket it), and whether it does."""
-            at, found = ca.SX(theta_star), ca.SX(0.0)
+            between the samples that bracket it), whether it does, and whether the gap after
+            it is ``known`` (a number, not a mark): only then is the tilt where it turns."""
+            at, found, located = ca.SX(theta_star), ca.SX(0.0), ca.SX(0.0)
             for a in range(len(gaps) - 1):
                 g0, g1 = gaps[a], gaps[a + 1]
                 hit = ca.logic_and(ca.logic_and(g0 > 0, g1 <= 0), ca.logic_not(found))
                 t = g0 / ca.fmax(g0 - g1, 1e-12)
                 at = ca.if_else(hit, thetas[a] + t * (thetas[a + 1] - thetas[a]), at)
                 found = ca.logic_or(found, hit)
-            return at, found
+                located = ca.if_else(hit, 1.0 if known is None else known[a + 1], located)
+            return at, found, located
+
+        def pushed_up_to(found, before, after, where):
+            """Along one contact the hand force falls, and jumps where the next takes over:
+            just before a jump it is at its least. A push needed after the jump is needed up
+            to it (else the load runs ahead of the hand and stops where it is needed again,
+            which the re-check refuses: "push needed until the load goes on by itself").
+            Measured on the pedestal example: 8 designs in a row refused so, their force a
+            few newtons below zero only just before a jump; samples at fixed tilts miss
+            that. Only where the jump's tilt is ``found`` between two samples where it is
+            known (past a tip-over where the lever loses the load about the edge, the
+            interpolated tilt is no switch's: measured, a condition there cost the 100 kg
+            example 3 seeds of 18)."""
+            add(force(f"push needed just before {where}, where it is needed after",
+                      ca.if_else(found, ca.fmax(before["hand_force"], -after["hand_force"]),
+                                 fmax), ">=", 0.0))
 
         # Where the lever comes down on the fulcrum's face its pivot moves to the face's far
         # edge, nearer the hand: the hand force jumps (measured: 60 -> 265 N between two
         # re-check steps of a 60 kg load on a cinder block lying flat), and falls after. The
         # conditions hold right after it too, as at the ceiling's switch below.
-        theta_p, found_p = crossing(pivot_gaps)
+        theta_p, found_p, located_p = crossing(pivot_gaps, known)
         o_p = sample(state_at(theta_p), force_pivot=found_p)
         conditions(o_p, "where the lever comes down on the fulcrum's face")
+        pushed_up_to(located_p, sample(state_at(theta_p), force_pivot=-found_p), o_p,
+                     "the lever comes down on the fulcrum's face")
         switches = [(found_p, o_p)]
         if slot is not None:
             # Where the slot's ceiling takes over from its front edge the contact jumps, and
@@ -628,11 +656,13 @@ class StrokeStatics(Template):
             # cross (interpolated between the samples that bracket it), on the ceiling. That
             # tilt moves smoothly with the design, and no step of the re-check after it has
             # the ceiling's contact with larger forces (they fall after the jump).
-            theta_s, found = crossing(gaps)
+            theta_s, found, _ = crossing(gaps)
             model.reports["stroke_switch"] = {"tilt_rad": theta_s, "found": found,
                                               "gaps": ca.vertcat(*gaps)}
             o = sample(state_at(theta_s), force_ceiling=found)
             conditions(o, "where the slot's ceiling takes over")
+            pushed_up_to(found, sample(state_at(theta_s), force_ceiling=-found), o,
+                         "the slot's ceiling takes over")
             switches.append((found, o))
         # The robot must push through the jumps too (``reachable_along_stroke``; where the
         # lever does not come down on the fulcrum's face, the pose where its push ends again).
