@@ -1,6 +1,7 @@
 """Algorithm 1 with pruning: determinism, class pruning, the cache, completeness."""
 import copy
 import json
+import re
 
 import casadi as ca
 import numpy as np
@@ -212,6 +213,26 @@ PUSHED_UP_TO = "push needed just before {}, where it is needed after"
 def _values(model, x):
     return dict(zip((r.what for r in model.residuals),
                     np.array(compiled(model).values(np.asarray(x, float))).ravel()))
+
+
+@pytest.mark.parametrize("name", ["krang_lever_50kg", "krang_lever_100kg"])
+def test_the_stroke_samples_are_the_rechecks_steps(solved, name):
+    """Each of the design stage's stroke samples is a step of the re-check's stroke, and the
+    hand force the node's condition holds there is the re-check's at that step (the
+    conditions are written once per lever, fulcrum and load and called for every node that
+    shares them, ``constraints.lever._Recorded``: these are this node's)."""
+    out = solved(name, 0)
+    v = _values(out.search.model, out.search.x)
+    steps = np.array(out.plan["mechanics"]["stroke"]["samples"])
+    compared = 0
+    for what, F in v.items():
+        at = re.fullmatch(r"hand force at ([0-9.]+)° of tilt", what)
+        if at:
+            k = np.argmin(np.abs(steps[:, 0] - np.radians(float(at.group(1)))))
+            assert abs(steps[k, 0] - np.radians(float(at.group(1)))) < 1e-3
+            assert F == pytest.approx(steps[k, 1], rel=1e-6, abs=1e-6)
+            compared += 1
+    assert compared == 8
 
 
 def test_the_push_just_before_the_ceiling_takes_over_is_the_rechecks(solved):

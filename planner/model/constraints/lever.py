@@ -8,6 +8,9 @@ no sliding on the ground).
 """
 from __future__ import annotations
 
+import dataclasses
+from types import SimpleNamespace
+
 import casadi as ca
 import numpy as np
 
@@ -464,6 +467,39 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges
 
 
 _SAMPLE_FUNCTIONS: dict[tuple, tuple] = {}
+_STROKE_FUNCTIONS: dict[tuple, "_Recorded"] = {}
+
+
+class _Recorded:
+    """A template's conditions written once, on stand-in symbols for a node's ``design`` (a
+    dict of SX or DM), as one Function of them whose common subexpressions are merged
+    (``ca.cse``), then called for every node that shares them. Written per node, each of the
+    stroke's samples recomputed what depends on the design alone (the lever at rest, the turn
+    at which it comes down on the fulcrum's face): the 100 kg push node's residuals took
+    19 264 instructions, 9 635 merged. ``write(design, rec)`` appends Residuals (their
+    constraint label left empty) to ``rec.residuals`` and named expressions to
+    ``rec.extras``."""
+
+    def __init__(self, design: dict, write):
+        self.names = sorted(design)
+        stand = {k: ca.SX.sym(k, *design[k].shape) for k in self.names}
+        rec = SimpleNamespace(residuals=[], extras={})
+        write(stand, rec)
+        self.residuals, self.extra_names = rec.residuals, list(rec.extras)
+        outs = [ca.vertcat(*[ca.SX(r.value) for r in rec.residuals])] + \
+            [ca.SX(rec.extras[k]) for k in self.extra_names]
+        cuts = np.cumsum([0] + [o.numel() for o in outs]).tolist()
+        merged = ca.vertsplit(ca.cse(ca.vertcat(*[ca.vec(o) for o in outs])), cuts)
+        self.f = ca.Function("recorded", [stand[k] for k in self.names],
+                             [ca.reshape(m, o.shape) for m, o in zip(merged, outs)])
+
+    def replay(self, model, design: dict, label: str) -> dict:
+        """Add the conditions, as expressions of this node's ``design``, to ``model``
+        under ``label``; returns the named expressions."""
+        out = self.f(*[design[k] for k in self.names])
+        for r, v in zip(self.residuals, ca.vertsplit(out[0])):
+            model.add(dataclasses.replace(r, constraint=label, value=v))
+        return dict(zip(self.extra_names, out[1:]))
 
 
 class StrokeStatics(Template):
@@ -533,143 +569,161 @@ class StrokeStatics(Template):
                   "N": ca.DM(Nb), "o": ca.DM(ob), "P": ca.DM(P), "e_P": ca.DM(e_P),
                   "V": ca.horzcat(*[model.point_W(fulc.name, v) for v in corners]),
                   "n_b": R_L @ ca.DM(Lb.faces[bottom.name].normal_O)}
-        force = lambda what, v, op, lim, polish=False: Residual(  # noqa: E731
-            label, what, v, op, lim, "N", TOL.force_scale * fmax, TOL.margin_force_rel * fmax,
-            polish)
-        length = lambda what, v, op, lim, margin=TOL.margin_m, device=False: (  # noqa: E731
-            length_residual(label, what, v, op, lim, margin, device))
-        add = model.add
-        slot = load.slot
-        # Where the robot's part ends: where the hand force, interpolated between the samples,
-        # first reaches zero (the re-check's robot pushes only while it is positive), or at the
-        # tip-over if it never does.
-        def state_at(theta):
-            """The load turned about its pivot by ``theta`` (a number or an SX)."""
-            if isinstance(theta, ca.SX):
-                RP, Pd = _rot_sx(ca.DM(e_P), theta), ca.DM(P)
-            else:
-                RP, Pd = ca.DM(rot(e_P, theta)), ca.DM(P)
-            R1 = RP @ ca.DM(load.R_WO)
-            return {"A": Pd + RP @ ca.DM(A0 - P), "up": R1[:, 2], "R1": R1,
-                    "p1": Pd + RP @ ca.DM(load.p_WO - P), "c_M": Pd + RP @ ca.DM(c_M - P)}
-
-        def sample(state, force_ceiling=0.0, force_pivot=0.0):
-            state = dict(state, force_ceiling=force_ceiling, force_pivot=force_pivot)
-            return dict(zip(_SAMPLE_ROWS, fn(*[design[k] if k in design else state[k]
-                                               for k in names])))
-
         # Within a tolerance box the lever may lie ``position`` deeper in the slot, or
         # against its back wall, from where the stroke would push it through (a search
         # device: the re-check's corners judge).
         spare = model.problem.tolerance.position_m
+        slot = load.slot
 
-        def conditions(o, at):
-            add(length(f"lever reaches the load {at}", o["reach"], "<=", 0.0, 0.0))
-            for i in range(o["corners"].numel()):
-                add(length(f"lever corner {i} height {at}", o["corners"][i], ">=", 0.0))
-                if slot is not None:
-                    add(length(f"lever corner {i} short of the slot's back wall {at}",
-                               o["walls"][i], "<=", slot.depth_m - spare, device=spare > 0))
-            add(length(f"lever arm of the tip force about the pivot {at}", o["tau_push"], ">=",
-                       0.0))
-            add(length(f"lever arm of the push about the fulcrum {at}", o["tau_hand"], ">=",
-                       0.0))
-            add(force(f"hand force {at}", o["hand_force"], "<=", fmax, polish=True))
-            add(force(f"fulcrum friction needed beyond mu={mu_f:g} {at} (lever slides)",
-                      o["friction"], "<=", 0.0))
-            for i in range(len(base.vertices_O)):
-                add(length(f"fulcrum centre of pressure inside its base, edge {i} {at}",
-                           o["cop"][i], ">=", 0.0, COP_MARGIN_M))
-            add(force(f"fulcrum ground friction needed beyond mu={mu_g:g} {at} (fulcrum "
-                      f"slides)", o["ground"], "<=", 0.0))
+        def conditions_of(design, rec):
+            force = lambda what, v, op, lim, polish=False: Residual(  # noqa: E731
+                "", what, v, op, lim, "N", TOL.force_scale * fmax, TOL.margin_force_rel * fmax,
+                polish)
+            length = lambda what, v, op, lim, margin=TOL.margin_m, device=False: (  # noqa: E731
+                length_residual("", what, v, op, lim, margin, device))
+            add = rec.residuals.append
+            # Where the robot's part ends: where the hand force, interpolated between the samples,
+            # first reaches zero (the re-check's robot pushes only while it is positive), or at the
+            # tip-over if it never does.
+            def state_at(theta):
+                """The load turned about its pivot by ``theta`` (a number or an SX)."""
+                if isinstance(theta, ca.SX):
+                    RP, Pd = _rot_sx(ca.DM(e_P), theta), ca.DM(P)
+                else:
+                    RP, Pd = ca.DM(rot(e_P, theta)), ca.DM(P)
+                R1 = RP @ ca.DM(load.R_WO)
+                return {"A": Pd + RP @ ca.DM(A0 - P), "up": R1[:, 2], "R1": R1,
+                        "p1": Pd + RP @ ca.DM(load.p_WO - P), "c_M": Pd + RP @ ca.DM(c_M - P)}
 
-        H_end, F_end, done, prev = None, None, None, None
-        o = sample(state_at(0.0))
-        thetas, gaps, pivot_gaps = [0.0], [o["switch_gap"]], [o["pivot_gap"]]
-        known = [o["pivot_gap_known"]]
-        for step in range(every, STEPS + 1, every):
-            theta = theta_star * step / STEPS
-            o = sample(state_at(theta))
-            thetas.append(theta)
-            gaps.append(o["switch_gap"])
-            pivot_gaps.append(o["pivot_gap"])
-            known.append(o["pivot_gap_known"])
-            conditions(o, f"at {np.degrees(theta):.1f}° of tilt")
-            F = o["hand_force"]
-            H_k = o["hand_point"]
-            if prev is None:
-                H_end, F_end, done = H_k, ca.fmax(F, 0.0), F <= 0
-            else:
-                H_p, F_p = prev
-                t = F_p / ca.fmax(F_p - F, 1e-9)
-                cross = ca.logic_and(ca.logic_not(done), F <= 0)
-                H_end = ca.if_else(cross, H_p + t * (H_k - H_p), ca.if_else(done, H_end, H_k))
-                F_end = ca.if_else(ca.logic_or(done, cross), F_end * ca.logic_not(cross),
-                                   ca.fmax(F, 0.0))
-                done = ca.logic_or(done, F <= 0)
-            prev = (H_k, F)
+            def sample(state, force_ceiling=0.0, force_pivot=0.0):
+                state = dict(state, force_ceiling=force_ceiling, force_pivot=force_pivot)
+                return dict(zip(_SAMPLE_ROWS, fn(*[design[k] if k in design else state[k]
+                                                   for k in names])))
 
-        def crossing(gaps, known=None):
-            """The tilt where ``gaps`` first turns from positive to not (interpolated
-            between the samples that bracket it), whether it does, and whether the gap after
-            it is ``known`` (a number, not a mark): only then is the tilt where it turns."""
-            at, found, located = ca.SX(theta_star), ca.SX(0.0), ca.SX(0.0)
-            for a in range(len(gaps) - 1):
-                g0, g1 = gaps[a], gaps[a + 1]
-                hit = ca.logic_and(ca.logic_and(g0 > 0, g1 <= 0), ca.logic_not(found))
-                t = g0 / ca.fmax(g0 - g1, 1e-12)
-                at = ca.if_else(hit, thetas[a] + t * (thetas[a + 1] - thetas[a]), at)
-                found = ca.logic_or(found, hit)
-                located = ca.if_else(hit, 1.0 if known is None else known[a + 1], located)
-            return at, found, located
 
-        def pushed_up_to(found, before, after, where):
-            """Along one contact the hand force falls, and jumps where the next takes over:
-            just before a jump it is at its least. A push needed after the jump is needed up
-            to it (else the load runs ahead of the hand and stops where it is needed again,
-            which the re-check refuses: "push needed until the load goes on by itself").
-            Measured on the pedestal example: 8 designs in a row refused so, their force a
-            few newtons below zero only just before a jump; samples at fixed tilts miss
-            that. Only where the jump's tilt is ``found`` between two samples where it is
-            known (past a tip-over where the lever loses the load about the edge, the
-            interpolated tilt is no switch's: measured, a condition there cost the 100 kg
-            example 3 seeds of 18)."""
-            add(force(f"push needed just before {where}, where it is needed after",
-                      ca.if_else(found, ca.fmax(before["hand_force"], -after["hand_force"]),
-                                 fmax), ">=", 0.0))
+            def conditions(o, at):
+                add(length(f"lever reaches the load {at}", o["reach"], "<=", 0.0, 0.0))
+                for i in range(o["corners"].numel()):
+                    add(length(f"lever corner {i} height {at}", o["corners"][i], ">=", 0.0))
+                    if slot is not None:
+                        add(length(f"lever corner {i} short of the slot's back wall {at}",
+                                   o["walls"][i], "<=", slot.depth_m - spare, device=spare > 0))
+                add(length(f"lever arm of the tip force about the pivot {at}", o["tau_push"], ">=",
+                           0.0))
+                add(length(f"lever arm of the push about the fulcrum {at}", o["tau_hand"], ">=",
+                           0.0))
+                add(force(f"hand force {at}", o["hand_force"], "<=", fmax, polish=True))
+                add(force(f"fulcrum friction needed beyond mu={mu_f:g} {at} (lever slides)",
+                          o["friction"], "<=", 0.0))
+                for i in range(len(base.vertices_O)):
+                    add(length(f"fulcrum centre of pressure inside its base, edge {i} {at}",
+                               o["cop"][i], ">=", 0.0, COP_MARGIN_M))
+                add(force(f"fulcrum ground friction needed beyond mu={mu_g:g} {at} (fulcrum "
+                          f"slides)", o["ground"], "<=", 0.0))
 
-        # Where the lever comes down on the fulcrum's face its pivot moves to the face's far
-        # edge, nearer the hand: the hand force jumps (measured: 60 -> 265 N between two
-        # re-check steps of a 60 kg load on a cinder block lying flat), and falls after. The
-        # conditions hold right after it too, as at the ceiling's switch below.
-        theta_p, found_p, located_p = crossing(pivot_gaps, known)
-        o_p = sample(state_at(theta_p), force_pivot=found_p)
-        conditions(o_p, "where the lever comes down on the fulcrum's face")
-        pushed_up_to(located_p, sample(state_at(theta_p), force_pivot=-found_p), o_p,
-                     "the lever comes down on the fulcrum's face")
-        switches = [(found_p, o_p)]
-        if slot is not None:
-            # Where the slot's ceiling takes over from its front edge the contact jumps, and
-            # with it the forces (measured: a hand force 95 -> 183 N and a fulcrum's centre of
-            # pressure 5 mm out of its base between two samples). The conditions hold right
-            # after the switch too: at the tilt where the ceiling's turn and the front edge's
-            # cross (interpolated between the samples that bracket it), on the ceiling. That
-            # tilt moves smoothly with the design, and no step of the re-check after it has
-            # the ceiling's contact with larger forces (they fall after the jump).
-            theta_s, found, _ = crossing(gaps)
-            model.reports["stroke_switch"] = {"tilt_rad": theta_s, "found": found,
-                                              "gaps": ca.vertcat(*gaps)}
-            o = sample(state_at(theta_s), force_ceiling=found)
-            conditions(o, "where the slot's ceiling takes over")
-            pushed_up_to(found, sample(state_at(theta_s), force_ceiling=-found), o,
-                         "the slot's ceiling takes over")
-            switches.append((found, o))
-        # The robot must push through the jumps too (``reachable_along_stroke``; where the
-        # lever does not come down on the fulcrum's face, the pose where its push ends again).
-        for where, (found, o) in zip(("pivot", "switch"), switches):
-            model.points[("hand_" + where, lever.name)] = ca.if_else(found, o["hand_point"],
-                                                                     H_end)
-            model.quantities[("hand_force_" + where, lever.name)] = ca.if_else(
-                found, ca.fmax(o["hand_force"], 0.0), F_end)
-        model.points[("hand_end", lever.name)] = H_end
-        model.quantities[("hand_force_end", lever.name)] = F_end
+            H_end, F_end, done, prev = None, None, None, None
+            o = sample(state_at(0.0))
+            thetas, gaps, pivot_gaps = [0.0], [o["switch_gap"]], [o["pivot_gap"]]
+            known = [o["pivot_gap_known"]]
+            for step in range(every, STEPS + 1, every):
+                theta = theta_star * step / STEPS
+                o = sample(state_at(theta))
+                thetas.append(theta)
+                gaps.append(o["switch_gap"])
+                pivot_gaps.append(o["pivot_gap"])
+                known.append(o["pivot_gap_known"])
+                conditions(o, f"at {np.degrees(theta):.1f}° of tilt")
+                F = o["hand_force"]
+                H_k = o["hand_point"]
+                if prev is None:
+                    H_end, F_end, done = H_k, ca.fmax(F, 0.0), F <= 0
+                else:
+                    H_p, F_p = prev
+                    t = F_p / ca.fmax(F_p - F, 1e-9)
+                    cross = ca.logic_and(ca.logic_not(done), F <= 0)
+                    H_end = ca.if_else(cross, H_p + t * (H_k - H_p), ca.if_else(done, H_end, H_k))
+                    F_end = ca.if_else(ca.logic_or(done, cross), F_end * ca.logic_not(cross),
+                                       ca.fmax(F, 0.0))
+                    done = ca.logic_or(done, F <= 0)
+                prev = (H_k, F)
+
+            def crossing(gaps, known=None):
+                """The tilt where ``gaps`` first turns from positive to not (interpolated
+                between the samples that bracket it), whether it does, and whether the gap after
+                it is ``known`` (a number, not a mark): only then is the tilt where it turns."""
+                at, found, located = ca.SX(theta_star), ca.SX(0.0), ca.SX(0.0)
+                for a in range(len(gaps) - 1):
+                    g0, g1 = gaps[a], gaps[a + 1]
+                    hit = ca.logic_and(ca.logic_and(g0 > 0, g1 <= 0), ca.logic_not(found))
+                    t = g0 / ca.fmax(g0 - g1, 1e-12)
+                    at = ca.if_else(hit, thetas[a] + t * (thetas[a + 1] - thetas[a]), at)
+                    found = ca.logic_or(found, hit)
+                    located = ca.if_else(hit, 1.0 if known is None else known[a + 1], located)
+                return at, found, located
+
+            def pushed_up_to(found, before, after, where):
+                """Along one contact the hand force falls, and jumps where the next takes over:
+                just before a jump it is at its least. A push needed after the jump is needed up
+                to it (else the load runs ahead of the hand and stops where it is needed again,
+                which the re-check refuses: "push needed until the load goes on by itself").
+                Measured on the pedestal example: 8 designs in a row refused so, their force a
+                few newtons below zero only just before a jump; samples at fixed tilts miss
+                that. Only where the jump's tilt is ``found`` between two samples where it is
+                known (past a tip-over where the lever loses the load about the edge, the
+                interpolated tilt is no switch's: measured, a condition there cost the 100 kg
+                example 3 seeds of 18)."""
+                add(force(f"push needed just before {where}, where it is needed after",
+                          ca.if_else(found, ca.fmax(before["hand_force"], -after["hand_force"]),
+                                     fmax), ">=", 0.0))
+
+            # Where the lever comes down on the fulcrum's face its pivot moves to the face's far
+            # edge, nearer the hand: the hand force jumps (measured: 60 -> 265 N between two
+            # re-check steps of a 60 kg load on a cinder block lying flat), and falls after. The
+            # conditions hold right after it too, as at the ceiling's switch below.
+            theta_p, found_p, located_p = crossing(pivot_gaps, known)
+            o_p = sample(state_at(theta_p), force_pivot=found_p)
+            conditions(o_p, "where the lever comes down on the fulcrum's face")
+            pushed_up_to(located_p, sample(state_at(theta_p), force_pivot=-found_p), o_p,
+                         "the lever comes down on the fulcrum's face")
+            switches = [(found_p, o_p)]
+            if slot is not None:
+                # Where the slot's ceiling takes over from its front edge the contact jumps, and
+                # with it the forces (measured: a hand force 95 -> 183 N and a fulcrum's centre of
+                # pressure 5 mm out of its base between two samples). The conditions hold right
+                # after the switch too: at the tilt where the ceiling's turn and the front edge's
+                # cross (interpolated between the samples that bracket it), on the ceiling. That
+                # tilt moves smoothly with the design, and no step of the re-check after it has
+                # the ceiling's contact with larger forces (they fall after the jump).
+                theta_s, found, _ = crossing(gaps)
+                rec.extras.update({"switch_tilt_rad": theta_s, "switch_found": found,
+                                   "switch_gaps": ca.vertcat(*gaps)})
+                o = sample(state_at(theta_s), force_ceiling=found)
+                conditions(o, "where the slot's ceiling takes over")
+                pushed_up_to(found, sample(state_at(theta_s), force_ceiling=-found), o,
+                             "the slot's ceiling takes over")
+                switches.append((found, o))
+            # The robot must push through the jumps too (``reachable_along_stroke``; where the
+            # lever does not come down on the fulcrum's face, the pose where its push ends again).
+            for where, (found, o) in zip(("pivot", "switch"), switches):
+                rec.extras["hand_" + where] = ca.if_else(found, o["hand_point"], H_end)
+                rec.extras["hand_force_" + where] = ca.if_else(found, ca.fmax(o["hand_force"], 0.0),
+                                                             F_end)
+            rec.extras["hand_end"] = H_end
+            rec.extras["hand_force_end"] = F_end
+
+        # The conditions depend on the node only through ``design``: they are written once
+        # per key on stand-ins for it, into one Function whose common subexpressions are
+        # merged, which every node that shares the key calls (``_Recorded``).
+        skey = (fkey, k, spare, len(base.vertices_O)) + tuple(
+            np.asarray(a, float).tobytes() for a in (A0, P, e_P))
+        if skey not in _STROKE_FUNCTIONS:
+            _STROKE_FUNCTIONS[skey] = _Recorded(design, conditions_of)
+        ex = _STROKE_FUNCTIONS[skey].replay(model, design, label)
+        if "switch_tilt_rad" in ex:
+            model.reports["stroke_switch"] = {"tilt_rad": ex["switch_tilt_rad"],
+                                              "found": ex["switch_found"],
+                                              "gaps": ex["switch_gaps"]}
+        for name in ("hand_pivot", "hand_switch", "hand_end"):
+            model.points[(name, lever.name)] = ex[name]
+            model.quantities[(name.replace("hand", "hand_force"), lever.name)] = \
+                ex[name.replace("hand", "hand_force")]
