@@ -1,5 +1,8 @@
-# No design because of joint torque: the pedestal-arm example's scene with a 60 kg load,
-# worked by an arm with hobby-servo joints (examples/robots/weak_arm.yaml: 2 N·m). Every
+# No design because of joint torque: the pedestal-arm example's scene with a 45 kg load,
+# worked by an arm with hobby-servo joints (examples/robots/weak_arm.yaml: 2 N·m). (It was
+# 60 kg: there the lever's designs need the push again after the load has gone on by itself,
+# just before the lever comes down on the block's face; the design stage refuses those since
+# 71b4f71, so torque no longer came into it.) Every
 # design that works mechanically needs a hand force well inside the 150 N limit, but the arm
 # must hold the hand at least ~0.2 m out from its pedestal, and τ = Jᵀ f then exceeds what its
 # joints can give; the other role assignments fail on the lever's own mechanics. No design
@@ -15,7 +18,7 @@ objects:
   - name: load
     shape: box
     size: [0.4, 0.4, 0.6]
-    mass: 60
+    mass: 45
     fixed: true
     pose: {xyz: [2.0, 0.0, 0.3]}
     lift: [-0.2, 0.0, -0.2]
