@@ -235,6 +235,25 @@ def test_the_stroke_samples_are_the_rechecks_steps(solved, name):
     assert compared == 8
 
 
+def test_a_lever_on_a_bare_face_has_no_ceilings_switch(tmp_path):
+    """Without a slot under the lift point the stroke has no ceiling to switch to: the push
+    node builds, with the hand's points where the lever comes down on the fulcrum's face and
+    where the push ends, and none for a ceiling's switch."""
+    text = EX50.read_text()
+    assert "lift_depth: 0.15" in text
+    (tmp_path / "bare.yaml").write_text(text.replace("lift_depth: 0.15", "lift_depth: 0"))
+    prob = load(tmp_path / "bare.yaml", 0)
+    consts = constants(prob)
+    m, s = Model(prob), initial_state(prob)
+    for k in range(3):
+        g = next(iter(applicable(prob, s)))    # a fulcrum placed, a lever on it, the push
+        m, s = extend(prob, m, g, defer_robot=k == 2), apply(s, g, consts)
+    lever = next(n for (what, n) in m.points if what == "hand_end")
+    assert ("hand_pivot", lever) in m.points and ("hand_force_end", lever) in m.quantities
+    assert ("hand_switch", lever) not in m.points and "stroke_switch" not in m.reports
+    assert any("comes down on the fulcrum's face" in r.what for r in m.residuals)
+
+
 def test_the_push_just_before_the_ceiling_takes_over_is_the_rechecks(solved):
     """The condition's force before the jump is the stroke's own there: the re-check's last
     two steps on the front edge, carried on to the switch's tilt, give it within 2 %."""

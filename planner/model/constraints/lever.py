@@ -723,7 +723,8 @@ class StrokeStatics(Template):
             model.reports["stroke_switch"] = {"tilt_rad": ex["switch_tilt_rad"],
                                               "found": ex["switch_found"],
                                               "gaps": ex["switch_gaps"]}
-        for name in ("hand_pivot", "hand_switch", "hand_end"):
-            model.points[(name, lever.name)] = ex[name]
-            model.quantities[(name.replace("hand", "hand_force"), lever.name)] = \
-                ex[name.replace("hand", "hand_force")]
+        for where in ("pivot", "switch", "end"):      # (no ceiling's switch without a slot)
+            if "hand_" + where in ex:
+                model.points[("hand_" + where, lever.name)] = ex["hand_" + where]
+                model.quantities[("hand_force_" + where, lever.name)] = \
+                    ex["hand_force_" + where]
