@@ -50,7 +50,6 @@ def test_same_problem_and_seed_give_the_same_json():
 def test_lm_answer_does_not_depend_on_the_heap_layout():
     """scipy's MINPACK returns last-bit-different answers as the heap changes (the cause of an
     intermittent determinism failure); the snapped answer must not."""
-
     import planner.search.solve as S
     from planner.search.algorithm import plan_search
     caught = []
@@ -163,7 +162,6 @@ def _wedge_model():
 
 
 def test_phase_one_reaches_a_point_meeting_every_condition():
-
     from planner.search.solve import compiled, phase_one
     comp = compiled(_wedge_model())
     x0 = np.array([0.1, -0.2])

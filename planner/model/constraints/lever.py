@@ -475,8 +475,8 @@ class _Recorded:
     dict of SX or DM), as one Function of them whose common subexpressions are merged
     (``ca.cse``), then called for every node that shares them. Written per node, each of the
     stroke's samples recomputed what depends on the design alone (the lever at rest, the turn
-    at which it comes down on the fulcrum's face): the 100 kg push node's residuals took
-    19 264 instructions, 9 635 merged. ``write(design, rec)`` appends Residuals (their
+    at which it comes down on the fulcrum's face): the 100 kg push node's design-stage
+    residuals took 19 264 instructions, 13 156 so. ``write(design, rec)`` appends Residuals (their
     constraint label left empty) to ``rec.residuals`` and named expressions to
     ``rec.extras``."""
 
