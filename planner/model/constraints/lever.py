@@ -582,9 +582,6 @@ class StrokeStatics(Template):
             length = lambda what, v, op, lim, margin=TOL.margin_m, device=False: (  # noqa: E731
                 length_residual("", what, v, op, lim, margin, device))
             add = rec.residuals.append
-            # Where the robot's part ends: where the hand force, interpolated between the samples,
-            # first reaches zero (the re-check's robot pushes only while it is positive), or at the
-            # tip-over if it never does.
             def state_at(theta):
                 """The load turned about its pivot by ``theta`` (a number or an SX)."""
                 if isinstance(theta, ca.SX):
@@ -621,6 +618,9 @@ class StrokeStatics(Template):
                 add(force(f"fulcrum ground friction needed beyond mu={mu_g:g} {at} (fulcrum "
                           f"slides)", o["ground"], "<=", 0.0))
 
+            # Where the robot's part ends: where the hand force, interpolated between the
+            # samples, first reaches zero (the re-check's robot pushes only while it is
+            # positive), or at the tip-over if it never does.
             H_end, F_end, done, prev = None, None, None, None
             o = sample(state_at(0.0))
             thetas, gaps, pivot_gaps = [0.0], [o["switch_gap"]], [o["pivot_gap"]]
@@ -681,9 +681,10 @@ class StrokeStatics(Template):
             # re-check steps of a 60 kg load on a cinder block lying flat), and falls after. The
             # conditions hold right after it too, as at the ceiling's switch below.
             theta_p, found_p, located_p = crossing(pivot_gaps, known)
-            o_p = sample(state_at(theta_p), force_pivot=found_p)
+            at_p = state_at(theta_p)
+            o_p = sample(at_p, force_pivot=found_p)
             conditions(o_p, "where the lever comes down on the fulcrum's face")
-            pushed_up_to(located_p, sample(state_at(theta_p), force_pivot=-found_p), o_p,
+            pushed_up_to(located_p, sample(at_p, force_pivot=-found_p), o_p,
                          "the lever comes down on the fulcrum's face")
             switches = [(found_p, o_p)]
             if slot is not None:
@@ -697,9 +698,10 @@ class StrokeStatics(Template):
                 theta_s, found, _ = crossing(gaps)
                 rec.extras.update({"switch_tilt_rad": theta_s, "switch_found": found,
                                    "switch_gaps": ca.vertcat(*gaps)})
-                o = sample(state_at(theta_s), force_ceiling=found)
+                at_s = state_at(theta_s)
+                o = sample(at_s, force_ceiling=found)
                 conditions(o, "where the slot's ceiling takes over")
-                pushed_up_to(found, sample(state_at(theta_s), force_ceiling=-found), o,
+                pushed_up_to(found, sample(at_s, force_ceiling=-found), o,
                              "the slot's ceiling takes over")
                 switches.append((found, o))
             # The robot must push through the jumps too (``reachable_along_stroke``; where the
