@@ -2,6 +2,7 @@
 laid down again where a corner puts it, the friction corners that stand for the whole range,
 and a design that works only at its exact pose refused with the corner named."""
 import dataclasses
+import itertools
 
 import numpy as np
 import pytest
@@ -98,23 +99,26 @@ def test_mirrored_corners_of_a_mirrored_scene_agree(plan50):
 
 
 def test_the_friction_range_is_decided_at_its_ends(plan50):
-    """The forces depend on the tip's coefficient alone, each its worst at an end of the
-    range (``friction_corners``): no coefficient inside does worse."""
+    """The forces depend on the tip's friction alone, which grows with the tip's and the
+    load's ground's coefficients, each its worst at an end of the range
+    (``friction_corners``): no pair of coefficients inside does worse."""
     a = _lever_use(plan50)
     setup = lever_setup(Scene(perturbed_plan(plan50, a, CORNER)), a)[0]
     lo, hi = 0.3, 0.9
-    assert friction_corners(Tolerance(friction=(lo, hi)), 0.6, 0.6, 0.6) == [
-        (lo, lo, lo), (hi, lo, lo)]
+    assert friction_corners(Tolerance(friction=(lo, hi)), 0.6, 0.6, 0.6, 0.6) == [
+        (lo, lo, lo, lo), (hi, lo, lo, hi)]
 
-    def at(mu):
-        st = run(dataclasses.replace(setup, q=dataclasses.replace(setup.q, mu_tip=mu)))
+    def at(mu_tip, mu_pivot):
+        q = dataclasses.replace(setup.q, mu_tip=mu_tip, mu_pivot=mu_pivot)
+        st = run(dataclasses.replace(setup, q=q))
         return np.array([st["peak_hand_force_N"], st["max_fulcrum_friction_ratio"],
                          st["max_fulcrum_ground_friction_ratio"],
                          -st["min_fulcrum_cop_inside_m"]])
-    ends = np.maximum(at(lo), at(hi))
-    assert abs(at(lo)[0] - at(hi)[0]) > 1.0             # friction matters here
-    for mu in np.linspace(lo, hi, 7)[1:-1]:
-        assert np.all(at(mu) <= ends + 1e-9), mu
+    ends = np.maximum(at(lo, lo), at(hi, hi))
+    assert abs(at(lo, lo)[0] - at(hi, hi)[0]) > 1.0     # friction matters here
+    grid = np.linspace(lo, hi, 4)
+    for mu_tip, mu_pivot in itertools.product(grid, grid):
+        assert np.all(at(mu_tip, mu_pivot) <= ends + 1e-9), (mu_tip, mu_pivot)
 
 
 def test_a_plans_box_reads_back_as_a_problems(tmp_path):

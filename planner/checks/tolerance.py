@@ -6,8 +6,9 @@ perception noise, guarded and conformant moves, the lever let slide along the fu
 the load), and friction is known to one digit. The box: the fulcrum moved up to ``position``
 along the lever's heading and across it and turned up to ``yaw`` about the vertical through its
 centre; the lever slid up to ``position`` along its length and turned up to ``yaw`` about the
-vertical through the lift point; and each of the three friction coefficients of the lever
-(tip on the load, lever on the fulcrum, fulcrum on the ground) anywhere in ``friction``.
+vertical through the lift point; and each of the four friction coefficients of the lever
+(tip on the load, lever on the fulcrum, fulcrum on the ground, load on the ground) anywhere in
+``friction``.
 
 At each corner the lever is laid down again (``reseat``): turned and slid as the corner says,
 then tilted and lifted until its bottom face lies on the moved fulcrum's edge and its top face
@@ -44,13 +45,14 @@ class Perturbation:
     """One corner of the box. Signs: the fulcrum moved towards the load (``along``) and to
     the heading's left (``across``), turned counter-clockwise seen from above; the lever slid
     towards its tip (deeper into the slot) and turned counter-clockwise about the lift point.
-    ``friction``: (tip on load, lever on fulcrum, fulcrum on ground), None: as planned."""
+    ``friction``: (tip on load, lever on fulcrum, fulcrum on ground, load on ground), None:
+    as planned."""
     fulcrum_along_m: float = 0.0
     fulcrum_across_m: float = 0.0
     fulcrum_yaw_rad: float = 0.0
     lever_slide_m: float = 0.0
     lever_yaw_rad: float = 0.0
-    friction: tuple[float, float, float] | None = None
+    friction: tuple[float, float, float, float] | None = None
     to_wall: bool = False        # the slide stopped where the tip met the slot's back wall
 
     def json(self) -> dict:
@@ -60,7 +62,7 @@ class Perturbation:
                "lever_yaw_rad": self.lever_yaw_rad}
         if self.friction is not None:
             out["friction"] = {"tip": self.friction[0], "fulcrum": self.friction[1],
-                               "ground": self.friction[2]}
+                               "ground": self.friction[2], "load_ground": self.friction[3]}
         if self.to_wall:
             out["to_wall"] = True
         return out
@@ -76,7 +78,8 @@ class Perturbation:
             if v:
                 parts.append(what.format(v))
         if self.friction is not None:
-            parts.append("friction tip {:g}, fulcrum {:g}, ground {:g}".format(*self.friction))
+            parts.append("friction tip {:g}, fulcrum {:g}, ground {:g}, load on ground {:g}"
+                         .format(*self.friction))
         return ", ".join(parts) or "as planned"
 
 
@@ -88,18 +91,21 @@ def pose_corners(tol: Tolerance) -> list[Perturbation]:
             for a, b, c, d, e in itertools.product(span(p), span(p), span(y), span(p), span(y))]
 
 
-def friction_corners(tol: Tolerance, mu_tip: float, mu_fulcrum: float,
-                     mu_ground: float) -> list[tuple[float, float, float]]:
-    """The friction corners that decide the checks: (tip, fulcrum, ground). The hand force and
-    every contact force depend on the tip's coefficient alone (``mechanics.lever_statics``:
-    the fulcrum's and the ground's reactions are what equilibrium needs, whatever their
-    coefficients), which the checks then compare with what those two contacts have. So the
-    tip takes both ends of the range and the other two its low end only: their other
-    corners can only pass where these do. Without a range: the plan's own coefficients."""
+def friction_corners(tol: Tolerance, mu_tip: float, mu_fulcrum: float, mu_ground: float,
+                     mu_pivot: float) -> list[tuple[float, float, float, float]]:
+    """The friction corners that decide the checks: (tip, fulcrum, ground, load on ground).
+    The hand force and every contact force depend on the tip's friction alone
+    (``mechanics.lever_statics``: the fulcrum's and the ground's reactions are what
+    equilibrium needs, whatever their coefficients), which the checks then compare with what
+    those two contacts have. The tip's friction is the tip's coefficient, or less where the
+    load's ground cannot hold the pivot against it (``mechanics.tip_friction``): it grows with
+    both coefficients, so its least and largest are where both are low and both high. The
+    fulcrum's and its ground's coefficients take their low end only: their other corners can
+    only pass where these do. Without a range: the plan's own coefficients."""
     if tol.friction is None:
-        return [(mu_tip, mu_fulcrum, mu_ground)]
+        return [(mu_tip, mu_fulcrum, mu_ground, mu_pivot)]
     lo, hi = tol.friction
-    return [(lo, lo, lo), (hi, lo, lo)] if hi > lo else [(lo, lo, lo)]
+    return [(lo, lo, lo, lo), (hi, lo, lo, hi)] if hi > lo else [(lo, lo, lo, lo)]
 
 
 def _heading(sc: Scene, a: dict) -> np.ndarray:

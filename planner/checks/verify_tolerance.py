@@ -36,9 +36,9 @@ def within_tolerance(sc, a, label, tol: Tolerance, first_failure: bool = False) 
         rest = _rest_checks(s2, a, slot_use, label)
         setup = lever_setup(s2, a)[0]
         q = setup.q
-        for mu in friction_corners(tol, q.mu_tip, q.mu_fulcrum, setup.mu_ground):
+        for mu in friction_corners(tol, q.mu_tip, q.mu_fulcrum, setup.mu_ground, q.mu_pivot):
             corner = replace(pose, friction=None if tol.friction is None else mu)
-            s_mu = replace(setup, q=replace(q, mu_tip=mu[0], mu_fulcrum=mu[1]),
+            s_mu = replace(setup, q=replace(q, mu_tip=mu[0], mu_fulcrum=mu[1], mu_pivot=mu[3]),
                            mu_ground=mu[2])
             st = run(s_mu, robot_reach(p2))
             runs += 1

@@ -31,7 +31,7 @@ from scipy.spatial import ConvexHull
 
 from ..core.interval import Interval, atan2
 from ..core.tolerances import TOL
-from ..physics.mechanics import contact_friction, load_pivot
+from ..physics.mechanics import contact_friction, ground_friction, load_pivot
 from ..physics.shared_geometry import tip_over_angle
 
 # Boxes examined before giving up (no certificate): a node that survives that many is near
@@ -73,6 +73,7 @@ class Section:
     # moves (``stroke._next_pivot``), first at one of those.
     corners_f: tuple[tuple[float, float], ...] = ()
     beside_f: tuple[tuple[float, float], ...] = ()
+    mu_p: float | None = None  # the load on the ground at its pivot (None: the pivot holds)
 
 
 def lift_off(s: Section, x_c, b, s_h, slip: float | None = None) -> dict[str, tuple]:
@@ -112,8 +113,9 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None) -> dict[str, tu
         g = {1.0: -along, -1.0: along, 0.0: along.abs()}[slip]
         consistent = {"the tip's slide in that direction": (g, 0.0 if slip else 0.0)}
         slip = Interval.of(slip)
-    p_h, p_z = m_h + s.mu_tip * slip * d_h, m_z + s.mu_tip * slip * d_z
     tau_w = -(s.c_M[0] - s.P[0]) * s.m_M * s.g
+    beta = _tip_friction(s, AP, (m_h, m_z), (slip * d_h, slip * d_z), tau_w)
+    p_h, p_z = m_h + beta * slip * d_h, m_z + beta * slip * d_z
     tau_push = cr(AP, (p_h, p_z))
     # Where the moment arms must be at least 0.01 (their conditions below), every design has
     # them so: divide by the arms cut to that (constraint propagation; the part of a box
@@ -152,6 +154,30 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None) -> dict[str, tu
                                                               TOL.check_slack),
         "fulcrum ground friction (fulcrum slides)": (Fg[0].abs() + s.mu_g * Fg[1], force),
     }
+
+
+def _tip_friction(s: Section, AP, n, sl, tau_w: float) -> Interval:
+    """``mechanics.tip_friction`` in the plane, over a box: the tip's friction per newton of
+    its normal force where the load's ground holds the pivot against the full friction, less
+    where it cannot. The sideways direction is the full-friction drag's along h (its sign);
+    where the pivot-limited friction's denominator K is not surely positive or surely not,
+    any friction between none and the full is taken (an enclosure of both branches)."""
+    mu = s.mu_tip
+    if s.mu_p is None:
+        return Interval.of(mu)
+
+    def cr(u, v):
+        return u[0] * v[1] - u[1] * v[0]
+    side = (n[0] + sl[0] * mu).sign()
+    a, W, mg = -tau_w, s.m_M * s.g, s.mu_p
+    K = a * (sl[0] * side + sl[1] * mg) - cr(AP, sl) * (mg * W)
+    Q = cr(AP, n) * (mg * W) - a * (n[0] * side + n[1] * mg)
+    K, Q = Interval.of(K), Interval.of(Q)
+    pos, nonpos = K.lo > 0, K.hi <= 0
+    with np.errstate(all="ignore"):
+        r = (Q / K.clip(lo=np.finfo(float).tiny)).clip(0.0, mu)
+    return Interval(np.where(pos, r.lo, np.where(nonpos, mu, 0.0)),
+                    np.where(pos, r.hi, mu))
 
 
 def _touches(s: Section, x_c: Interval) -> tuple:
@@ -407,7 +433,7 @@ def section(model, args) -> tuple[Section, list[int]] | None:
         m_L=lever.mass_kg, m_f=fulc.mass_kg, g=prob.world.gravity_mps2,
         mu_tip=contact_friction(prob, lever.name, load.name, mu),
         mu_f=contact_friction(prob, lever.name, fulc.name, mu),
-        mu_g=fulc.friction if fulc.friction is not None else mu,
+        mu_g=ground_friction(fulc, mu), mu_p=ground_friction(load, mu),
         fmax=float(args.get("max_force", np.inf)),
         G_f=(hc(Gn) - hc(Cn), float(Gn[2] - Cn[2])), base=(min(u), max(u)),
         hand_min=hand_min, ranges=ranges[:len(idx)],

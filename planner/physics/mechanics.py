@@ -37,6 +37,8 @@ class LeverInput:
     # (3,) the lever's top-face normal, the fulcrum contact's normal, where the load's contact
     # normal n is another (a tip corner on a slot's ceiling); None: n.
     n_L: object = None
+    # Coulomb coefficient load–ground at the pivot; None: the pivot holds any sideways force.
+    mu_pivot: float | None = None
 
 
 def _vec(x, like):
@@ -45,6 +47,52 @@ def _vec(x, like):
 
 def _sign(x):
     return ca.sign(x) if is_symbolic(x) else float(np.sign(x))
+
+
+def _where(cond, a, b):
+    return ca.if_else(cond, a, b) if is_symbolic(cond, a, b) else (a if cond else b)
+
+
+def _clip(x, lo, hi):
+    return ca.fmin(ca.fmax(x, lo), hi) if is_symbolic(x) else min(max(x, lo), hi)
+
+
+def tip_friction(AP, e_P, n, slip, tau_weight, W: float, mu: float, mu_ground: float | None,
+                 eps: float):
+    """The tip's friction per newton of its normal force, ``beta`` (0 <= beta <= mu), where
+    the tip's contact normal is n, the lever slides along the load in direction ``slip``,
+    ``AP`` runs from the load's pivot to the tip, the load's weight W has moment
+    ``tau_weight`` about the pivot axis ``e_P`` and the pivot's ground has ``mu_ground``.
+
+    With the pivot held, the lever slides along the load and its friction is the full
+    mu_tip N, dragging the load along the slide. The ground holds the pivot against that
+    drag only up to mu_ground times its normal force (the load's weight less the tip's lift),
+    and past it the pivot slides instead and the tip holds: its friction is then what the
+    pivot's sliding leaves (the largest beta with the pivot at its limit), less than the
+    full. Measured (docs/physics.md): MuJoCo's load slides at the pivot and its tip friction
+    stays 0.23-0.34 of the normal force where full friction needed the ground to hold 0.83-1.66
+    of its own, and the full-friction statics over-predicted those designs by 14-40 %.
+
+    The sideways drag is taken along its direction at full friction, d: for another beta its
+    size along d is at most its whole size, so the beta found is at least the exact one and
+    the force no smaller (the direction barely turns in a lever's vertical plane)."""
+    if mu_ground is None:
+        return mu
+    z = _vec(np.array([0.0, 0.0, 1.0]), n)
+    full = n + mu * slip
+    side = full - dot(full, z) * z
+    d = side / norm(side, eps)
+    # The pivot holds while N (n_d + beta s_d) <= mu_g (W - N (n_z + beta s_z)), with
+    # N = a / (tau_n + beta tau_s): linear in beta, beta K <= Q.
+    a = -tau_weight
+    tau_n = dot(e_P, cross(AP, n))
+    tau_s = dot(e_P, cross(AP, slip))
+    mg = mu_ground
+    K = a * (dot(slip, d) + mg * dot(slip, z)) - mg * W * tau_s
+    Q = mg * W * tau_n - a * (dot(n, d) + mg * dot(n, z))
+    # K <= 0: more friction never makes the pivot slide (or it slides whatever the tip does):
+    # the full friction, as with a held pivot.
+    return _where(K > 0, _clip(Q / _where(K > 0, K, 1.0), 0.0, mu), mu)
 
 
 def lever_statics(q: LeverInput) -> dict:
@@ -62,11 +110,13 @@ def lever_statics(q: LeverInput) -> dict:
     k = dot(v_L, n) / dot(w_M, n)
     v_rel = v_L - k * w_M                     # lever relative to load, tangent to the contact
     slip = v_rel / norm(v_rel, q.eps)
-    # Friction drags the load along the lever's slip; the lever feels the opposite.
-    push_dir = n + q.mu_tip * slip            # tip force on the load per newton of normal force
     W_M = _vec([0.0, 0.0, -q.m_M * q.g], like)
     W_L = _vec([0.0, 0.0, -q.m_L * q.g], like)
     tau_weight = dot(e_P, cross(c_M - P, W_M))          # < 0: the load's weight resists
+    # Friction drags the load along the lever's slip; the lever feels the opposite.
+    beta = tip_friction(A - P, e_P, n, slip, tau_weight, q.m_M * q.g, q.mu_tip, q.mu_pivot,
+                        q.eps)
+    push_dir = n + beta * slip                # tip force on the load per newton of normal force
     tau_push = dot(e_P, cross(A - P, push_dir))         # > 0: the push can tip the load
     N_tip = -tau_weight / tau_push
     F_A = N_tip * push_dir                              # on the load; the lever gets -F_A
@@ -79,7 +129,7 @@ def lever_statics(q: LeverInput) -> dict:
     R_t = norm(R - R_n * n_L, q.eps)
     return {"N_tip": N_tip, "F_A": F_A, "tip_force": norm(F_A), "tau_push": tau_push,
             "tau_hand": tau_hand, "hand_force": F_hand, "R": R, "R_n": R_n, "R_t": R_t,
-            "load_weight": q.m_M * q.g, "tau_weight": tau_weight}
+            "load_weight": q.m_M * q.g, "tau_weight": tau_weight, "tip_friction": beta}
 
 
 def support_reaction(R_on_lever, C, G_f, m_f: float, g: float):
@@ -129,6 +179,11 @@ def load_pivot(load, A_W: np.ndarray):
     if np.cross(e_P, A_W - P)[2] < 0:
         e_P = -e_P
     return P, e_P
+
+
+def ground_friction(obj, default: float) -> float:
+    """Coulomb coefficient of an object on the ground: its own, else the world's."""
+    return obj.friction if obj.friction is not None else default
 
 
 def contact_friction(problem, a: str, b: str, default: float) -> float:

@@ -17,7 +17,7 @@ import numpy as np
 from ...core.geometry import norm
 from ...core.tolerances import TOL
 from ...physics.mechanics import LeverInput, contact_friction, face_inward_distances, \
-    lever_statics, load_pivot, support_reaction
+    ground_friction, lever_statics, load_pivot, support_reaction
 from ...physics.shared_geometry import tip_over_angle, tip_top_corners
 from ...physics.stroke import STEPS, rot
 from ..continuous import Residual, length_residual
@@ -91,7 +91,7 @@ class LeverMoment(Template):
                        G_L=model.point_W(lever.name, Lb.com_O), m_L=lever.mass_kg, H=H, u=u,
                        mu_tip=contact_friction(prob, lever.name, load.name, mu),
                        mu_fulcrum=contact_friction(prob, lever.name, fulc.name, mu), g=g,
-                       eps=TOL.norm_eps)
+                       eps=TOL.norm_eps, mu_pivot=ground_friction(load, mu))
         s = lever_statics(q)
         model.quantities[("hand_force", lever.name)] = s["hand_force"]
         model.quantities[("push", lever.name)] = u
@@ -126,7 +126,7 @@ class LeverMoment(Template):
         for i, dist in enumerate(face_inward_distances(fulc.body.faces[base], cop_O)):
             add(length_residual(label, f"fulcrum centre of pressure inside its base, edge {i}",
                                 dist, ">=", 0.0, TOL.margin_m))
-        mu_g = fulc.friction if fulc.friction is not None else mu
+        mu_g = ground_friction(fulc, mu)
         add(force(f"fulcrum ground friction needed beyond mu={mu_g:g} (fulcrum slides)",
                   horiz + mu_g * F[2], "<=", 0.0))
         angle = ca.atan2(d[2], ca.sqrt(d[0] ** 2 + d[1] ** 2))
@@ -409,7 +409,8 @@ _SAMPLE_ROWS = ("reach", "corners", "walls", "tau_push", "tau_hand", "hand_force
                 "pivot_gap", "pivot_gap_known")
 
 
-def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges, n_switch):
+def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, mu_p, g_acc, fmax, n_edges,
+                     n_switch):
     """The stroke's conditions at one tilt as a CasADi Function of the design's geometry and
     the load's state, built once per (load, lever, fulcrum) and called for every sample of
     every node that uses them: written out symbolically per node, the 8 samples cost ~80 ms
@@ -447,7 +448,7 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, g_acc, fmax, n_edges
     q = LeverInput(A=A, n=n_c, P=ins["P"], e_P=ins["e_P"], c_M=ins["c_M"], m_M=load.mass_kg,
                    C=C, e_C=ins["e_C"], G_L=moved(G_L), m_L=lever.mass_kg, H=H_k, u=ins["u"],
                    mu_tip=mu_tip, mu_fulcrum=mu_f, g=g_acc, eps=TOL.norm_eps,
-                   n_L=R @ ins["n"])
+                   n_L=R @ ins["n"], mu_pivot=mu_p)
     s = lever_statics(q)
     F = s["hand_force"]
     pushing = F > 0
@@ -536,18 +537,19 @@ class StrokeStatics(Template):
         mu = float(args["friction"])
         mu_tip = contact_friction(prob, lever.name, load.name, mu)
         mu_f = contact_friction(prob, lever.name, fulc.name, mu)
-        mu_g = fulc.friction if fulc.friction is not None else mu
+        mu_g = ground_friction(fulc, mu)
+        mu_p = ground_friction(load, mu)
         fmax = float(args["max_force"])
         k = int(args.get("samples", STROKE_SAMPLES))
         every = max(1, STEPS // k)
         n_edges = max(len(f.vertices_O) for f in fulc.body.faces.values())
         corners = fulc.body.beside_edge(edge_f.name)
         fkey = (id(load), id(lever.body), id(fulc.body), lever.mass_kg, fulc.mass_kg,
-                mu_tip, mu_f, mu_g, g, fmax, n_edges, len(corners))
+                mu_tip, mu_f, mu_g, mu_p, g, fmax, n_edges, len(corners))
         if fkey not in _SAMPLE_FUNCTIONS:
             # Holding the objects keeps their ids from being reused by others.
             _SAMPLE_FUNCTIONS[fkey] = (_sample_function(load, lever, fulc, mu_tip, mu_f, mu_g,
-                                                        g, fmax, n_edges, len(corners)),
+                                                        mu_p, g, fmax, n_edges, len(corners)),
                                        load, lever, fulc)
         (fn, names), *_ = _SAMPLE_FUNCTIONS[fkey]
         R_L, p_L = model.pose(lever.name)
