@@ -76,14 +76,17 @@ class Section:
     mu_p: float | None = None  # the load on the ground at its pivot (None: the pivot holds)
 
 
-def lift_off(s: Section, x_c, b, s_h, slip: float | None = None) -> dict[str, tuple]:
+def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
+             pivot: str | None = None) -> dict[str, tuple]:
     """The lift-off conditions as (g, slack) with ``g <= slack`` required (intervals over
     boxes; numbers give points), in the units of the model's residuals, written as
     ``mechanics.lever_statics`` computes them, reduced to the plane (2-D cross product
     cr(u, v) = u_h v_z - u_z v_h). The friction at the tip opposes the lever's slide along
     the load: its sign jumps where the slide changes direction, so a box that straddles
     that is taken one ``slip`` at a time (+1, -1, 0), each with the condition that the slide
-    has that sign; None takes the sign of the slide (its interval hull on a box)."""
+    has that sign; None takes the sign of the slide (its interval hull on a box). Likewise
+    the load's pivot, which holds the tip's full friction or slides under it (``pivot``,
+    ``_tip_friction``)."""
     x_c, b, s_h = (Interval.of(v) for v in (x_c, b, s_h))
     m_h, m_z = _underside_normal(s, x_c)
     # The lever's axis (tip to effort end) and its top normal; A, C, G_L, H on it.
@@ -114,7 +117,8 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None) -> dict[str, tu
         consistent = {"the tip's slide in that direction": (g, 0.0 if slip else 0.0)}
         slip = Interval.of(slip)
     tau_w = -(s.c_M[0] - s.P[0]) * s.m_M * s.g
-    beta = _tip_friction(s, AP, (m_h, m_z), (slip * d_h, slip * d_z), tau_w)
+    beta, held = _tip_friction(s, AP, (m_h, m_z), (slip * d_h, slip * d_z), tau_w, pivot)
+    consistent.update(held)
     p_h, p_z = m_h + beta * slip * d_h, m_z + beta * slip * d_z
     tau_push = cr(AP, (p_h, p_z))
     # Where the moment arms must be at least 0.01 (their conditions below), every design has
@@ -156,15 +160,18 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None) -> dict[str, tu
     }
 
 
-def _tip_friction(s: Section, AP, n, sl, tau_w: float) -> Interval:
-    """``mechanics.tip_friction`` in the plane, over a box: the tip's friction per newton of
-    its normal force where the load's ground holds the pivot against the full friction, less
-    where it cannot. The sideways direction is the full-friction drag's along h (its sign);
-    where the pivot-limited friction's denominator K is not surely positive or surely not,
-    any friction between none and the full is taken (an enclosure of both branches)."""
+def _tip_friction(s: Section, AP, n, sl, tau_w: float, pivot: str | None = None):
+    """``mechanics.tip_friction`` in the plane, over a box, and the condition of the case:
+    the tip's friction per newton of its normal force, the full mu_tip where the load's
+    ground holds the pivot against it, less where it cannot. The sideways direction is the
+    full-friction drag's along h (its sign). ``pivot``: "holds" (the full friction, with the
+    condition that the ground holds it) or "slides" (the pivot at its limit, with the
+    condition that it could not hold the full friction), one case at a time as the slide's
+    sign is; None: both in one enclosure (where the pivot-limited friction's denominator K
+    is not surely positive or surely not, any friction between none and the full)."""
     mu = s.mu_tip
     if s.mu_p is None:
-        return Interval.of(mu)
+        return Interval.of(mu), {}
 
     def cr(u, v):
         return u[0] * v[1] - u[1] * v[0]
@@ -173,11 +180,17 @@ def _tip_friction(s: Section, AP, n, sl, tau_w: float) -> Interval:
     K = a * (sl[0] * side + sl[1] * mg) - cr(AP, sl) * (mg * W)
     Q = cr(AP, n) * (mg * W) - a * (n[0] * side + n[1] * mg)
     K, Q = Interval.of(K), Interval.of(Q)
-    pos, nonpos = K.lo > 0, K.hi <= 0
+    # The ground cannot hold the full friction where both K > 0 and mu K > Q.
+    over = K.min(K * mu - Q)
     with np.errstate(all="ignore"):
         r = (Q / K.clip(lo=np.finfo(float).tiny)).clip(0.0, mu)
+    if pivot == "holds":
+        return Interval.of(mu), {"the pivot holding the full friction": (over, 0.0)}
+    if pivot == "slides":
+        return r, {"the pivot sliding under the full friction": (-over, 0.0)}
+    pos, nonpos = K.lo > 0, K.hi <= 0
     return Interval(np.where(pos, r.lo, np.where(nonpos, mu, 0.0)),
-                    np.where(pos, r.hi, mu))
+                    np.where(pos, r.hi, mu)), {}
 
 
 def _touches(s: Section, x_c: Interval) -> tuple:
@@ -466,7 +479,8 @@ def certify(model, args, deadline: float | None = None) -> str | None:
         return None
     s = got[0]
     return _refute(s, lambda *box, **kw: lift_off(s, *box, **kw),
-                   [{"slip": 1.0}, {"slip": -1.0}, {"slip": 0.0}],
+                   [{"slip": d, "pivot": p} for d in (1.0, -1.0, 0.0)
+                    for p in ("holds", "slides")],
                    "no lever placement meets the lift-off conditions", "contact, bite and hand "
                    "offset", deadline)
 

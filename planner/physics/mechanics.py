@@ -39,6 +39,12 @@ class LeverInput:
     n_L: object = None
     # Coulomb coefficient load–ground at the pivot; None: the pivot holds any sideways force.
     mu_pivot: float | None = None
+    # (3,) the lever's axis (either way): the statics then also return how fast the lever
+    # slides along it on the load (``slide``, for unit lever rotation), and with ``slide_sign``
+    # +-1 the friction is the slide's that way along it, however it slides (the state just
+    # after the slide turns, where its own direction is none).
+    axis: object = None
+    slide_sign: object = 0.0
 
 
 def _vec(x, like):
@@ -50,6 +56,8 @@ def _sign(x):
 
 
 def _where(cond, a, b):
+    if isinstance(cond, (bool, np.bool_)):
+        return a if cond else b
     return ca.if_else(cond, a, b) if is_symbolic(cond, a, b) else (a if cond else b)
 
 
@@ -110,6 +118,13 @@ def lever_statics(q: LeverInput) -> dict:
     k = dot(v_L, n) / dot(w_M, n)
     v_rel = v_L - k * w_M                     # lever relative to load, tangent to the contact
     slip = v_rel / norm(v_rel, q.eps)
+    slide = None
+    if q.axis is not None:
+        a = _vec(q.axis, like)
+        t = a - dot(a, n) * n
+        t = t / norm(t, q.eps)
+        slide = dot(v_rel, t)
+        slip = _where(q.slide_sign != 0, q.slide_sign * t, slip)
     W_M = _vec([0.0, 0.0, -q.m_M * q.g], like)
     W_L = _vec([0.0, 0.0, -q.m_L * q.g], like)
     tau_weight = dot(e_P, cross(c_M - P, W_M))          # < 0: the load's weight resists
@@ -129,7 +144,8 @@ def lever_statics(q: LeverInput) -> dict:
     R_t = norm(R - R_n * n_L, q.eps)
     return {"N_tip": N_tip, "F_A": F_A, "tip_force": norm(F_A), "tau_push": tau_push,
             "tau_hand": tau_hand, "hand_force": F_hand, "R": R, "R_n": R_n, "R_t": R_t,
-            "load_weight": q.m_M * q.g, "tau_weight": tau_weight, "tip_friction": beta}
+            "load_weight": q.m_M * q.g, "tau_weight": tau_weight, "tip_friction": beta,
+            "slide": slide}
 
 
 def support_reaction(R_on_lever, C, G_f, m_f: float, g: float):

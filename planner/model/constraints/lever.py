@@ -406,7 +406,7 @@ def _touch(g: dict, theta_in: dict, slot, half, force_ceiling=0.0):
 # The per-sample conditions of ``stroke_statics``, in order (names for the residuals).
 _SAMPLE_ROWS = ("reach", "corners", "walls", "tau_push", "tau_hand", "hand_force",
                 "friction", "cop", "ground", "hand_point", "ceiling", "switch_gap",
-                "pivot_gap", "pivot_gap_known")
+                "pivot_gap", "pivot_gap_known", "slide")
 
 
 def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, mu_p, g_acc, fmax, n_edges,
@@ -429,7 +429,8 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, mu_p, g_acc, fmax, n
            "N": sx("N", n_edges, 3), "o": sx("o", n_edges), "A": sx("A", 3),
            "up": sx("up", 3), "R1": sx("R1", 3, 3), "p1": sx("p1", 3), "c_M": sx("c_M", 3),
            "P": sx("P", 3), "e_P": sx("e_P", 3), "force_ceiling": sx("force_ceiling"),
-           "V": sx("V", 3, n_switch), "n_b": sx("n_b", 3), "force_pivot": sx("force_pivot")}
+           "V": sx("V", 3, n_switch), "n_b": sx("n_b", 3), "force_pivot": sx("force_pivot"),
+           "force_slide": sx("force_slide")}
     g = dict(ins, tip_top=[ins["X1"], ins["X2"]],
              V=[ins["V"][:, j] for j in range(n_switch)])
     half = load.body.extents_m / 2
@@ -448,7 +449,9 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, mu_p, g_acc, fmax, n
     q = LeverInput(A=A, n=n_c, P=ins["P"], e_P=ins["e_P"], c_M=ins["c_M"], m_M=load.mass_kg,
                    C=C, e_C=ins["e_C"], G_L=moved(G_L), m_L=lever.mass_kg, H=H_k, u=ins["u"],
                    mu_tip=mu_tip, mu_fulcrum=mu_f, g=g_acc, eps=TOL.norm_eps,
-                   n_L=R @ ins["n"], mu_pivot=mu_p)
+                   n_L=R @ ins["n"], mu_pivot=mu_p,
+                   axis=R @ ins["R_L"] @ ca.DM(np.eye(3)[Lb.long_axis]),
+                   slide_sign=ins["force_slide"])
     s = lever_statics(q)
     F = s["hand_force"]
     pushing = F > 0
@@ -461,7 +464,8 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, mu_p, g_acc, fmax, n
     outs = [reach, heights, walls, s["tau_push"], s["tau_hand"], F,
             when(s["R_t"] - mu_f * s["R_n"], -fmax),
             ca.vertcat(*[when(cop[i], 1.0) for i in range(n_edges)]),
-            when(horiz + mu_g * Fg[2], -fmax), H_k, ceiling, gap, pivot_gap, gap_known]
+            when(horiz + mu_g * Fg[2], -fmax), H_k, ceiling, gap, pivot_gap, gap_known,
+            s["slide"]]
     names = list(ins)
     return ca.Function("stroke_sample", [ins[k] for k in names], outs, names,
                        list(_SAMPLE_ROWS)), names
@@ -594,8 +598,9 @@ class StrokeStatics(Template):
                 return {"A": Pd + RP @ ca.DM(A0 - P), "up": R1[:, 2], "R1": R1,
                         "p1": Pd + RP @ ca.DM(load.p_WO - P), "c_M": Pd + RP @ ca.DM(c_M - P)}
 
-            def sample(state, force_ceiling=0.0, force_pivot=0.0):
-                state = dict(state, force_ceiling=force_ceiling, force_pivot=force_pivot)
+            def sample(state, force_ceiling=0.0, force_pivot=0.0, force_slide=0.0):
+                state = dict(state, force_ceiling=force_ceiling, force_pivot=force_pivot,
+                             force_slide=force_slide)
                 return dict(zip(_SAMPLE_ROWS, fn(*[design[k] if k in design else state[k]
                                                    for k in names])))
 
@@ -626,7 +631,7 @@ class StrokeStatics(Template):
             H_end, F_end, done, prev = None, None, None, None
             o = sample(state_at(0.0))
             thetas, gaps, pivot_gaps = [0.0], [o["switch_gap"]], [o["pivot_gap"]]
-            known = [o["pivot_gap_known"]]
+            known, slides = [o["pivot_gap_known"]], [o["slide"]]
             for step in range(every, STEPS + 1, every):
                 theta = theta_star * step / STEPS
                 o = sample(state_at(theta))
@@ -634,6 +639,7 @@ class StrokeStatics(Template):
                 gaps.append(o["switch_gap"])
                 pivot_gaps.append(o["pivot_gap"])
                 known.append(o["pivot_gap_known"])
+                slides.append(o["slide"])
                 conditions(o, f"at {np.degrees(theta):.1f}° of tilt")
                 F = o["hand_force"]
                 H_k = o["hand_point"]
@@ -706,6 +712,17 @@ class StrokeStatics(Template):
                 pushed_up_to(found, sample(at_s, force_ceiling=-found), o,
                              "the slot's ceiling takes over")
                 switches.append((found, o))
+            # Where the lever's slide along the load turns, the tip's friction turns with it and
+            # the forces jump (measured: the short plank example's fulcrum friction from 0.02 to
+            # 0.61 of its normal force between two re-check steps, the most just after the turn,
+            # falling after it). The conditions hold just after it too: at the tilt where the
+            # slide is none (interpolated between the samples that bracket it), with the
+            # friction of the slide after it.
+            for after, seq, where in ((-1.0, slides, "turns"),
+                                      (1.0, [-v for v in slides], "turns back")):
+                theta_t, found_t, _ = crossing(seq)
+                conditions(sample(state_at(theta_t), force_slide=after * found_t),
+                           f"where the tip's slide on the load {where}")
             # The robot must push through the jumps too (``reachable_along_stroke``; where the
             # lever does not come down on the fulcrum's face, the pose where its push ends again).
             for where, (found, o) in zip(("pivot", "switch"), switches):
