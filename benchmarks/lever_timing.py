@@ -26,7 +26,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ["krang_lever_50kg.yaml", "krang_lever_100kg.yaml", "pedestal_arm_lever.yaml",
-            "krang_lever_400kg_no_design.yaml", "krang_lever_50kg_yawed.yaml"]
+            "krang_lever_500kg_no_design.yaml", "krang_lever_50kg_yawed.yaml"]
 
 # Run inside the tree measured (this checkout or the baseline's worktree), one process per
 # example, so that one tree's caches never help the other.

@@ -23,8 +23,9 @@ from .output.executor import check_executor
 from .output.plan import build_plan, partial_plan
 from .search.algorithm import VARIANTS, SearchResult, plan_search
 from .search.ground import check_static_args, path_key
-from .search.solve import (Refusal, SolveResult, compiled, design_starts, exact_margin,
-                           phase_one, polish_focus, snapped, solve_held, solve_node)
+from .search.solve import (Refusal, SolveResult, along_conditions, compiled, design_starts,
+                           exact_margin, phase_one, polish_focus, snapped, solve_held,
+                           solve_node)
 
 log = logging.getLogger(__name__)
 
@@ -80,9 +81,24 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
     result = plan_search(problem, deadline, progress, accept=accept,
                          options=VARIANTS[variant])
     t_polish = time.monotonic()
+
+    def lighter(model, x, path):
+        """``accept``, and a peak hand force on the re-checked stroke no larger than the
+        design's so far: the polish's margins are the design stage's samples, and a larger
+        margin there can still peak higher between them (measured: the pedestal example's
+        seed 3, 97.6 N replaced by a design at 110.5 N)."""
+        verdict = accept(model, x, path)
+        if verdict is not True:
+            return verdict
+        peak = lambda y: (verdicts[id(y)][1].stroke or {}).get("peak_hand_force_N")  # noqa: E731
+        new, old = peak(x), peak(result.x)
+        if new is not None and old is not None and new > old:
+            return Refusal(f"peak hand force {new:.4g} N > {old:.4g} N of the design so far")
+        return True
+
     if result.status is Status.SOLVED and variant != "naive" and any(
             r.polish for r in result.model.residuals):
-        polish_margin(problem, result, accept, deadline)
+        polish_margin(problem, result, lighter, deadline)
     t_out = time.monotonic()
     analysis = None
     if result.status is Status.SOLVED:
@@ -265,9 +281,15 @@ def _stepped_margin(problem: Problem, result: SearchResult, accept, deadline) ->
         m = round((lo + hi) / 2, 6)
         # One LM run from the last design that met a margin (no candidate pool): the
         # bisection needs a nearby design, not a search of the box.
-        d = solve_node(_tightened(design, m), f"{key} ; margin {m}", problem.seed, 0, x_d,
-                       deadline, TOL, scored=False)
+        tight = _tightened(design, m)
+        d = solve_node(tight, f"{key} ; margin {m}", problem.seed, 0, x_d, deadline, TOL,
+                       scored=False)
         count(d)
+        if not d.feasible:
+            x, E = along_conditions(tight, np.array([x_d[v.name] for v in design.vars]))
+            result.stats.solves += 1
+            if E <= TOL.feasible_E:
+                d = SolveResult(True, x, E, 0, None)
         ok = False
         if d.feasible:
             held = dict(zip((v.name for v in design.vars), d.x))
@@ -278,12 +300,13 @@ def _stepped_margin(problem: Problem, result: SearchResult, accept, deadline) ->
                 ok, x_d, hint = True, held, dict(zip(names, x))
                 found.append((m, x, E))
         lo, hi = (m, hi) if ok else (lo, m)
+    # Each that the re-check accepts and whose stroke peaks lower than the design so far is
+    # kept (``check``): a larger margin at the samples can peak higher between them.
     for m, x, E in sorted(found, key=lambda f: -f[0]):
         if deadline is not None and time.monotonic() > deadline:
             return
-        if check(x):
+        if check(x) is True:
             keep(SolveResult(True, x, E, 0, None), m)
-            return
 
 
 def _tightened(model, m: float):

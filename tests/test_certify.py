@@ -32,7 +32,7 @@ def _use(model, template):
     return next(u for u in model.constraint_uses if u["template"] == template)
 
 
-@pytest.mark.parametrize("name", ["krang_lever_50kg.yaml", "krang_lever_400kg_no_design.yaml"])
+@pytest.mark.parametrize("name", ["krang_lever_50kg.yaml", "krang_lever_500kg_no_design.yaml"])
 def test_planar_statics_are_the_models(name):
     """At random placements, the bound's lift-off statics give the model's residual values
     for every condition it refutes with (hand force, moment arms, fulcrum friction, centre
@@ -73,7 +73,7 @@ def test_planar_statics_are_the_models(name):
 
 
 def test_stroke_end_is_the_models():
-    m2, _, _ = next(iter(_nodes("krang_lever_400kg_no_design.yaml")))
+    m2, _, _ = next(iter(_nodes("krang_lever_500kg_no_design.yaml")))
     use = _use(m2, "lever_stroke")
     s, idx = lever_bound.section(m2, use["args"])
     assert lever_bound._check_stroke(m2, use["args"], s, idx)
@@ -90,8 +90,8 @@ def test_nodes_of_found_designs_are_never_refuted(solved):
         assert lever_bound.certify_stroke(model, _use(model, "lever_stroke")["args"]) is None
 
 
-def test_the_400kg_example_is_proven_node_by_node(solved):
-    out = solved("krang_lever_400kg_no_design", 0)
+def test_the_500kg_example_is_proven_node_by_node(solved):
+    out = solved("krang_lever_500kg_no_design", 0)
     assert out.exit_code == 10
     attempts = out.plan["explanation"]["attempts"]
     assert attempts and all(a["proof"]["certificate"] for a in attempts)
@@ -113,10 +113,10 @@ def test_failed_restarts_prove_nothing(tmp_path, run):
 
 def test_a_certificate_gives_up_at_the_deadline():
     """`--timeout` holds while a certificate runs: with its deadline passed, the bound that
-    refutes a 400 kg node gives no certificate (the search then ends as a timeout)."""
-    for _, push, _ in _nodes("krang_lever_400kg_no_design.yaml"):
+    refutes a 500 kg node gives no certificate (the search then ends as a timeout)."""
+    for _, push, _ in _nodes("krang_lever_500kg_no_design.yaml"):
         use = _use(push, "lever_moment")
         if lever_bound.certify(push, use["args"]):
             assert lever_bound.certify(push, use["args"], deadline=0.0) is None
             return
-    pytest.fail("no node of the 400 kg example has a lift-off certificate")
+    pytest.fail("no node of the 500 kg example has a lift-off certificate")

@@ -30,7 +30,7 @@ def test_validate_accepts_builtin_files(run):
 
 
 def test_explain_prints_a_table(run):
-    res = run("explain", EXAMPLES / "krang_lever_400kg_no_design.yaml")
+    res = run("explain", EXAMPLES / "krang_lever_500kg_no_design.yaml")
     assert res.exit_code == 10
     assert "failed action" in res.stdout and "lever_moment" in res.stdout
 
@@ -68,9 +68,9 @@ def test_an_output_in_a_missing_folder_is_bad_input_before_any_work(run, tmp_pat
     exit 31 with the path and the option, before the search (it used to search for its
     whole time and end in an internal error, the plan lost)."""
     missing = tmp_path / "no_such_folder"
-    for args in (["solve", EXAMPLES / "krang_lever_400kg_no_design.yaml", "-o",
+    for args in (["solve", EXAMPLES / "krang_lever_500kg_no_design.yaml", "-o",
                   missing / "plan.json"],
-                 ["solve", EXAMPLES / "krang_lever_400kg_no_design.yaml", "--png",
+                 ["solve", EXAMPLES / "krang_lever_500kg_no_design.yaml", "--png",
                   missing / "p.png"],
                  ["bench", ROOT / "benchmarks" / "suites" / "scaling.yaml", "-o",
                   missing / "results.jsonl"]):

@@ -204,9 +204,9 @@ def test_turned_proof_stays_a_proof(tmp_path, name, yaw):
 
 
 def test_moved_proof_stays_a_proof(tmp_path):
-    """A proof does not depend on where the scene is: the 400 kg lever 37 m out is still
+    """A proof does not depend on where the scene is: the 500 kg lever 37 m out is still
     refuted by its bounds."""
-    name = "krang_lever_400kg_no_design"
+    name = "krang_lever_500kg_no_design"
     data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
     got = solve_file(_write(tmp_path, name, moved(data, 37.0, -23.0)), seed=0)
     assert got.status.value == "infeasible"

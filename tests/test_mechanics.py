@@ -1,4 +1,7 @@
 """Lever statics against hand calculations."""
+import dataclasses
+
+import casadi as ca
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
@@ -38,3 +41,48 @@ def test_friction_never_lowers_the_needed_force(mu, lift_x):
     base = lever_statics(_horizontal(lift_x=lift_x))["hand_force"]
     with_f = lever_statics(_horizontal(lift_x=lift_x, mu=mu))["hand_force"]
     assert with_f >= base - 1e-9
+
+
+def _pivot_limited(mu_pivot, mu=0.6):
+    return dataclasses.replace(_horizontal(mu=mu), mu_pivot=mu_pivot)
+
+
+def test_the_tip_keeps_its_full_friction_where_the_ground_holds_the_pivot():
+    full = lever_statics(_horizontal(mu=0.6))
+    held = lever_statics(_pivot_limited(mu_pivot=5.0))
+    assert held["tip_friction"] == 0.6
+    assert held["hand_force"] == pytest.approx(full["hand_force"], rel=1e-12)
+
+
+@pytest.mark.parametrize("mu_pivot", [0.05, 0.1, 0.2])
+def test_past_what_the_ground_holds_the_pivot_slides_at_its_limit(mu_pivot):
+    """The full friction's drag on the load (0.6 of the tip's normal force, along the lever)
+    is more than the ground at the pivot can hold: the tip's friction is then the one that
+    puts the pivot exactly at its limit, less than the full, and the force needed less."""
+    s = lever_statics(_pivot_limited(mu_pivot))
+    full = lever_statics(_horizontal(mu=0.6))
+    F = np.asarray(s["F_A"], float)
+    ground_normal = 50 * 9.81 - F[2]
+    assert 0 < s["tip_friction"] < 0.6
+    assert abs(F[0]) == pytest.approx(mu_pivot * ground_normal, rel=1e-9)
+    assert s["hand_force"] < full["hand_force"]
+    # More friction under the load lets the tip keep more of its own.
+    more = lever_statics(_pivot_limited(mu_pivot * 1.5))
+    assert more["tip_friction"] > s["tip_friction"]
+
+
+@settings(max_examples=40, deadline=None)
+@given(mu_pivot=st.floats(0.02, 1.0), lift_x=st.floats(-0.25, -0.1), lift_z=st.floats(0.0, 0.3),
+       tilt=st.floats(-0.3, 0.3))
+def test_the_symbolic_statics_are_the_numeric_ones(mu_pivot, lift_x, lift_z, tilt):
+    """The design stage's CasADi expressions and the re-check's numpy ones are one code path
+    (``geometry`` dispatches on type): the same tip friction and hand force, either branch."""
+    n = np.array([np.sin(tilt), 0.0, np.cos(tilt)])
+    q = dataclasses.replace(_pivot_limited(mu_pivot), A=np.array([lift_x, 0, lift_z]), n=n)
+    num = lever_statics(q)
+    x = ca.SX.sym("x", 3)
+    sym = lever_statics(dataclasses.replace(q, A=x))
+    f = ca.Function("f", [x], [sym["tip_friction"], sym["hand_force"]])
+    beta, F = (float(v) for v in f(q.A))
+    assert beta == pytest.approx(float(num["tip_friction"]), rel=1e-9, abs=1e-12)
+    assert F == pytest.approx(float(num["hand_force"]), rel=1e-9)

@@ -9,9 +9,12 @@ import pytest
 
 import planner.api as api
 from conftest import EXAMPLES
+from planner.checks.scene import Scene
+from planner.checks.verify_lever import lever_setup
 from planner.api import load, solve, solve_file
 from planner.inputs.problem import Status
 from planner.model.continuous import Model
+from planner.physics.stroke import trace
 from planner.search.algorithm import extend
 from planner.search.ground import applicable, apply, constants, initial_state
 from planner.search.solve import compiled, few_var_runs
@@ -101,7 +104,7 @@ def test_identical_blocks_are_one_class():
 
 def test_cache_skips_supersets_of_failed_sets():
     from planner.search.algorithm import plan_search
-    p = load(EXAMPLES / "krang_lever_400kg_no_design.yaml")
+    p = load(EXAMPLES / "krang_lever_500kg_no_design.yaml")
     with_cache = plan_search(p)
     assert with_cache.status is Status.INFEASIBLE
     # Every failed node was solved (no two nodes share constraints in this domain), so the
@@ -113,7 +116,7 @@ def test_cache_skips_supersets_of_failed_sets():
 
 def test_node_budget_makes_the_answer_incomplete():
     import dataclasses
-    p = load(EXAMPLES / "krang_lever_400kg_no_design.yaml")
+    p = load(EXAMPLES / "krang_lever_500kg_no_design.yaml")
     p = dataclasses.replace(p, solver=dataclasses.replace(p.solver, max_nodes=2))
     out = solve(p)
     assert out.status is Status.INCOMPLETE and out.exit_code == 12
@@ -126,7 +129,7 @@ def test_timeout_is_a_status():
 
 
 def test_infeasible_explanation_names_what_binds():
-    out = solve_file(EXAMPLES / "krang_lever_400kg_no_design.yaml")
+    out = solve_file(EXAMPLES / "krang_lever_500kg_no_design.yaml")
     ex = out.plan["explanation"]
     assert out.status is Status.INFEASIBLE
     pushes = [a for a in ex["attempts"] if a["failed_action"].startswith("push")]
@@ -203,6 +206,49 @@ def test_no_design_offered_to_the_recheck_stops_pushing_before_a_contact_switch(
     assert o.status is Status.SOLVED
     assert checked
     assert not [n for n in refused if "push needed until the load goes on by itself" in n]
+
+
+def test_no_design_offered_to_the_recheck_slides_on_its_fulcrum_where_the_tip_turns(
+        monkeypatch):
+    """Where the tip's slide along the load turns, its friction turns with it and the
+    fulcrum's friction jumps (the short plank example at seed 0: 0.02 -> 0.61 of its normal
+    force between two re-check steps, past mu = 0.6, between the stroke's fixed samples):
+    every design its search offered the re-check was refused so, and it ended without one.
+    With the conditions just after the turn, none is refused for it."""
+    refused = []
+    analyse = api.analyse
+
+    def recorded(plan, first_failure=False):
+        a = analyse(plan, first_failure)
+        refused.extend(c["name"] for c in a.verification["checks"] if not c["ok"])
+        return a
+    monkeypatch.setattr(api, "analyse", recorded)
+    o = solve(load(EXAMPLES / "krang_lever_short_plank_steep.yaml", 0))
+    assert o.status is Status.SOLVED
+    assert not [n for n in refused if "fulcrum friction needed" in n]
+
+
+def test_the_conditions_after_the_tips_turn_are_the_rechecks(solved):
+    """The design stage's fulcrum friction just after the tip's slide turns is the
+    re-check's at its first step after the turn (within 3 % of the normal force: the turn's
+    tilt lies between two steps, and the forces change little along one slide)."""
+    out = solved("krang_lever_short_plank_steep", 0)
+    v = _values(out.search.model, out.search.x)
+    turned = [k for k in v if k.startswith("fulcrum friction needed") and "slide on the load" in k]
+    assert turned
+    plan = out.plan
+    sc = Scene(plan)
+    args = next(u["args"] for u in plan["design"]["constraints"]
+                if u["template"] == "lever_moment")
+    setup = lever_setup(sc, args)[0]
+    steps = trace(setup)[0]
+    slides = np.sign([float(x["st"]["slide"]) for x in steps])
+    k = next(i for i in range(1, len(steps)) if slides[i] != slides[i - 1])
+    st = steps[k]["st"]
+    mu = setup.q.mu_fulcrum
+    want = float(st["R_t"] - mu * st["R_n"])
+    got = max(v[name] for name in turned)
+    assert got == pytest.approx(want, abs=0.03 * float(st["R_n"]))
 
 
 PUSHED_UP_TO = "push needed just before {}, where it is needed after"

@@ -64,7 +64,8 @@ def lever_setup(sc, a):
     q = LeverInput(A=A, n=n, P=P, e_P=e_P, c_M=sc.W1(load, Mb.com_O), m_M=spec[load]["mass_kg"],
                    C=C, e_C=e_C, G_L=sc.W1(lever, Lb.com_O), m_L=spec[lever]["mass_kg"], H=H,
                    u=u, mu_tip=_mu(sc, lever, load, mu), mu_fulcrum=_mu(sc, lever, fulc, mu),
-                   g=sc.g, eps=t.norm_eps, mu_pivot=spec[load].get("friction", mu))
+                   g=sc.g, eps=t.norm_eps, mu_pivot=spec[load].get("friction", mu),
+                   axis=sc.dirW(lever, np.eye(3)[Lb.long_axis]))
     base = sc.plan["design"]["objects"][fulc]["base_face"]
     tipf = Lb.faces[tip]
     setup = Setup(q=q, corners_W=sc.W(lever, Lb.mesh.convex_hull.vertices),

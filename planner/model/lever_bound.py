@@ -472,17 +472,41 @@ def _outline(ws) -> dict:
 
 
 def certify(model, args, deadline: float | None = None) -> str | None:
-    """A message proving the node infeasible by its lift-off conditions, or None (also when
-    the ``deadline`` passes first). ``args``: a ``lever_moment`` use of the node."""
+    """A message proving the node infeasible by its lift-off conditions, with the stroke's
+    end (``stroke_end``) where the node holds that too, or None (also when the ``deadline``
+    passes first). ``args``: a ``lever_moment`` use of the node. Together, because each may
+    be met where the other is not: a node whose lift-off needs the lever far out over the
+    fulcrum and whose stroke's end needs it near (measured: the low-fulcrum example's
+    lever on its side, whose lift-off alone the tip's friction limited by the pivot no
+    longer refutes)."""
     got = section(model, args)
     if got is None or len(got[1]) != 3 or not _check(model, *got):
         return None
     s = got[0]
-    return _refute(s, lambda *box, **kw: lift_off(s, *box, **kw),
+    clearance = _stroke_clearance(model, args, *got)
+
+    def conditions(*box, **kw):
+        out = lift_off(s, *box, **kw)
+        if clearance is not None:
+            out.update(stroke_end(s, *box[:2], clearance))
+        return out
+    claim = "no lever placement meets the lift-off conditions" + (
+        "" if clearance is None else " and reaches the tip-over still in the slot")
+    return _refute(s, conditions,
                    [{"slip": d, "pivot": p} for d in (1.0, -1.0, 0.0)
                     for p in ("holds", "slides")],
-                   "no lever placement meets the lift-off conditions", "contact, bite and hand "
-                   "offset", deadline)
+                   claim, "contact, bite and hand offset", deadline)
+
+
+def _stroke_clearance(model, args, s: Section, idx) -> float | None:
+    """The clearance of the node's own ``lever_stroke`` for the same lever (the limit of its
+    corners' heights at tip-over), where it has one that ``_check_stroke`` reproduces."""
+    label = f"lever_stroke[{args['lever_face'].obj}]"
+    limits = {r.limit for r in model.residuals if r.constraint == label
+              and r.what.startswith("lever corner") and "tip-over" in r.what}
+    if s.depth <= 0 or len(limits) != 1 or not _check_stroke(model, args, s, idx[:2]):
+        return None
+    return limits.pop()
 
 
 def certify_stroke(model, args, deadline: float | None = None) -> str | None:

@@ -121,6 +121,11 @@ def _contact(s: Setup, theta: float, phi_prev: float):
 MAX_PIVOTS = 3
 
 
+def _turned(R: np.ndarray, axis):
+    """The lever's axis (``LeverInput.axis``) turned with it, None where there is none."""
+    return None if axis is None else R @ axis
+
+
 def _next_pivot(s: Setup, phi_from: float, phi_to: float | None):
     """Whether the lever, turning about its pivot line from ``phi_from`` to ``phi_to`` (None:
     on, tip up, for up to a half turn: it reaches no contact), comes
@@ -166,7 +171,7 @@ def _next_pivot(s: Setup, phi_from: float, phi_to: float | None):
     pose = lambda X: q.C + (np.atleast_2d(X) - q.C) @ R.T            # noqa: E731
     top = q.A if s.top_W is None else s.top_W
     q2 = LeverInput(**{**q.__dict__, "C": C, "n": R @ q.n, "G_L": pose(q.G_L)[0],
-                       "H": pose(q.H)[0]})
+                       "H": pose(q.H)[0], "axis": _turned(R, q.axis)})
     s2 = Setup(**{**s.__dict__, "q": q2, "corners_W": pose(s.corners_W),
                   "tip_top_W": pose(s.tip_top_W), "tip_n": R @ s.tip_n,
                   "tip_c": pose(s.tip_c)[0], "bottom_n": R @ s.bottom_n,
@@ -258,7 +263,7 @@ def trace(s: Setup) -> tuple[list[dict], str | None, float]:
         H = pose(q.H)[0]
         st = lever_statics(LeverInput(**{**q.__dict__, "A": A, "n": n, "G_L": pose(q.G_L)[0],
                                          "c_M": q.P + RP @ (q.c_M - q.P), "H": H,
-                                         "n_L": R @ q.n}))
+                                         "n_L": R @ q.n, "axis": _turned(R, q.axis)}))
         F = float(st["hand_force"])
         if not np.isfinite(F) or st["tau_push"] <= 0 or st["tau_hand"] <= 0:
             failure = "the push no longer turns the load"
@@ -362,7 +367,7 @@ def samples(s: Setup, k: int) -> list[dict]:
         RP = rot(q.e_P, theta)
         st = lever_statics(LeverInput(**{**q.__dict__, "A": A, "n": n, "G_L": pose(q.G_L)[0],
                                          "c_M": q.P + RP @ (q.c_M - q.P), "H": pose(q.H)[0],
-                                         "n_L": R @ q.n}))
+                                         "n_L": R @ q.n, "axis": _turned(R, q.axis)}))
         F_g, cx, cy, horiz = support_reaction(st["R"], q.C, s.G_f, s.m_f, q.g)
         cop_O = s.fulcrum_R.T @ (np.array([cx, cy, 0.0]) - s.fulcrum_p)
         out.append({
