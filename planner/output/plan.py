@@ -106,6 +106,9 @@ def mechanics_block(model, x) -> dict | None:
             "force_margin": (fmax - hand) / fmax,
             "fulcrum_force_N": float(v["fulcrum_force_N"][0]),
             "fulcrum_friction_ratio": float(v["fulcrum_friction_ratio"][0]),
+            # The tip's friction per newton of its normal force at lift-off: below the tip's
+            # coefficient where the load's ground cannot hold the pivot (it slides instead).
+            "tip_friction_ratio": float(v["tip_friction_ratio"][0]),
             "pivot_point": np.asarray(const["pivot_point"]).tolist(),
             "pivot_axis": np.asarray(const["pivot_axis"]).tolist(),
             "lever": {"load_arm_m": float(v["load_arm_m"][0]),

@@ -137,7 +137,7 @@ class LeverMoment(Template):
             "tip_normal_force_N": s["N_tip"], "hand_point": H, "push_direction": u,
             "angle_rad": angle, "load_arm_m": load_arm, "effort_arm_m": effort_arm,
             "fulcrum_force_N": norm(s["R"]), "fulcrum_friction_ratio": s["R_t"] / s["R_n"],
-            "hand_offset_m": s_h,
+            "hand_offset_m": s_h, "tip_friction_ratio": s["tip_friction"],
         }
         model.reports["lever_const"] = {"load_weight_N": load.mass_kg * g,
                                         "max_hand_force_N": fmax, "pivot_point": P,
