@@ -42,10 +42,10 @@ def test_overturn_matches_the_box_formula():
 
 def test_reorient_names_the_edge_that_stays_put(plan100):
     r = plan100["executor"][0]
-    assert (r["from_base_face"], r["to_base_face"], r["pivot_edge"]) == ("+x", "+y", "+x+y")
-    # On end, 0.44 m high, tipped over its 0.22 m side; rel 1e-4: it stands at rpy 1.5708,
-    # not exactly pi/2.
-    assert r["peak_force_N"] == pytest.approx(15 * 9.81 * 0.11 / (0.75 * 0.44), rel=1e-4)
+    assert (r["from_base_face"], r["to_base_face"], r["pivot_edge"]) == ("+x", "+z", "+x+z")
+    # On end, 0.44 m high, tipped over its 0.2 m side onto its broad face, pushed at 3/4 of
+    # its height; rel 1e-4: it stands at rpy 1.5708, not exactly pi/2.
+    assert r["peak_force_N"] == pytest.approx(15 * 9.81 * 0.10 / (0.75 * 0.44), rel=1e-4)
 
 
 def test_lift_grip_is_seed_equation_5(plan100):

@@ -657,16 +657,31 @@ class StrokeStatics(Template):
 
             def crossing(gaps, known=None):
                 """The tilt where ``gaps`` first turns from positive to not (interpolated
-                between the samples that bracket it), whether it does, and whether the gap after
-                it is ``known`` (a number, not a mark): only then is the tilt where it turns."""
+                between the samples that bracket it), whether it does, and whether that tilt is
+                located: where the gap after it is ``known`` (a number, not a mark), or else
+                where the gap's fall over the two samples before it, carried on, reaches zero
+                before the next sample (the lever comes down on the fulcrum's face, and loses
+                the load about the edge, between two samples: measured, the 100 kg example's
+                design from its scan refused 3 times for a push below zero just before it,
+                which no condition saw). Not otherwise: past a tip-over where the lever loses
+                the load about the edge, an interpolated tilt is no switch's."""
                 at, found, located = ca.SX(theta_star), ca.SX(0.0), ca.SX(0.0)
                 for a in range(len(gaps) - 1):
                     g0, g1 = gaps[a], gaps[a + 1]
                     hit = ca.logic_and(ca.logic_and(g0 > 0, g1 <= 0), ca.logic_not(found))
                     t = g0 / ca.fmax(g0 - g1, 1e-12)
-                    at = ca.if_else(hit, thetas[a] + t * (thetas[a + 1] - thetas[a]), at)
+                    where, ok = t, (1.0 if known is None else known[a + 1])
+                    if known is not None and a > 0:
+                        fall = gaps[a - 1] - g0             # per sample, before the switch
+                        t_on = g0 / ca.fmax(fall, 1e-12)
+                        on = ca.logic_and(ca.logic_and(known[a], known[a - 1]),
+                                          ca.logic_and(fall > 0, t_on <= 1.0))
+                        use = ca.logic_and(ca.logic_not(known[a + 1]), on)
+                        where = ca.if_else(use, t_on, t)
+                        ok = ca.logic_or(known[a + 1], on)
+                    at = ca.if_else(hit, thetas[a] + where * (thetas[a + 1] - thetas[a]), at)
                     found = ca.logic_or(found, hit)
-                    located = ca.if_else(hit, 1.0 if known is None else known[a + 1], located)
+                    located = ca.if_else(hit, ok, located)
                 return at, found, located
 
             def pushed_up_to(found, before, after, where):
@@ -717,12 +732,17 @@ class StrokeStatics(Template):
             # 0.61 of its normal force between two re-check steps, the most just after the turn,
             # falling after it). The conditions hold just after it too: at the tilt where the
             # slide is none (interpolated between the samples that bracket it), with the
-            # friction of the slide after it.
+            # friction of the slide after it; and, as at a switch, a push needed after the
+            # turn is needed up to it (measured: the 100 kg example's design from its scan
+            # refused 3 times for a push that fell below zero just before the turn).
             for after, seq, where in ((-1.0, slides, "turns"),
                                       (1.0, [-v for v in slides], "turns back")):
                 theta_t, found_t, _ = crossing(seq)
-                conditions(sample(state_at(theta_t), force_slide=after * found_t),
-                           f"where the tip's slide on the load {where}")
+                at_t = state_at(theta_t)
+                o_t = sample(at_t, force_slide=after * found_t)
+                where = f"the tip's slide on the load {where}"
+                conditions(o_t, f"where {where}")
+                pushed_up_to(found_t, sample(at_t, force_slide=-after * found_t), o_t, where)
             # The robot must push through the jumps too (``reachable_along_stroke``; where the
             # lever does not come down on the fulcrum's face, the pose where its push ends again).
             for where, (found, o) in zip(("pivot", "switch"), switches):
