@@ -484,11 +484,16 @@ def certify(model, args, deadline: float | None = None) -> str | None:
         return None
     s = got[0]
     clearance = _stroke_clearance(model, args, *got)
+    ends: list = [None, None]         # the boxes whose stroke's end is held, and its conditions
 
     def conditions(*box, **kw):
         out = lift_off(s, *box, **kw)
         if clearance is not None:
-            out.update(stroke_end(s, *box[:2], clearance))
+            # The same for every case of a box (``_refute`` asks each case of one round's
+            # boxes in turn): computed once (measured: 6 times was 50 of an 85 s search).
+            if ends[0] is not box[0]:
+                ends[:] = box[0], stroke_end(s, *box[:2], clearance)
+            out.update(ends[1])
         return out
     claim = "no lever placement meets the lift-off conditions" + (
         "" if clearance is None else " and reaches the tip-over still in the slot")
