@@ -35,8 +35,8 @@ from ..physics.mechanics import contact_friction, ground_friction, load_pivot
 from ..physics.shared_geometry import tip_over_angle
 
 # Boxes examined before giving up (no certificate): a node that survives that many is near
-# feasible, where a proof would cost more than it is worth. The shipped proofs take up to
-# 13 271 (the 400 kg example's stroke ends); 5 000 lost the 400 kg proof. The proofs are
+# feasible, where a proof would cost more than it is worth. The shipped proofs took up to
+# 13 271 (the then 400 kg example's stroke ends); 5 000 lost that proof. The proofs are
 # asked for only once a search has ended without a design, so a solvable problem pays none.
 MAX_BOXES = 20000
 # Sample placements at which the planar expressions are compared with the model's residuals.
