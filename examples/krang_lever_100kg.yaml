@@ -4,9 +4,10 @@
 #
 # The load: a 0.4 x 0.5 x 0.9 m box, twice the 50 kg example's mass in a slimmer, taller box
 # (its weight's moment about the pivot is 1.6x the 50 kg one's, not 2x: with the whole stroke
-# checked, the 50 kg box's shape at 100 kg needs a peak push above Krang's 300 N with these
-# objects). A slot 10 cm high and 12 cm deep runs under its -x side; the lift point is its
-# front top edge. Cinder block 1 stands on its end, so a fulcrum lying down is reoriented.
+# checked and the tip's full friction, the 50 kg box's shape at 100 kg needed a peak push above
+# Krang's 300 N with these objects). A slot 10 cm high and 12 cm deep runs under its -x side;
+# the lift point is its front top edge. Cinder block 1 stands on its end, so a fulcrum lying
+# down is reoriented (the design lays it on its broad face).
 smplan: 1
 name: krang-lever-100kg
 domain: lever

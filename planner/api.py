@@ -84,9 +84,9 @@ def solve(problem: Problem, timeout_s: float | None = None, progress=None,
 
     def lighter(model, x, path):
         """``accept``, and a peak hand force on the re-checked stroke no larger than the
-        design's so far: the polish's margins are the design stage's samples, and a larger
-        margin there can still peak higher between them (measured: the pedestal example's
-        seed 3, 97.6 N replaced by a design at 110.5 N)."""
+        design's so far: the polish ranks designs by their margin at the design stage's
+        samples, and a larger margin there can still peak higher between them, so a design
+        is never traded for one the robot must push harder."""
         verdict = accept(model, x, path)
         if verdict is not True:
             return verdict

@@ -711,7 +711,8 @@ def along_conditions(model: Model, x0: np.ndarray) -> tuple[np.ndarray, float]:
     plain E. Measured: the pedestal example's design at seed 0 sits where three conditions on
     its contact and bite meet (the lever still reaching the load at the tip-over, the bite at
     the slot's depth), and plain runs towards a 10 % smaller force moved those too and ended
-    at E 1.6e-4, so the polish kept 91.7 N where moving the hand along the lever gives less."""
+    at E 1.6e-4, so the polish kept 91.7 N where moving the hand along the lever gives less
+    (80.8 N with this run)."""
     comp = compiled(model)
     w = np.where([r.polish for r in model.residuals], 1.0, DIAGNOSIS_WEIGHT)
     x, _ = _lm(comp.weighted(w), x0)
