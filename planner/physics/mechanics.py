@@ -82,8 +82,11 @@ def tip_friction(AP, e_P, n, slip, tau_weight, W: float, mu: float, mu_ground: f
     of its own, and the full-friction statics over-predicted those designs by 14-40 %.
 
     The sideways drag is taken along its direction at full friction, d: for another beta its
-    size along d is at most its whole size, so the beta found is at least the exact one and
-    the force no smaller (the direction barely turns in a lever's vertical plane)."""
+    size along d is at most its whole size, so the beta found is at least the exact one (the
+    direction barely turns in a lever's vertical plane, where it is exact).
+
+    Where even a frictionless tip leaves the pivot more than it holds, beta is 0: the pivot
+    slides whatever the tip does, and a tip holding the load back is not modelled."""
     if mu_ground is None:
         return mu
     z = _vec(np.array([0.0, 0.0, 1.0]), n)
