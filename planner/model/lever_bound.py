@@ -9,7 +9,11 @@ the lift-off statics lies, and every moment is about an axis across it; there th
 conditions of ``lever_moment`` are a few closed-form expressions in those three numbers
 (below). Their interval enclosures over a box of the three refute the box when some
 condition fails everywhere in it; splitting what is not refuted, a node none of whose boxes
-survive has no design: the search's certificate "bound" (DESIGN §1, exit 10).
+survive has no design: the search's certificate "bound" (DESIGN §1, exit 10). Where the
+tip's friction may be full or limited by what the load's ground holds at its pivot, and may
+slide either way, each is a case with the condition that makes it so, and a box is refuted
+when every case is; where the node also holds the stroke's end (``lever_stroke``, a load
+with a slot), its conditions on contact and bite join the lift-off's (``certify``).
 
 What it proves and what it takes for granted: the conditions are those of the node's own
 model (the same numbers: ``_check`` compares the planar expressions with the model's
