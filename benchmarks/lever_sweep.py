@@ -117,7 +117,7 @@ def plot(recs: list[dict], out: Path) -> None:
     ax.set(xlabel="simulated threshold (N, MuJoCo)", ylabel="predicted peak hand force (N)",
            xlim=(0, top), ylim=(0, top),
            title=(f"{s['simulated']} designs: prediction median "
-                  f"{100 * s.get('median_error', 0):+.0f} %, range "
+                  f"{100 * s.get('median_error', 0):+.0f} %,\nrange "
                   f"{100 * s.get('worst_under', 0):+.0f} … "
                   f"{100 * s.get('worst_over', 0):+.0f} % of the simulated threshold"))
     ax.grid(True, alpha=0.3)

@@ -50,7 +50,8 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 EXAMPLES = ["krang_lever_50kg", "krang_lever_50kg_yawed", "krang_lever_100kg",
             "pedestal_arm_lever", "prism_lever_mesh_log", "krang_lever_short_plank_steep"]
 # Sweep seeds (lever_sweep.problem): the first twenty that had a design in the committed sweep
-# (results_lever_sweep.jsonl, an earlier commit); 11 and 22 now end "incomplete" (no design).
+# (results_lever_sweep.jsonl as committed at 4e0a30b); 11 and 22 now end "incomplete" (no
+# design).
 SWEEP_SEEDS = [0, 2, 8, 11, 13, 19, 21, 22, 25, 33, 34, 35, 41, 47, 51, 56, 59, 62, 65, 66]
 FRICTION = "0.45:0.75"
 # The boxes (position m, yaw rad) a problem's tolerance-on plan is solved in, largest first
