@@ -101,8 +101,7 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
          A[1] + (s.L / 2 - b) * d_z - (s.t / 2) * m_z)
     H = (A[0] + (s.L - b - s_h) * d_h, A[1] + (s.L - b - s_h) * d_z)
 
-    def cr(u, v):
-        return u[0] * v[1] - u[1] * v[0]
+    cr = _cr
 
     def sub(u, v):
         return (u[0] - v[0], u[1] - v[1])
@@ -164,6 +163,11 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
     }
 
 
+def _cr(u, v):
+    """The plane's cross product u_h v_z - u_z v_h (numbers or intervals)."""
+    return u[0] * v[1] - u[1] * v[0]
+
+
 def _tip_friction(s: Section, AP, n, sl, tau_w: float, pivot: str | None = None):
     """``mechanics.tip_friction`` in the plane, over a box, and the condition of the case:
     the tip's friction per newton of its normal force, the full mu_tip where the load's
@@ -176,13 +180,10 @@ def _tip_friction(s: Section, AP, n, sl, tau_w: float, pivot: str | None = None)
     mu = s.mu_tip
     if s.mu_p is None:
         return Interval.of(mu), {}
-
-    def cr(u, v):
-        return u[0] * v[1] - u[1] * v[0]
     side = (n[0] + sl[0] * mu).sign()
     a, W, mg = -tau_w, s.m_M * s.g, s.mu_p
-    K = a * (sl[0] * side + sl[1] * mg) - cr(AP, sl) * (mg * W)
-    Q = cr(AP, n) * (mg * W) - a * (n[0] * side + n[1] * mg)
+    K = a * (sl[0] * side + sl[1] * mg) - _cr(AP, sl) * (mg * W)
+    Q = _cr(AP, n) * (mg * W) - a * (n[0] * side + n[1] * mg)
     K, Q = Interval.of(K), Interval.of(Q)
     # The ground cannot hold the full friction where both K > 0 and mu K > Q.
     over = K.min(K * mu - Q)
@@ -488,23 +489,14 @@ def certify(model, args, deadline: float | None = None) -> str | None:
         return None
     s = got[0]
     clearance = _stroke_clearance(model, args, *got)
-    ends: list = [None, None]         # the boxes whose stroke's end is held, and its conditions
-
-    def conditions(*box, **kw):
-        out = lift_off(s, *box, **kw)
-        if clearance is not None:
-            # The same for every case of a box (``_refute`` asks each case of one round's
-            # boxes in turn): computed once (measured: 6 times was 50 of an 85 s search).
-            if ends[0] is not box[0]:
-                ends[:] = box[0], stroke_end(s, *box[:2], clearance)
-            out.update(ends[1])
-        return out
     claim = "no lever placement meets the lift-off conditions" + (
         "" if clearance is None else " and reaches the tip-over still in the slot")
-    return _refute(s, conditions,
+    return _refute(s, lambda *box, **kw: lift_off(s, *box, **kw),
                    [{"slip": d, "pivot": p} for d in (1.0, -1.0, 0.0)
                     for p in ("holds", "slides")],
-                   claim, "contact, bite and hand offset", deadline)
+                   claim, "contact, bite and hand offset", deadline,
+                   shared=None if clearance is None else
+                   (lambda *box: stroke_end(s, *box[:2], clearance)))
 
 
 def _stroke_clearance(model, args, s: Section, idx) -> float | None:
@@ -533,11 +525,16 @@ def certify_stroke(model, args, deadline: float | None = None) -> str | None:
 
 
 def _refute(s: Section, conditions, cases, claim: str, dims: str,
-            deadline: float | None = None) -> str | None:
+            deadline: float | None = None, shared=None) -> str | None:
     """Interval branch and bound over the section's ranges: refute every box (in every one
     of ``cases``: a box is refuted when each case is), splitting the survivors; a message
     when none survives, None when one's centre meets every condition (nothing to refute) or
-    the boxes run out (MAX_BOXES)."""
+    the boxes run out (MAX_BOXES). ``shared``: conditions the same in every case, held once
+    per round (measured: the stroke's end asked again in each of 6 cases was 50 of an 85 s
+    search on a sweep problem without a design)."""
+    own = conditions
+    if shared is not None:       # all of them, where a box's centre is asked (``_at_points``)
+        conditions = lambda *box, **kw: {**own(*box, **kw), **shared(*box)}  # noqa: E731
     lo0 = np.array([r[0] for r in s.ranges])
     hi0 = np.array([r[1] for r in s.ranges])
     lo, hi = lo0[None], hi0[None]
@@ -550,9 +547,11 @@ def _refute(s: Section, conditions, cases, claim: str, dims: str,
         seen += len(lo)
         box = [Interval(lo[:, i], hi[:, i]) for i in range(lo.shape[1])]
         dead = np.ones(len(lo), bool)
+        common = {} if shared is None else shared(*box)
         for case in cases:
             out = np.zeros(len(lo), bool)
-            for name, (g, slack) in conditions(*box, **case).items():
+            conds = {**own(*box, **case), **common}
+            for name, (g, slack) in conds.items():
                 fail = ~out & (g.lo > slack)
                 counts[name] = counts.get(name, 0) + int(fail.sum())
                 out |= fail
