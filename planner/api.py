@@ -16,6 +16,7 @@ import numpy as np
 
 from .checks.scene import Check
 from .checks.verify import Analysis, analyse, verify_plan
+from .core.threads import one_blas_thread
 from .core.tolerances import TOL
 from .inputs.problem import Problem, Status, load_problem
 from .model.constraints import TEMPLATES
@@ -53,6 +54,7 @@ def load(path: Path | str, seed: int | None = None, data: dict | None = None) ->
     return problem
 
 
+@one_blas_thread
 def solve(problem: Problem, timeout_s: float | None = None, progress=None,
           problem_file: str | None = None, started: float | None = None,
           variant: str = "smplan") -> Outcome:

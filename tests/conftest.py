@@ -4,11 +4,22 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from threadpoolctl import threadpool_limits
 
 from planner.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
+
+
+@pytest.fixture(autouse=True, scope="session")
+def one_blas_thread():
+    """BLAS at one thread for the whole session, as ``api.solve`` runs (planner/core/threads.py:
+    two processes each with OpenBLAS's default threads ran a search 3.7x slower): tests call
+    the search, the certificates and the polish below it too. The limit holds for the BLAS
+    libraries loaded when it is set: numpy's is, by the test modules' imports."""
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
 
 
 @pytest.fixture
