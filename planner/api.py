@@ -235,14 +235,15 @@ def _force_margin(model, comp, x, focus) -> float:
 
 
 def _stepped_margin(problem: Problem, result: SearchResult, accept, deadline) -> None:
-    """Where the node was solved in stages, find the largest
-    margin for which the design (one LM run from the last design that met one) and then the
-    robot's poses for it (apart, with the design held) are found, by bisection; keep the
-    largest that passes the independent re-check (against the original limits). The design
-    the polish ends at is then one of (nearly) least hand force near where the search found
-    one, not wherever the first feasible point fell: two problems that differ by millimetres
-    get designs that differ by about as much. Otherwise (no stages) re-solve the goal node
-    with the limits tightened, largest margin first. Deterministic like the search."""
+    """Where the node was solved in stages, find the largest margin for which the design (one
+    LM run from the last design that met one; where that fails, the search's scored starts
+    over the box) and then the robot's poses for it (apart, with the design held) are found,
+    by bisection from the margin each design found reaches; keep the largest that passes the
+    independent re-check (against the original limits). The design the polish ends at is then
+    one of (nearly) least hand force, not wherever the first feasible point fell: two problems
+    that differ by millimetres get designs that differ by about as much. Otherwise (no
+    stages) re-solve the goal node with the limits tightened, largest margin first.
+    Deterministic like the search."""
     key = path_key(problem, result.path)           # seeds the restarts: names never do
     names = [v.name for v in result.model.vars]
     design = result.model.design_stage
@@ -277,12 +278,13 @@ def _stepped_margin(problem: Problem, result: SearchResult, accept, deadline) ->
     x_d = {v.name: now[v.name] for v in design.vars}
     hint = now
     found: list[tuple[float, np.ndarray, float]] = []
+    comp, focus = compiled(design), polish_focus(design)
     for _ in range(BISECTIONS):
         if deadline is not None and time.monotonic() > deadline:
             break
         m = round((lo + hi) / 2, 6)
-        # One LM run from the last design that met a margin (no candidate pool): the
-        # bisection needs a nearby design, not a search of the box.
+        # One LM run from the last design that met a margin: the bisection needs a nearby
+        # design, not a search of the box.
         tight = _tightened(design, m)
         d = solve_node(tight, f"{key} ; margin {m}", problem.seed, 0, x_d, deadline, TOL,
                        scored=False)
@@ -292,6 +294,17 @@ def _stepped_margin(problem: Problem, result: SearchResult, accept, deadline) ->
             result.stats.solves += 1
             if E <= TOL.feasible_E:
                 d = SolveResult(True, x, E, 0, None)
+        if not d.feasible:
+            # The design may sit in a basin whose best margin is below m while another
+            # basin's is above it, and the search keeps the first design it finds, so the
+            # basin depends on the seed: the pedestal example's seeds 0-4 ended at 80.8, 67.0,
+            # 65.5, 110.5 and 71.2 N, and from seed 3's design no LM run reached a margin of
+            # even 0.3. So, where the run from the last design fails, the search's own scored
+            # starts over the box at the tightened limits (its candidate pool; ~0.6 s of the
+            # pedestal's design stage): 59.9-62.7 N at those seeds.
+            d = solve_node(tight, f"{key} ; margin {m} ; spread", problem.seed,
+                           POLISH_RESTARTS, None, deadline, TOL)
+            count(d)
         ok = False
         if d.feasible:
             held = dict(zip((v.name for v in design.vars), d.x))
@@ -300,8 +313,10 @@ def _stepped_margin(problem: Problem, result: SearchResult, accept, deadline) ->
             result.stats.solves += 1
             if E <= TOL.feasible_E:
                 ok, x_d, hint = True, held, dict(zip(names, x))
+                # The margin the design reached, which may be past m (a spread start's).
+                m = max(m, round(_force_margin(design, comp, d.x, focus), 6))
                 found.append((m, x, E))
-        lo, hi = (m, hi) if ok else (lo, m)
+        lo, hi = (m, hi if m < hi else MAX_MARGIN) if ok else (lo, m)
     # Each that the re-check accepts and whose stroke peaks lower than the design so far is
     # kept (``check``): a larger margin at the samples can peak higher between them.
     for m, x, E in sorted(found, key=lambda f: -f[0]):

@@ -56,17 +56,15 @@ def _write(tmp_path, name: str, data: dict):
 
 # Lever examples whose margin polish takes a node's designs to one force, within FORCE_SPREAD
 # of each other. The 100 kg one reaches its design's exact optimum
-# (``api._exact_design_margin``): 94.3-95.0 N at seeds 0-3 (247.5 N with the tip's full
-# friction, 228.0-247.5 N by seed before the exact optimum); the pedestal did once (81.28 N at
-# seeds 0-2, moved, and moved and turned 2.3 rad). The 50 kg ones stop where Krang's reach holds them
-# (``api.largest_margin``): 50 kg 84.9 N, 85.1 N moved, turned and both; yawed 84.8-85.7 N.
-# The pedestal turned 0.7 rad once reached another node first (the block's other edge under
-# the plank, 71.5 N, at 9aa800e); at 16e94dd it takes the same path, at 81.28 N turned 0.3,
-# 0.7 and 1.2 rad. Not since the tip's friction is limited by the load's ground (the design
-# stage's exact optimum fails there on the conditions that switch on only at some designs,
-# and the stepped polish stops near where the search landed): seeds 0-3 give 80.8, 67.0,
-# 65.5 and 110.5 N, and a frame moved or turned another of them. Same node, same actions.
-FORCE_INVARIANT = {"krang_lever_50kg", "krang_lever_50kg_yawed", "krang_lever_100kg"}
+# (``api._exact_design_margin``): 94.3-94.8 N at seeds 0-2, moved, turned and both (247.5 N
+# with the tip's full friction, 228.0-247.5 N by seed before the exact optimum). The 50 kg
+# ones stop where Krang's reach holds them (``api.largest_margin``): 84.5-84.7 N at seeds 0-2,
+# moved, turned and both, yawed likewise. The pedestal's exact optimum fails (SLSQP, on the
+# conditions that switch on only at some designs) and its stepped polish takes the search's
+# scored starts where the run from the last design fails: 58.7-64.5 N (seeds 0-2, moved,
+# turned, both; at seeds 0-3 it was 80.8, 67.0, 65.5 and 110.5 N without them).
+FORCE_INVARIANT = {"krang_lever_50kg", "krang_lever_50kg_yawed", "krang_lever_100kg",
+                   "pedestal_arm_lever"}
 FORCE_SPREAD = 0.08
 
 
@@ -108,6 +106,15 @@ def test_the_100kg_design_reaches_one_optimum_at_every_seed(solved):
         assert la[k] == pytest.approx(lb[k], abs=1e-4)
     f0 = solved("krang_lever_100kg", seed=0).plan["mechanics"]["stroke"]["peak_hand_force_N"]
     assert fa <= f0 <= fa * 1.01
+
+
+def test_the_pedestal_force_does_not_depend_on_the_seed(solved):
+    """The pedestal's search lands in a different design's basin at each seed; the polish
+    looks past it with the search's scored starts where its run from the last design fails.
+    Without them seed 3 ended at 110.5 N and seed 0 at 80.8 N; with them 62.7 and 61.5 N."""
+    f0, f3 = (solved("pedestal_arm_lever", seed=s).plan["mechanics"]["stroke"]
+              ["peak_hand_force_N"] for s in (0, 3))
+    assert f3 == pytest.approx(f0, rel=FORCE_SPREAD)
 
 
 def test_stairs_far_along_x_without_the_wall_solves(tmp_path):
