@@ -221,11 +221,21 @@ def _summary(plan: dict) -> str:
 @click.pass_context
 @_guard
 def explain_cmd(ctx, problem, seed, timeout):
-    """Why there is no design: each role assignment tried and what failed."""
+    """Why there is no design: each role assignment tried and what failed. PROBLEM is a
+    problem file (solved here) or a plan JSON that `smplan solve -o` wrote (read, not solved
+    again: an exhausted search can take a minute)."""
+    from .api import EXIT_CODES
     from .inputs.problem import Status
-    outcome = _run(ctx, problem, seed, timeout)
-    plan = outcome.plan
-    if outcome.status is Status.SOLVED:
+    if problem.endswith(".json"):
+        if seed is not None or timeout is not None:
+            raise click.UsageError("--seed and --timeout are for a problem file; a plan "
+                                   "JSON is explained as written")
+        from .output.plan import read_plan
+        plan = read_plan(Path(problem))
+    else:
+        plan = _run(ctx, problem, seed, timeout).plan
+    status = Status(plan["status"])
+    if status is Status.SOLVED:
         click.echo(f"{plan['problem']['name']}: solved; nothing to explain.")
         click.echo(_summary(plan))
         ctx.exit(0)
@@ -246,7 +256,7 @@ def explain_cmd(ctx, problem, seed, timeout):
     if ex["binding_constraints"]:
         click.echo("constraints that bound most often: " + ", ".join(
             f"{k} ({v})" for k, v in ex["binding_constraints"].items()))
-    ctx.exit(outcome.exit_code)
+    ctx.exit(EXIT_CODES[status])
 
 
 @main.command("validate")

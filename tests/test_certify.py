@@ -9,6 +9,7 @@ from conftest import EXAMPLES
 from planner.api import load
 from planner.model import lever_bound
 from planner.model.continuous import Model
+from planner.output.plan import dumps
 from planner.search.algorithm import extend
 from planner.search.ground import applicable, apply, constants, initial_state
 
@@ -99,13 +100,12 @@ def test_the_500kg_example_is_proven_node_by_node(solved):
         a["message"] for a in attempts)
 
 
-def test_failed_restarts_prove_nothing(tmp_path, run):
+def test_failed_restarts_prove_nothing(tmp_path, run, solved):
     """A node refused only because its LM runs failed makes the answer 'incomplete' (12),
-    and the explanation says which and how many runs it had."""
-    text = (EXAMPLES / "weak_arm_torque_bound.yaml").read_text()
-    p = tmp_path / "weak.yaml"
-    p.write_text(text.replace("robots/weak_arm.yaml",
-                              str(EXAMPLES / "robots" / "weak_arm.yaml")))
+    and the explanation says which and how many runs it had: `smplan explain` on the plan
+    `smplan solve -o` writes (the search's minute, once for the session)."""
+    p = tmp_path / "weak.json"
+    p.write_text(dumps(solved("weak_arm_torque_bound").plan))
     res = run("explain", p)
     assert res.exit_code == 12
     assert "no certificate" in res.stdout and "LM runs" in res.stdout

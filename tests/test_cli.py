@@ -3,6 +3,7 @@ import json
 import tomllib
 
 from conftest import EXAMPLES, ROOT
+from planner.output.plan import dumps
 
 
 def test_list_shows_builtins(run):
@@ -35,9 +36,21 @@ def test_explain_prints_a_table(run):
     assert "failed action" in res.stdout and "lever_moment" in res.stdout
 
 
-def test_explain_on_a_solvable_problem(run):
-    res = run("explain", EXAMPLES / "krang_lever_50kg.yaml")
-    assert res.exit_code == 0 and "nothing to explain" in res.stdout
+def test_explain_reads_a_written_plan(run, solved, tmp_path):
+    """A plan JSON is explained as written, not solved again: its own status's exit code and
+    the table of its attempts (a solved one has nothing to explain)."""
+    for name, code in (("krang_lever_500kg_no_design", 10), ("krang_lever_50kg", 0)):
+        plan = solved(name).plan
+        p = tmp_path / f"{name}.json"
+        p.write_text(dumps(plan))
+        res = run("explain", p)
+        assert res.exit_code == code, res.output
+        if code:
+            assert "failed action" in res.stdout
+            assert plan["explanation"]["attempts"][0]["failed_action"] in res.stdout
+        else:
+            assert "nothing to explain" in res.stdout
+    assert run("explain", p, "--seed", "1").exit_code == 2      # a plan is not re-solved
 
 
 def test_install_adds_only_the_package():

@@ -84,8 +84,8 @@ def test_lm_answer_does_not_depend_on_the_heap_layout():
         assert len(answers) == 1
 
 
-def test_another_seed_gives_a_valid_design():
-    a, b = solve_file(EX50, seed=0), solve_file(EX50, seed=7)
+def test_another_seed_gives_a_valid_design(solved):
+    a, b = solved("krang_lever_50kg", 0), solve_file(EX50, seed=7)
     assert a.status is b.status is Status.SOLVED
     assert b.plan["verification"]["ok"]
     assert a.plan["stats"]["restart_seeds"] != b.plan["stats"]["restart_seeds"]
@@ -102,10 +102,10 @@ def test_identical_blocks_are_one_class():
     assert len(first) == 3
 
 
-def test_cache_skips_supersets_of_failed_sets():
+def test_cache_skips_supersets_of_failed_sets(solved):
     from planner.search.algorithm import plan_search
     p = load(EXAMPLES / "krang_lever_500kg_no_design.yaml")
-    with_cache = plan_search(p)
+    with_cache = solved("krang_lever_500kg_no_design").search      # the cache is the default
     assert with_cache.status is Status.INFEASIBLE
     # Every failed node was solved (no two nodes share constraints in this domain), so the
     # cache changes nothing here, but it must not change the verdict either.
@@ -128,8 +128,8 @@ def test_timeout_is_a_status():
     assert out.status is Status.TIMEOUT and out.exit_code == 23
 
 
-def test_infeasible_explanation_names_what_binds():
-    out = solve_file(EXAMPLES / "krang_lever_500kg_no_design.yaml")
+def test_infeasible_explanation_names_what_binds(solved):
+    out = solved("krang_lever_500kg_no_design")
     ex = out.plan["explanation"]
     assert out.status is Status.INFEASIBLE
     pushes = [a for a in ex["attempts"] if a["failed_action"].startswith("push")]
@@ -144,8 +144,8 @@ def test_infeasible_explanation_names_what_binds():
     assert max(per, key=per.get) in ("lever_moment", "lever_stroke")
 
 
-def test_margin_polish_leaves_headroom_and_keeps_the_limits():
-    out = solve_file(EXAMPLES / "krang_lever_100kg.yaml")
+def test_margin_polish_leaves_headroom_and_keeps_the_limits(solved):
+    out = solved("krang_lever_100kg")
     m = out.plan["mechanics"]
     target = out.plan["stats"]["margin_target"]
     assert target is not None and m["force_margin"] >= target - 1e-3
@@ -177,12 +177,12 @@ def test_phase_one_reaches_a_point_meeting_every_condition():
 
 
 @pytest.mark.parametrize("seed", [1, 4])
-def test_100kg_example_solves_on_the_seeds_that_found_no_design(seed):
+def test_100kg_example_solves_on_the_seeds_that_found_no_design(seed, solved):
     """Both exited 12. Seed 4 ended every LM run of the winning node (plank_short on block1's
     +x-y edge) on the kink between the fulcrum's friction and its centre of pressure;
     ``phase_one`` follows the kink to designs. Seed 1's design was pushed 5 mm out of its
     fulcrum's base by ``push_inside``, leaving the robot's poses too little of feasible_E."""
-    o = solve_file(EXAMPLES / "krang_lever_100kg.yaml", seed=seed)
+    o = solved("krang_lever_100kg", seed)
     assert o.status is Status.SOLVED
     assert o.plan["verification"]["ok"]
 
