@@ -11,6 +11,17 @@ from planner.cli import main
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 
+# Examples whose solve (an exhausted search, 20-50 s) several tests read through ``solved``:
+# their tests are one xdist group (``--dist loadgroup``, pyproject.toml), so one worker solves
+# each once; elsewhere each worker that ran one of them solved it again.
+SHARED = ("weak_arm_torque_bound", "krang_lever_500kg_no_design")
+
+
+def shared(name: str):
+    """The mark that puts a test reading ``solved(name)`` on the worker that solves it."""
+    assert name in SHARED, name
+    return pytest.mark.xdist_group(name)
+
 
 @pytest.fixture(autouse=True, scope="session")
 def one_blas_thread():

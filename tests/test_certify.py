@@ -5,7 +5,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, shared
 from planner.api import load
 from planner.model import lever_bound
 from planner.model.continuous import Model
@@ -91,6 +91,7 @@ def test_nodes_of_found_designs_are_never_refuted(solved):
         assert lever_bound.certify_stroke(model, _use(model, "lever_stroke")["args"]) is None
 
 
+@shared("krang_lever_500kg_no_design")
 def test_the_500kg_example_is_proven_node_by_node(solved):
     out = solved("krang_lever_500kg_no_design", 0)
     assert out.exit_code == 10
@@ -100,6 +101,7 @@ def test_the_500kg_example_is_proven_node_by_node(solved):
         a["message"] for a in attempts)
 
 
+@shared("weak_arm_torque_bound")
 def test_failed_restarts_prove_nothing(tmp_path, run, solved):
     """A node refused only because its LM runs failed makes the answer 'incomplete' (12),
     and the explanation says which and how many runs it had: `smplan explain` on the plan

@@ -2,7 +2,7 @@
 import json
 import tomllib
 
-from conftest import EXAMPLES, ROOT
+from conftest import EXAMPLES, ROOT, shared
 from planner.output.plan import dumps
 
 
@@ -36,6 +36,7 @@ def test_explain_prints_a_table(run):
     assert "failed action" in res.stdout and "lever_moment" in res.stdout
 
 
+@shared("krang_lever_500kg_no_design")
 def test_explain_reads_a_written_plan(run, solved, tmp_path):
     """A plan JSON is explained as written, not solved again: its own status's exit code and
     the table of its attempts (a solved one has nothing to explain)."""

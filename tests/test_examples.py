@@ -4,7 +4,7 @@ import json
 import pytest
 import yaml
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, SHARED, shared
 from planner.output.plan import dumps
 
 EXIT = {"solved": 0, "infeasible": 10, "incomplete": 12, "timeout": 23}
@@ -15,7 +15,8 @@ def test_there_are_examples():
     assert len(FILES) >= 3
 
 
-@pytest.mark.parametrize("path", FILES, ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", [pytest.param(p, marks=[shared(p.stem)] if p.stem in SHARED
+                                               else []) for p in FILES], ids=lambda p: p.stem)
 def test_example_reaches_declared_status(path, run, solved, tmp_path):
     """The example's plan at its own seed, solved once for the session (what `smplan solve
     <example> -o plan.json` computes: the command is ``solve_file`` and ``dumps``; its exit

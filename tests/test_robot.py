@@ -9,7 +9,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from conftest import EXAMPLES, ROOT
+from conftest import EXAMPLES, ROOT, shared
 from planner.checks.verify import verify_plan
 from planner.core import budget
 from planner.physics.collision import penetrations
@@ -98,6 +98,7 @@ def test_short_plank_has_a_steep_design(solved):
     assert out.plan["mechanics"]["lever"]["angle_rad"] > 0.4
 
 
+@shared("weak_arm_torque_bound")
 def test_weak_arm_fails_on_torque_without_a_proof(solved):
     out = solved("weak_arm_torque_bound")
     ex = out.plan["explanation"]

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import planner.api as api
-from conftest import EXAMPLES
+from conftest import EXAMPLES, shared
 from planner.checks.scene import Scene
 from planner.checks.verify_lever import lever_setup
 from planner.api import load, solve, solve_file
@@ -102,6 +102,7 @@ def test_identical_blocks_are_one_class():
     assert len(first) == 3
 
 
+@shared("krang_lever_500kg_no_design")
 def test_cache_skips_supersets_of_failed_sets(solved):
     from planner.search.algorithm import plan_search
     p = load(EXAMPLES / "krang_lever_500kg_no_design.yaml")
@@ -128,6 +129,7 @@ def test_timeout_is_a_status():
     assert out.status is Status.TIMEOUT and out.exit_code == 23
 
 
+@shared("krang_lever_500kg_no_design")
 def test_infeasible_explanation_names_what_binds(solved):
     out = solved("krang_lever_500kg_no_design")
     ex = out.plan["explanation"]
