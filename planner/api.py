@@ -300,8 +300,8 @@ def _stepped_margin(problem: Problem, result: SearchResult, accept, deadline) ->
             # basin depends on the seed: the pedestal example's seeds 0-4 ended at 80.8, 67.0,
             # 65.5, 110.5 and 71.2 N, and from seed 3's design no LM run reached a margin of
             # even 0.3. So, where the run from the last design fails, the search's own scored
-            # starts over the box at the tightened limits (its candidate pool; ~0.6 s of the
-            # pedestal's design stage): 59.9-62.7 N at those seeds.
+            # starts over the box at the tightened limits (its candidate pool, about 0.6 s a
+            # step where it runs): 59.9-62.7 N at those seeds.
             d = solve_node(tight, f"{key} ; margin {m} ; spread", problem.seed,
                            POLISH_RESTARTS, None, deadline, TOL)
             count(d)

@@ -11,7 +11,10 @@ one (``OPENBLAS_NUM_THREADS=1``); one alone took 52.7 s with the default.
 Through threadpoolctl rather than the environment variable: that one counts only if it is
 set before numpy is first imported, which a library caller has usually done already, and it
 would hold for the caller's own work too; the limit here holds while the planner runs and is
-lifted after.
+lifted after. It is one setting of the library for the whole process: where solves run in
+several threads of one process, the first to end lifts it for the others. (``smplan bench``
+runs one solve per process, and its Dask path one per worker thread where the workers have
+one thread, as its tests start them.)
 """
 from __future__ import annotations
 
