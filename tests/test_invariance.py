@@ -56,7 +56,7 @@ def _write(tmp_path, name: str, data: dict):
 
 # Lever examples whose margin polish takes a node's designs to one force, within FORCE_SPREAD
 # of each other. The 100 kg one reaches its design's exact optimum
-# (``api._exact_design_margin``): 94.3-94.8 N at seeds 0-2, moved, turned and both (247.5 N
+# (``api._exact_design_margin``): 94.3-95.7 N at seeds 0-2, moved, turned and both (247.5 N
 # with the tip's full friction, 228.0-247.5 N by seed before the exact optimum). The 50 kg
 # ones stop where Krang's reach holds them (``api.largest_margin``): 84.5-84.7 N at seeds 0-2,
 # moved, turned and both, yawed likewise. The pedestal's exact optimum fails (SLSQP, on the
