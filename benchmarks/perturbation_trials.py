@@ -279,11 +279,11 @@ def table(recs: list[dict]) -> str:
                 cells.append(f"{row['off_in_box']:>8}")
         cells.append(f" {row['on'] if row['off'] == 'solved' else 'off: ' + row['off']}")
         lines.append(" ".join(cells))
-    pct = {s: 100 * n / m if m else float("nan") for s, (n, m) in tot.items()}
+    pct = {s: f"{100 * n / m:.1f} %" if m else "no plan" for s, (n, m) in tot.items()}
     lines.append(f"{'all':38} {'':14} {'':10} {tot['off'][0]:>4}/{tot['off'][1]:<4}"
                  f" {'':8} {'':10} {tot['on'][0]:>4}/{tot['on'][1]:<4}")
-    lines.append(f"tipped with the planned force: tolerance off {pct['off']:.1f} %, "
-                 f"on {pct['on']:.1f} % (random trials; *: the nominal trial did not tip either; "
+    lines.append(f"tipped with the planned force: tolerance off {pct['off']}, "
+                 f"on {pct['on']} (random trials; *: the nominal trial did not tip either; "
                  f"'re-check': the off design's re-check in the box)")
     return "\n".join(lines)
 
