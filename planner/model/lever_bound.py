@@ -85,7 +85,7 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
     """The lift-off conditions as (g, slack) with ``g <= slack`` required (intervals over
     boxes; numbers give points), in the units of the model's residuals, written as
     ``mechanics.lever_statics`` computes them, reduced to the plane (2-D cross product
-    cr(u, v) = u_h v_z - u_z v_h). The friction at the tip opposes the lever's slide along
+    ``_cr``). The friction at the tip opposes the lever's slide along
     the load: its sign jumps where the slide changes direction, so a box that straddles
     that is taken one ``slip`` at a time (+1, -1, 0), each with the condition that the slide
     has that sign; None takes the sign of the slide (its interval hull on a box). Likewise
@@ -100,8 +100,6 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
     G = (A[0] + (s.L / 2 - b) * d_h - (s.t / 2) * m_h,
          A[1] + (s.L / 2 - b) * d_z - (s.t / 2) * m_z)
     H = (A[0] + (s.L - b - s_h) * d_h, A[1] + (s.L - b - s_h) * d_z)
-
-    cr = _cr
 
     def sub(u, v):
         return (u[0] - v[0], u[1] - v[1])
@@ -123,7 +121,7 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
     beta, held = _tip_friction(s, AP, (m_h, m_z), (slip * d_h, slip * d_z), tau_w, pivot)
     consistent.update(held)
     p_h, p_z = m_h + beta * slip * d_h, m_z + beta * slip * d_z
-    tau_push = cr(AP, (p_h, p_z))
+    tau_push = _cr(AP, (p_h, p_z))
     # Where the moment arms must be at least 0.01 (their conditions below), every design has
     # them so: divide by the arms cut to that (constraint propagation; the part of a box
     # that the cut removes is refuted by the arm's own condition). Without it, a box where an
@@ -133,8 +131,8 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
     F_A = (N * p_h, N * p_z)
     W_L = (0.0, -s.m_L * s.g)
     u = (0.0, -1.0)
-    tau_hand = -cr(sub(H, C), u)
-    tau_rest = -cr(AC, (-F_A[0], -F_A[1])) - cr(sub(G, C), W_L)
+    tau_hand = -_cr(sub(H, C), u)
+    tau_rest = -_cr(AC, (-F_A[0], -F_A[1])) - _cr(sub(G, C), W_L)
     F = -tau_rest / tau_hand.clip(lo=arm)
     R = (F_A[0] - W_L[0] - F * u[0], F_A[1] - W_L[1] - F * u[1])
     R_n = R[0] * m_h + R[1] * m_z
@@ -147,7 +145,7 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
     # The ground's friction condition (below) needs the fulcrum pressed down by at least
     # |F_h| / mu_g: cut the vertical load to that before dividing by it.
     press = Fg[1].clip(hi=-(Fg[0].abs().lo - force) / s.mu_g)
-    cop = (cr(C, (-R[0], -R[1])) + cr(G_f, (0.0, -s.m_f * s.g))) / press
+    cop = (_cr(C, (-R[0], -R[1])) + _cr(G_f, (0.0, -s.m_f * s.g))) / press
     return {**consistent,
         "tip force's arm about the pivot": (0.01 - tau_push, TOL.check_slack),
         "push's arm about the fulcrum": (0.01 - tau_hand, TOL.check_slack),
