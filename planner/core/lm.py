@@ -31,12 +31,15 @@ STALL_DECREASE = 1e-3
 
 def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 1e-12,
                         ftol: float = 1e-12, gtol: float = 1e-12,
-                        target: float | None = None, deadline: float | None = None
-                        ) -> np.ndarray:
+                        target: float | None = None, deadline: float | None = None,
+                        converged: float = 0.0) -> np.ndarray:
     """Minimize |r(x)|² from x0; ``rj(x) -> (r, J)`` with J of shape (len(r), len(x)). With
     ``target``, a run that stalls above it stops early (see STALL_WINDOW); past ``deadline``
     (``time.monotonic()``), at the next iteration (a run on a robot's whole model is up to
-    ~0.8 s, which ``--timeout`` overran)."""
+    ~0.8 s, which ``--timeout`` overran). A cost at or below ``converged`` ends the run, the
+    start's too: past it there is nothing left to meet, and where the residuals are nearly
+    flat (a design with room to move) the steps that take the cost from 1e-13 to 1e-20 can
+    carry x far along the flat directions."""
     x = np.array(x0, float)
     r, J = rj(x)
     cost = float(r @ r)
@@ -45,7 +48,7 @@ def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 
     lam, nu = 1e-3, 2.0
     evals = 1
     history = [cost]
-    while evals < max_evals:
+    while evals < max_evals and cost > converged:
         if deadline is not None and time.monotonic() > deadline:
             break
         if target is not None and len(history) > STALL_WINDOW and cost > target and \

@@ -94,6 +94,13 @@ MAX_EVALS_PER_VAR = 30
 # another design. On a 1e-7 grid (0.5 µm on a 5 m range) such answers coincide unless they
 # straddle a grid line, and every later step (E, the re-check, FCL) is deterministic in x.
 SNAP_FRACTION = 1e-7
+# LM stops at this E: each scaled residual within 1e-6 (a length within 1e-7 m, against the
+# re-check's 1 mm for contacts and the solver's 0.2 mm margin inside each inequality), less
+# than the snap itself moves them (1e-7 of a 5 m range is 5e-7 m). Driven on towards 0, the
+# runs from a design that already met its conditions moved it through the directions in
+# which they are flat: the 50 kg example's margin polish, from its search's design (E
+# 2.3e-13), moved it 6-24 cm to where Krang could not follow, at every step.
+CONVERGED_E = 1e-12
 # A design that meets its constraints but fails the independent re-check earns its node
 # REFUSED_EXTRA more LM runs, up to REFUSED_RESTARTS_FACTOR times its own on top of them: the
 # whole stroke and the robot following it are checked only there (see README).
@@ -734,7 +741,8 @@ def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False,
     else:
         x = levenberg_marquardt(lambda z: (comp.r(z), comp.J(z)), x0,
                                 max_evals=MAX_EVALS_PER_VAR * (comp.n + 1),
-                                target=TOL.feasible_E, deadline=deadline)
+                                target=TOL.feasible_E, deadline=deadline,
+                                converged=CONVERGED_E)
     return snapped(comp, x)
 
 
