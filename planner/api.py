@@ -120,8 +120,8 @@ MARGIN_STEPS = (0.5, 0.3, 0.15)
 POLISH_RESTARTS = 2
 # The design's exact margin: optima tried for the robot, at most (``_exact_design_margin``).
 DESIGN_TRIES = 3
-# With stages: the largest margin met, by bisection over [0, MAX_MARGIN] (resolution
-# 0.9 / 2**6 = 1.4 % of the limit).
+# With stages: the largest margin met, by bisection from the design's own margin up to
+# MAX_MARGIN (resolution at most 0.9 / 2**6 = 1.4 % of the limit).
 MAX_MARGIN = 0.9
 BISECTIONS = 6
 
@@ -274,13 +274,18 @@ def _stepped_margin(problem: Problem, result: SearchResult, accept, deadline) ->
     # The margin's limits are the design's (the hand force), so a design that meets one
     # needs only the robot's poses apart, from the last found (``hint``), with the parts of the
     # goal's own model (compiled once); the re-check is run on the best only.
-    lo, hi = 0.0, MAX_MARGIN
     x_d = {v.name: now[v.name] for v in design.vars}
     hint = now
     found: list[tuple[float, np.ndarray, float]] = []
     comp, focus = compiled(design), polish_focus(design)
+    # From the margin the design has: below it, the design and its poses are the answer
+    # already, and an LM run from a design that meets its conditions only moves it about
+    # (measured: the 100 kg example's, at E 1.5e-6, went 0.8 mm to E 1e-30 at each of the six
+    # margins, 1.4-68 %, below its own 68 %, and the robot's poses for it missed each time).
+    lo = max(0.0, round(_force_margin(design, comp, np.array(list(x_d.values())), focus), 6))
+    hi = MAX_MARGIN
     for _ in range(BISECTIONS):
-        if deadline is not None and time.monotonic() > deadline:
+        if lo >= hi or (deadline is not None and time.monotonic() > deadline):
             break
         m = round((lo + hi) / 2, 6)
         # One LM run from the last design that met a margin: the bisection needs a nearby
