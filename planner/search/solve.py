@@ -138,9 +138,9 @@ class _Compiled:
         self.span = np.array([v.hi - v.lo for v in model.vars], dtype=float)
         # A power-of-two grid ~SNAP_FRACTION of each variable's range (see ``_lm``).
         self.grid = np.exp2(np.floor(np.log2(np.maximum(self.span, 1e-6) * SNAP_FRACTION)))
-        self.f = ca.Function("rj", [x, p], [r, ca.densify(ca.jacobian(r, x))])
-        self._r = ca.Function("r", [x, p], [r])
-        self._maps: dict[int, ca.Function] = {}
+        self.f = ca.Function("rj", [x, p], [ca.densify(r), ca.densify(ca.jacobian(r, x))])
+        self._r = ca.Function("r", [x, p], [ca.densify(r)])
+        self._maps: dict[int, tuple] = {}       # rows -> (inputs, outputs, buffer, run)
         self._values = ca.Function("values", [x, p], [ca.vertcat(*[res.value for res in
                                                                    model.residuals])])
         self.w = np.ones(self.m)
@@ -222,8 +222,15 @@ class _Compiled:
             chunk = X[i:i + BATCH_ROWS]
             k = len(chunk)
             if k not in self._maps:
-                self._maps[k] = self._r.map(k, [False, True], [False])   # params shared
-            R = np.array(self._maps[k](chunk.T, self._pbuf)).reshape(self.m, k) * self.w[:, None]
+                # Through a buffer as ``_eval``: the DM conversions of a plain call were a
+                # quarter of the scoring's time (the pedestal's polish pool, cProfile).
+                f = self._r.map(k, [False, True], [False])             # params shared
+                xs, out = np.zeros(k * self.n), np.zeros(k * self.m)
+                self._maps[k] = (xs, out) + bound(f, (xs, self._pbuf), (out,))
+            xs, out, _, run = self._maps[k]
+            xs[:] = chunk.ravel()           # row-major (k, n) is CasADi's column-major (n, k)
+            run()
+            R = out.reshape(k, self.m).T * self.w[:, None]
             with np.errstate(over="ignore", invalid="ignore"):
                 e = np.sum(R * R, axis=0)
             e[~np.isfinite(e)] = np.inf
