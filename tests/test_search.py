@@ -84,6 +84,23 @@ def test_lm_answer_does_not_depend_on_the_heap_layout():
         assert len(answers) == 1
 
 
+def test_lm_leaves_a_point_that_meets_its_conditions_where_it_is():
+    """A run stops once its cost is below ``converged`` (the start's too): driven on to 0
+    from a point that already met its conditions, it moved designs along the directions in
+    which they are flat (the 50 kg polish, 6-24 cm)."""
+    from planner.core.lm import levenberg_marquardt
+    from planner.search.solve import CONVERGED_E
+
+    def rj(x):             # one condition on two variables: a line of solutions
+        return np.array([x[0] + 2 * x[1] - 1 + 1e-7]), np.array([[1.0, 2.0]])
+    x0 = np.array([0.3, 0.35])
+    assert np.array_equal(levenberg_marquardt(rj, x0, converged=CONVERGED_E), x0)
+    driven = levenberg_marquardt(rj, x0)
+    assert rj(driven)[0] @ rj(driven)[0] < rj(x0)[0] @ rj(x0)[0]
+    far = levenberg_marquardt(rj, np.array([5.0, -3.0]), converged=CONVERGED_E)
+    assert rj(far)[0] @ rj(far)[0] <= CONVERGED_E
+
+
 def test_another_seed_gives_a_valid_design(solved):
     a, b = solved("krang_lever_50kg", 0), solve_file(EX50, seed=7)
     assert a.status is b.status is Status.SOLVED
