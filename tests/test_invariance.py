@@ -95,9 +95,10 @@ def test_the_100kg_design_reaches_one_optimum_at_every_seed(solved):
     different designs end at one: before, seeds 0, 1, 2 gave 228.0, 236.4 and 247.5 N, the
     lower two missing a fulcrum-pressure condition's aim by up to 0.8 mm. Where the robot's
     poses for the optimum are found from the seed's own (seeds 1 and 5: 94.31 N), one force
-    and one lever; at seed 0 they are not and the stepped polish ends 0.4 % above it (94.64
-    N). Which seeds find them is the LM runs' luck: seeds 0-5 gave 94.64, 94.31, 95.73,
-    94.44, 94.78 and 94.31 N (BLAS at one thread; with OpenBLAS's two, seed 2 found them)."""
+    and one lever; at seed 0 they are not and the polish ends 0.6 % above it (94.88 N).
+    Which seeds find them is the LM runs' luck: seeds 0-4 gave 94.88, 94.31, 94.31, 94.71
+    and 95.29 N at c2b8f18 (94.64, 94.31, 95.73, 94.44, 94.78 before the polish's bisection
+    started at the design's own margin)."""
     a, b = solved("krang_lever_100kg", seed=1), solved("krang_lever_100kg", seed=5)
     fa, fb = (o.plan["mechanics"]["stroke"]["peak_hand_force_N"] for o in (a, b))
     assert fa == pytest.approx(fb, rel=1e-6)
@@ -111,7 +112,7 @@ def test_the_100kg_design_reaches_one_optimum_at_every_seed(solved):
 def test_the_pedestal_force_does_not_depend_on_the_seed(solved):
     """The pedestal's search lands in a different design's basin at each seed; the polish
     looks past it with the search's scored starts where its run from the last design fails.
-    Without them seed 3 ended at 110.5 N and seed 0 at 80.8 N; with them 62.7 and 61.5 N."""
+    Without them seed 3 ended at 110.5 N and seed 0 at 80.8 N; with them 60.6 and 61.5 N."""
     f0, f3 = (solved("pedestal_arm_lever", seed=s).plan["mechanics"]["stroke"]
               ["peak_hand_force_N"] for s in (0, 3))
     assert f3 == pytest.approx(f0, rel=FORCE_SPREAD)
