@@ -281,8 +281,9 @@ def _stepped_margin(problem: Problem, result: SearchResult, accept, deadline) ->
     # From the margin the design has: below it, the design and its poses are the answer
     # already, and an LM run from a design that meets its conditions only moves it about
     # (measured: the 100 kg example's, at E 1.5e-6, went 0.8 mm to E 1e-30 at each of the six
-    # margins, 1.4-68 %, below its own 68 %, and the robot's poses for it missed each time).
-    lo = max(0.0, round(_force_margin(design, comp, np.array(list(x_d.values())), focus), 6))
+    # margins, 1.4-45 %, all below its own 68 %, and the robot's poses for it missed each time).
+    x0 = np.array([x_d[v.name] for v in design.vars])
+    lo = max(0.0, round(_force_margin(design, comp, x0, focus), 6))
     hi = MAX_MARGIN
     for _ in range(BISECTIONS):
         if lo >= hi or (deadline is not None and time.monotonic() > deadline):
