@@ -37,12 +37,20 @@ class BadInput(click.ClickException):
 class _Output(click.Path):
     """A file the command writes: its folder must exist and take files, checked when the
     command line is read, before any work (``solve -o missing/plan.json`` searched for its
-    whole time and then ended in an internal error, the plan lost)."""
+    whole time and then ended in an internal error, the plan lost). ``-`` is stdout where
+    the command can write there (``stdout``: the value is then None, the default), else an
+    error (``solve -o -`` wrote a file named ``-``)."""
 
-    def __init__(self):
+    def __init__(self, stdout: bool = False):
         super().__init__(dir_okay=False)
+        self.stdout = stdout
 
     def convert(self, value, param, ctx):
+        if value == "-":
+            if self.stdout:
+                return None
+            raise BadInput(f"-: {param.opts[-1]}: needs a file name (this one does not go "
+                           "to stdout)")
         value = super().convert(value, param, ctx)
         folder = Path(os.path.abspath(value)).parent
         if not folder.is_dir():
@@ -53,6 +61,7 @@ class _Output(click.Path):
 
 
 OUTPUT = _Output()
+TEXT_OUTPUT = _Output(stdout=True)       # ``-`` (or none) is stdout
 
 
 def _guard(fn):
@@ -158,7 +167,8 @@ def _run(ctx, problem_path: str, seed, timeout):
 
 @main.command("solve")
 @click.argument("problem", type=click.Path(dir_okay=False))
-@click.option("-o", "--output", type=OUTPUT, help="Write the plan here.")
+@click.option("-o", "--output", type=TEXT_OUTPUT,
+              help="Write the plan here (default, or -: stdout).")
 @click.option("--seed", type=click.IntRange(min=0), help="Override the problem's seed.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True),
               help="Wall-clock budget for the whole run (s).")
@@ -577,8 +587,8 @@ class _Bar:
 
 @main.command("scene")
 @click.argument("scans", nargs=-1, required=True, type=click.Path(dir_okay=False))
-@click.option("-o", "--output", type=OUTPUT,
-              help="Write the problem file here (default: stdout).")
+@click.option("-o", "--output", type=TEXT_OUTPUT,
+              help="Write the problem file here (default, or -: stdout).")
 @click.option("--domain", type=click.Choice(["lever", "stairs", "ramp", "bridge"]),
               default="lever", show_default=True, help="The problem's domain.")
 @click.option("--goal", "goals", multiple=True, metavar="KEY=VALUE",

@@ -77,6 +77,17 @@ def test_the_summary_holds_the_limit_against_the_strokes_peak(solved):
                     f"of {fmax:.0f} N (margin {100 * (fmax - peak) / fmax:.0f} %)")
 
 
+def test_a_dash_output_is_stdout_where_text_goes_there(run, tmp_path, monkeypatch):
+    """``solve -o -`` is the plan on stdout (it wrote a file named ``-``); a picture's
+    ``--png -`` is bad input before any work."""
+    monkeypatch.chdir(tmp_path)
+    res = run("solve", EXAMPLES / "bridge_gap.yaml", "-o", "-", "-q")
+    assert res.exit_code == 0 and json.loads(res.stdout)["status"] == "solved"
+    res = run("solve", EXAMPLES / "krang_lever_500kg_no_design.yaml", "--png", "-")
+    assert res.exit_code == 31 and "--png: needs a file name" in res.stderr
+    assert not (tmp_path / "-").exists()
+
+
 def test_an_output_in_a_missing_folder_is_bad_input_before_any_work(run, tmp_path):
     """``-o`` (and every option naming a file to write) into a folder that does not exist:
     exit 31 with the path and the option, before the search (it used to search for its
