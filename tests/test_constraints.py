@@ -94,3 +94,20 @@ def test_candidates_are_scored_only_until_the_deadline(problem, monkeypatch):
     assert np.array_equal(cut[:BATCH_ROWS], full[:BATCH_ROWS])
     assert np.isinf(cut[BATCH_ROWS:]).all()
     assert np.isinf(comp.batch_E(X, deadline=1.0)).all()
+
+
+def test_the_stroke_functions_cache_keeps_the_recently_used(monkeypatch):
+    """A bench worker solves problem after problem: the stroke's Functions are kept for at
+    most SAMPLE_CACHE objects' keys, the least recently used dropped first."""
+    from collections import OrderedDict
+    import planner.model.constraints.lever as lever
+    monkeypatch.setattr(lever, "SAMPLE_CACHE", 2)
+    monkeypatch.setattr(lever, "_SAMPLE_FUNCTIONS", OrderedDict())
+    built = []
+
+    def entry(key):
+        return lever._sample_entry(key, lambda: built.append(key) or key)
+    entry("a"), entry("b"), entry("a"), entry("c")
+    assert list(lever._SAMPLE_FUNCTIONS) == ["a", "c"]
+    entry("a"), entry("b")
+    assert built == ["a", "b", "c", "b"]

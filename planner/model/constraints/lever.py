@@ -9,6 +9,7 @@ no sliding on the ground).
 from __future__ import annotations
 
 import dataclasses
+from collections import OrderedDict
 from types import SimpleNamespace
 
 import casadi as ca
@@ -471,8 +472,25 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, mu_p, g_acc, fmax, n
                        list(_SAMPLE_ROWS)), names
 
 
-_SAMPLE_FUNCTIONS: dict[tuple, tuple] = {}
-_STROKE_FUNCTIONS: dict[tuple, "_Recorded"] = {}
+# The stroke's CasADi Functions, built once per load, lever and fulcrum (and their
+# frictions, limits and sizes) and kept for the process's next nodes and problems: per key,
+# the sample Function and its input names, the three objects (held, so that their ids, part
+# of the key, are not reused by others while the entry lives) and the recorded conditions of
+# each stroke written on them (``_Recorded``, by sample count, edge and rest). The least
+# recently used go past SAMPLE_CACHE keys: a bench worker solves problem after problem, and
+# the examples use 1-4 keys each (the prism's 4).
+SAMPLE_CACHE = 32
+_SAMPLE_FUNCTIONS: OrderedDict[tuple, SimpleNamespace] = OrderedDict()
+
+
+def _sample_entry(fkey: tuple, build) -> SimpleNamespace:
+    entry = _SAMPLE_FUNCTIONS.get(fkey)
+    if entry is None:
+        entry = _SAMPLE_FUNCTIONS[fkey] = build()
+        while len(_SAMPLE_FUNCTIONS) > SAMPLE_CACHE:
+            _SAMPLE_FUNCTIONS.popitem(last=False)
+    _SAMPLE_FUNCTIONS.move_to_end(fkey)
+    return entry
 
 
 class _Recorded:
@@ -550,12 +568,11 @@ class StrokeStatics(Template):
         corners = fulc.body.beside_edge(edge_f.name)
         fkey = (id(load), id(lever.body), id(fulc.body), lever.mass_kg, fulc.mass_kg,
                 mu_tip, mu_f, mu_g, mu_p, g, fmax, n_edges, len(corners))
-        if fkey not in _SAMPLE_FUNCTIONS:
-            # Holding the objects keeps their ids from being reused by others.
-            _SAMPLE_FUNCTIONS[fkey] = (_sample_function(load, lever, fulc, mu_tip, mu_f, mu_g,
-                                                        mu_p, g, fmax, n_edges, len(corners)),
-                                       load, lever, fulc)
-        (fn, names), *_ = _SAMPLE_FUNCTIONS[fkey]
+        entry = _sample_entry(fkey, lambda: SimpleNamespace(
+            function=_sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, mu_p, g, fmax,
+                                      n_edges, len(corners)),
+            objects=(load, lever, fulc), recorded={}))
+        fn, names = entry.function
         R_L, p_L = model.pose(lever.name)
         R_f, p_f = model.pose(fulc.name)
         tipf = Lb.faces[tip.name]
@@ -755,11 +772,11 @@ class StrokeStatics(Template):
         # The conditions depend on the node only through ``design``: they are written once
         # per key on stand-ins for it, into one Function whose common subexpressions are
         # merged, which every node that shares the key calls (``_Recorded``).
-        skey = (fkey, k, spare, len(base.vertices_O)) + tuple(
+        skey = (k, spare, len(base.vertices_O)) + tuple(
             np.asarray(a, float).tobytes() for a in (A0, P, e_P))
-        if skey not in _STROKE_FUNCTIONS:
-            _STROKE_FUNCTIONS[skey] = _Recorded(design, conditions_of)
-        ex = _STROKE_FUNCTIONS[skey].replay(model, design, label)
+        if skey not in entry.recorded:
+            entry.recorded[skey] = _Recorded(design, conditions_of)
+        ex = entry.recorded[skey].replay(model, design, label)
         if "switch_tilt_rad" in ex:
             model.reports["stroke_switch"] = {"tilt_rad": ex["switch_tilt_rad"],
                                               "found": ex["switch_found"],
