@@ -484,12 +484,18 @@ _SAMPLE_FUNCTIONS: OrderedDict[tuple, SimpleNamespace] = OrderedDict()
 
 
 def _sample_entry(fkey: tuple, build) -> SimpleNamespace:
-    entry = _SAMPLE_FUNCTIONS.get(fkey)
+    """The entry of ``fkey``, built if absent, made the most recent. Each step is one dict
+    operation, so solves in threads of one process cannot make it raise (a ``move_to_end``
+    after another thread dropped the key would)."""
+    entry = _SAMPLE_FUNCTIONS.pop(fkey, None)
     if entry is None:
-        entry = _SAMPLE_FUNCTIONS[fkey] = build()
-        while len(_SAMPLE_FUNCTIONS) > SAMPLE_CACHE:
+        entry = build()
+    _SAMPLE_FUNCTIONS[fkey] = entry
+    while len(_SAMPLE_FUNCTIONS) > SAMPLE_CACHE:
+        try:
             _SAMPLE_FUNCTIONS.popitem(last=False)
-    _SAMPLE_FUNCTIONS.move_to_end(fkey)
+        except KeyError:
+            break
     return entry
 
 
