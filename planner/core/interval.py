@@ -87,7 +87,9 @@ class Interval:
             lo, hi = (self.lo * o, self.hi * o) if o >= 0 else (self.hi * o, self.lo * o)
             return Interval(_down(lo), _up(hi))
         o = Interval.of(o)
-        with np.errstate(invalid="ignore"):
+        # Overflow is no error: an infinite upper bound claims nothing, and an infinite lower
+        # one is widened to -inf (``_widened``: inf - inf is NaN, no claim).
+        with np.errstate(invalid="ignore", over="ignore"):
             a, b, c, d = self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi
         lo = np.minimum(np.minimum(a, b), np.minimum(c, d))
         hi = np.maximum(np.maximum(a, b), np.maximum(c, d))
