@@ -478,7 +478,8 @@ def _sample_function(load, lever, fulc, mu_tip, mu_f, mu_g, mu_p, g_acc, fmax, n
 # of the key, are not reused by others while the entry lives) and the recorded conditions of
 # each stroke written on them (``_Recorded``, by sample count, edge and rest). The least
 # recently used go past SAMPLE_CACHE keys: a bench worker solves problem after problem, and
-# the examples use 1-4 keys each (the prism's 4).
+# the examples use 1-4 keys each (the prism's 4). Not ``functools.lru_cache``: it keys on
+# the builder's arguments, and those (objects, CasADi expressions) are not what keys it.
 SAMPLE_CACHE = 32
 _SAMPLE_FUNCTIONS: OrderedDict[tuple, SimpleNamespace] = OrderedDict()
 
