@@ -45,6 +45,8 @@ from ..physics.shared_geometry import tip_over_angle
 MAX_BOXES = 20000
 # Sample placements at which the planar expressions are compared with the model's residuals.
 CHECK_POINTS = 64
+# Boxes a round of the branch and bound may split into (``_split``).
+ROUND_BOXES = 256
 
 
 @dataclass(frozen=True)
@@ -560,13 +562,7 @@ def _refute(s: Section, conditions, cases, claim: str, dims: str,
         at = _at_points(conditions, lo, hi)
         if np.any(np.all([g[0] <= 0 for g in at.values()], axis=0)):
             return None       # a placement meets the conditions: nothing to refute
-        k = _split_axis(at)
-        rows = np.arange(len(lo))
-        mid = (lo[rows, k] + hi[rows, k]) / 2
-        lo2, hi1 = lo.copy(), hi.copy()
-        hi1[rows, k] = mid
-        lo2[rows, k] = mid
-        lo, hi = np.vstack([lo, lo2]), np.vstack([hi1, hi])
+        lo, hi = _split(lo, hi, _split_order(at))
     top = sorted(counts.items(), key=lambda kv: -kv[1])
     why = ", ".join(f"{k} ({v})" for k, v in top if v)
     return f"{claim} ({seen} boxes of {dims} refuted by: {why})"
@@ -591,13 +587,13 @@ def _at_points(conditions, lo: np.ndarray, hi: np.ndarray) -> dict[str, np.ndarr
             for name, (g, _) in got.items()}
 
 
-def _split_axis(at: dict[str, np.ndarray]) -> np.ndarray:
-    """For each box, the side to split: where the conditions change most across it (their
-    change over half the side at the box's centre, from ``_at_points``, each relative to its
-    own change over the box), so that a box is cut where its enclosures are widest, not
-    where it merely is longest (near an upright lever the geometry turns fast with the
-    contact and barely with the hand: splitting the longest side instead took 20 000 boxes
-    where this takes 100)."""
+def _split_order(at: dict[str, np.ndarray]) -> np.ndarray:
+    """For each box, its sides in the order to split them: where the conditions change most
+    across it first (their change over half the side at the box's centre, from
+    ``_at_points``, each relative to its own change over the box), so that a box is cut
+    where its enclosures are widest, not where it merely is longest (near an upright lever
+    the geometry turns fast with the contact and barely with the hand: splitting the
+    longest side instead took 20 000 boxes where this takes 100)."""
     smear = None
     for g in at.values():
         with np.errstate(invalid="ignore"):          # -inf - -inf: a condition standing aside
@@ -605,7 +601,26 @@ def _split_axis(at: dict[str, np.ndarray]) -> np.ndarray:
         dg = np.where(np.isfinite(dg), dg, 1e300)
         part = dg / np.maximum(dg.max(axis=1, keepdims=True), 1e-300)
         smear = part if smear is None else smear + part
-    return np.argmax(smear, axis=1)
+    return np.argsort(-smear, axis=1, kind="stable")
+
+
+def _split(lo: np.ndarray, hi: np.ndarray, order: np.ndarray):
+    """The boxes halved along their first side in ``order``, and along the next ones too
+    while a round stays within ROUND_BOXES: a round's cost is mostly numpy's per-operation
+    overhead, nearly the same for 1 box as for a few hundred, so the first rounds, with a
+    handful of boxes, take several levels of the tree at once."""
+    levels = 1
+    while levels < order.shape[1] and len(lo) << (levels + 1) <= ROUND_BOXES:
+        levels += 1
+    for j in range(levels):
+        k = order[:, j]
+        rows = np.arange(len(lo))
+        mid = (lo[rows, k] + hi[rows, k]) / 2
+        lo2, hi1 = lo.copy(), hi.copy()
+        hi1[rows, k] = mid
+        lo2[rows, k] = mid
+        lo, hi, order = np.vstack([lo, lo2]), np.vstack([hi1, hi]), np.vstack([order, order])
+    return lo, hi
 
 
 def _check_stroke(model, args, s: Section, idx) -> bool:
