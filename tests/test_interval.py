@@ -61,3 +61,22 @@ def test_enclosures_are_tight_for_points_and_safe_at_zero():
     assert np.isinf((p / across).lo[0]) and np.isinf((p / across).hi[0])
     assert (Interval(np.array([0.0]), np.array([0.0])) * Interval(
         np.array([-np.inf]), np.array([np.inf]))).lo[0] <= 0
+
+
+def test_a_single_interval_applies_to_every_box():
+    """A 0-d interval (a constant's range) against two boxes: each box gets it, whatever the
+    count (two boxes are where bounds and boxes could be confused), on either side and with
+    plain arrays of points."""
+    c = Interval(1.0, 2.0)
+    boxes = Interval(np.array([0.0, 10.0]), np.array([1.0, 11.0]))
+    for got, lo, hi in [(c + boxes, [1, 11], [3, 13]), (boxes + c, [1, 11], [3, 13]),
+                        (c - boxes, [0, -10], [2, -8]), (boxes * c, [0, 10], [2, 22]),
+                        (c * np.array([1.0, -1.0]), [1, -2], [2, -1]),
+                        (np.array([1.0, -1.0]) - c, [-1, -3], [0, -2]),
+                        (c.min(boxes), [0, 1], [1, 2]), (c.hull(boxes), [0, 1], [2, 11]),
+                        (c.clip(lo=np.array([1.5, 0.0])), [1.5, 1], [2, 2]),
+                        (atan2(c, boxes), np.arctan2([1, 1], [1, 11]),
+                         np.arctan2([2, 2], [0, 10]))]:
+        assert got.lo.shape == (2,) and got.hi.shape == (2,)
+        assert np.allclose(got.lo, lo, atol=1e-12) and np.allclose(got.hi, hi, atol=1e-12)
+        assert np.all(got.lo <= np.asarray(lo, float)) and np.all(got.hi >= np.asarray(hi, float))
