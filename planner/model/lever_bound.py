@@ -319,35 +319,43 @@ def _switched(s: Section, x_c: Interval, b: Interval, clearance) -> dict[str, np
     face at a corner W beside the edge first (the least turn at which the bottom face's line
     reaches one) and turns on about W: the least over the corners that can be first, +inf
     where none can be (or the lever's end went through the ground on the way), -inf where a
-    further corner is passed after W (not followed)."""
-    m_h, m_z, C, corners = _lever_in_plane(s, x_c, b)
+    further corner is passed after W (not followed). Both corners in one pass, the boxes
+    repeated once per corner: each operation one numpy call for both (the calls' overhead,
+    not their length, is the cost)."""
+    n, k = np.size(x_c.lo), len(s.beside_f)
+    rep = lambda v: Interval(np.tile(v.lo, k), np.tile(v.hi, k))  # noqa: E731
+    m_h, m_z, C, corners = _lever_in_plane(s, rep(x_c), rep(b))
     X = corners[0]
+    W = np.asarray(s.beside_f, float)
+    w_h, w_z = np.repeat(W[:, 0], n), np.repeat(W[:, 1], n)
     # In the plane a positive turn lowers the tip: the tip rises (the hand goes down) at
     # negative turns, and corner w is reached at the root of -(m_turned . w) in (-pi, 0).
-    cands = []
-    for w in s.beside_f:
-        a = m_h * w[0] + m_z * w[1]
-        cands.append((w, atan2(-a, m_h * w[1] - m_z * w[0]) - np.pi, ~(a.lo > 0)))
-    first = np.max([np.where(u, p.lo, -np.inf) for _, p, u in cands], axis=0)
-    g_sw: dict[str, np.ndarray] = {}
-    for w, phi_w, usable in cands:
-        possible = usable & (phi_w.hi >= first)
-        cw, sw_ = phi_w.cos(), phi_w.sin()
-        on = _turned(C, cw, sw_)
-        C2 = (C[0] + w[0], C[1] + w[1])
-        g2, _, cq, sq = _end(s, C2, on(X), [on(Z) for Z in corners], clearance)
-        # A corner surely under the ground by then went through it on the way: that stroke
-        # ends on the ground (``stroke.run`` fails it), the path is no design.
-        for Z in corners:
-            possible &= ~(on(Z)[1].hi < -1e-4)
-        mh2, mz2 = cw * m_h - sw_ * m_z, sw_ * m_h + cw * m_z
-        rest = [(v[0] - w[0], v[1] - w[1]) for v in s.corners_f
-                if abs(v[0] - w[0]) + abs(v[1] - w[1]) > 1e-9]
-        ok = _clear_of(rest, (0.0, 0.0), mh2, mz2, cq, sq)
-        for k, v in g2.items():
-            cur = g_sw.get(k, np.full(np.shape(first), np.inf))
-            g_sw[k] = np.where(possible, np.minimum(cur, np.where(ok, v.lo, -np.inf)), cur)
-    return g_sw
+    a = m_h * w_h + m_z * w_z
+    phi_w = atan2(-a, m_h * w_z - m_z * w_h) - np.pi
+    usable = ~(a.lo > 0)
+    first = np.where(usable, phi_w.lo, -np.inf).reshape(k, n).max(axis=0)
+    possible = usable & (phi_w.hi >= np.tile(first, k))
+    cw, sw_ = phi_w.cos(), phi_w.sin()
+    on = _turned(C, cw, sw_)
+    C2 = (C[0] + w_h, C[1] + w_z)
+    g2, _, cq, sq = _end(s, C2, on(X), [on(Z) for Z in corners], clearance)
+    # A corner surely under the ground by then went through it on the way: that stroke
+    # ends on the ground (``stroke.run`` fails it), the path is no design.
+    for Z in corners:
+        possible &= ~(on(Z)[1].hi < -1e-4)
+    mh2, mz2 = cw * m_h - sw_ * m_z, sw_ * m_h + cw * m_z
+    # The fulcrum's other corners relative to each W (as many for each: one padded with a
+    # repeat of its own, which asks nothing new).
+    rests = [[(v[0] - w[0], v[1] - w[1]) for v in s.corners_f
+              if abs(v[0] - w[0]) + abs(v[1] - w[1]) > 1e-9] for w in s.beside_f]
+    most = max(map(len, rests))
+    rests = [r + r[:1] * (most - len(r)) for r in rests]
+    rest = [(np.repeat([r[i][0] for r in rests], n), np.repeat([r[i][1] for r in rests], n))
+            for i in range(most)]
+    ok = _clear_of(rest, (0.0, 0.0), mh2, mz2, cq, sq)
+    return {key: np.where(possible, np.where(ok, np.broadcast_to(v.lo, possible.shape),
+                                             -np.inf), np.inf).reshape(k, n).min(axis=0)
+            for key, v in g2.items()}
 
 
 def _turn_to_ceiling(C, X, up, A1):
