@@ -115,10 +115,12 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
     if slip is None:
         slip = along.sign()                  # the lever slides along its axis, one way
     else:
-        # The slide has this sign (0: none): refuted where it surely has another.
-        g = {1.0: -along, -1.0: along, 0.0: along.abs()}[slip]
-        consistent = {"the tip's slide in that direction": (g, 0.0 if slip else 0.0)}
-        slip = Interval.of(slip)
+        # The slide has this sign (0: none): refuted where it surely has another. A number,
+        # or one per box (the cases side by side, ``_refute``).
+        sig = np.asarray(slip, float)
+        g = _select(sig == 0, along.abs(), _select(sig > 0, -along, along))
+        consistent = {"the tip's slide in that direction": (g, 0.0)}
+        slip = Interval.of(sig)
     tau_w = -(s.c_M[0] - s.P[0]) * s.m_M * s.g
     beta, held = _tip_friction(s, AP, (m_h, m_z), (slip * d_h, slip * d_z), tau_w, pivot)
     consistent.update(held)
@@ -189,13 +191,23 @@ def _tip_friction(s: Section, AP, n, sl, tau_w: float, pivot: str | None = None)
     over = K.min(K * mu - Q)
     with np.errstate(all="ignore"):
         r = (Q / K.clip(lo=np.finfo(float).tiny)).clip(0.0, mu)
-    if pivot == "holds":
-        return Interval.of(mu), {"the pivot holding the full friction": (over, 0.0)}
-    if pivot == "slides":
-        return r, {"the pivot sliding under the full friction": (-over, 0.0)}
+    if pivot is not None:
+        # "holds" or "slides", or one of them per box: each case's condition stands aside
+        # (-inf, never refuting) in the other's boxes.
+        holds = np.asarray(pivot) == "holds"
+        aside = Interval(np.full(np.shape(holds), -np.inf))
+        return _select(holds, Interval.of(mu), r), {
+            "the pivot holding the full friction": (_select(holds, over, aside), 0.0),
+            "the pivot sliding under the full friction": (_select(holds, aside, -over), 0.0)}
     pos, nonpos = K.lo > 0, K.hi <= 0
     return Interval(np.where(pos, r.lo, np.where(nonpos, mu, 0.0)),
                     np.where(pos, r.hi, mu)), {}
+
+
+def _select(where, a: Interval, b: Interval) -> Interval:
+    """a in the boxes where ``where`` holds, b in the others."""
+    a, b = Interval.of(a), Interval.of(b)
+    return Interval(np.where(where, a.lo, b.lo), np.where(where, a.hi, b.hi))
 
 
 def _touches(s: Section, x_c: Interval) -> tuple:
@@ -554,16 +566,22 @@ def _refute(s: Section, conditions, cases, claim: str, dims: str,
             return None
         seen += len(lo)
         box = [Interval(lo[:, i], hi[:, i]) for i in range(lo.shape[1])]
-        dead = np.ones(len(lo), bool)
         common = {} if shared is None else shared(*box)
-        for case in cases:
-            out = np.zeros(len(lo), bool)
-            conds = {**own(*box, **case), **common}
-            for name, (g, slack) in conds.items():
-                fail = ~out & (g.lo > slack)
-                counts[name] = counts.get(name, 0) + int(fail.sum())
-                out |= fail
-            dead &= out
+        # Every case in one evaluation, the boxes repeated once per case (each operation one
+        # numpy call for all: a call's overhead, not its length, is the cost); the shared
+        # conditions, evaluated once, repeated alike.
+        reps = len(cases)
+        tiled = [Interval(np.tile(v.lo, reps), np.tile(v.hi, reps)) for v in box]
+        params = {k: np.repeat([c[k] for c in cases], len(lo)) for k in cases[0]}
+        conds = {**own(*tiled, **params),
+                 **{k: (np.tile(np.broadcast_to(g.lo, (len(lo),)), reps), slack)
+                    for k, (g, slack) in common.items()}}
+        out = np.zeros(reps * len(lo), bool)
+        for name, (g, slack) in conds.items():
+            fail = ~out & (np.asarray(getattr(g, "lo", g)) > slack)
+            counts[name] = counts.get(name, 0) + int(fail.sum())
+            out |= fail
+        dead = out.reshape(reps, len(lo)).all(axis=0)
         lo, hi = lo[~dead], hi[~dead]
         if not len(lo):
             break
