@@ -1,14 +1,16 @@
 """In-process planning time of the lever examples over seeds, against a baseline commit
 measured in the same run, and the whole commands' times.
 
-    python benchmarks/lever_timing.py [--seeds 0-9] [--baseline REV] [--commands]
+    python benchmarks/lever_timing.py [--seeds 0-9] [--baseline REV [--paired]] [--commands]
 
 For each example and seed: the status, the time of ``planner.api.solve`` (search,
 independent re-check, plan JSON; loading excluded) and the planned force (the stroke's peak
 hand force), in this checkout and, with ``--baseline``, in a git worktree of REV made for
 the run (the same worker code imported from there, solving this checkout's problem files).
 Prints one JSON record per (tree, example) with the per-seed figures and the median time,
-then a table with the ratios and the planned forces' range over the seeds. ``--commands``
+then a table with the ratios and the planned forces' range over the seeds; ``--paired`` runs
+the two trees at the same time (one core each), so that both see the machine as it is then.
+``--commands``
 also times whole commands (median of 5: ``smplan solve`` on the 50 kg example, ``smplan
 --help``, ``smplan validate``). Never asserts on time.
 """
@@ -47,14 +49,20 @@ print(json.dumps(out))
 """
 
 
-def measure(tree: Path, name: str, seeds: list[int]) -> list[dict]:
+def start(tree: Path, name: str, seeds: list[int]) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=str(tree))
     # Both trees solve this checkout's problem files: the same problems, whatever the
     # baseline's examples were then.
-    res = subprocess.run([sys.executable, "-c", WORKER, str(tree), name,
-                          ",".join(map(str, seeds)), str(ROOT / "examples")],
-                         capture_output=True, text=True, env=env, cwd=tree, check=True)
-    return json.loads(res.stdout.strip().splitlines()[-1])
+    return subprocess.Popen([sys.executable, "-c", WORKER, str(tree), name,
+                             ",".join(map(str, seeds)), str(ROOT / "examples")],
+                            stdout=subprocess.PIPE, text=True, env=env, cwd=tree)
+
+
+def finish(proc: subprocess.Popen) -> list[dict]:
+    out, _ = proc.communicate()
+    if proc.returncode:
+        raise subprocess.CalledProcessError(proc.returncode, proc.args)
+    return json.loads(out.strip().splitlines()[-1])
 
 
 def seeds_arg(text: str) -> list[int]:
@@ -79,6 +87,10 @@ def main() -> None:
     ap.add_argument("--baseline", help="a git revision to measure in the same run")
     ap.add_argument("--examples", nargs="*", default=EXAMPLES)
     ap.add_argument("--commands", action="store_true")
+    ap.add_argument("--paired", action="store_true",
+                    help="run the two trees at the same time, one process each: a machine "
+                         "whose speed drifts between the trees' runs skews their ratio (the "
+                         "500 kg proof of one tree: 26.2 s, then 19.2 s an hour later)")
     args = ap.parse_args()
     trees = {"this": ROOT}
     tmp = None
@@ -90,8 +102,11 @@ def main() -> None:
     rows = {}
     try:
         for name in args.examples:
+            if args.paired:     # both trees at once, one core each: the same machine state
+                procs = {t: start(tree, name, args.seeds) for t, tree in trees.items()}
+                got = {t: finish(p) for t, p in procs.items()}
             for tree_name, tree in trees.items():
-                recs = measure(tree, name, args.seeds)
+                recs = got[tree_name] if args.paired else finish(start(tree, name, args.seeds))
                 med = statistics.median(r["time_s"] for r in recs)
                 rec = {"tree": tree_name, "example": name, "median_s": med,
                        "statuses": [r["status"] for r in recs],
