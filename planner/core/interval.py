@@ -46,7 +46,9 @@ def _widened(b: np.ndarray) -> np.ndarray:
     per-call overhead: finite bounds (nearly all) take the plain way, in place."""
     t = np.abs(b)
     nd = b.ndim
-    if not t.max(initial=0.0) < np.inf:          # an infinite or NaN bound
+    # The ufunc's own reduce: ndarray.max goes through a Python wrapper (0.95 s of the 500 kg
+    # proofs' 8.9 s under cProfile).
+    if not np.maximum.reduce(t, axis=None, initial=0.0) < np.inf:   # an infinite or NaN bound
         with np.errstate(invalid="ignore"):
             t = b + t * _col(_WIDEN, nd) + _col(_TINY, nd)
         return np.where(np.isnan(t), _col(_NO_CLAIM, nd), t)
@@ -87,7 +89,7 @@ def _aligned(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _hull_of(p: np.ndarray) -> np.ndarray:
     """The least and the greatest along the first axis, as bounds."""
-    return _pair(p.min(axis=0), p.max(axis=0))
+    return _pair(np.minimum.reduce(p, axis=0), np.maximum.reduce(p, axis=0))
 
 
 class Interval:
