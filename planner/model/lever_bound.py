@@ -46,7 +46,7 @@ MAX_BOXES = 20000
 # Sample placements at which the planar expressions are compared with the model's residuals.
 CHECK_POINTS = 64
 # Boxes a round of the branch and bound may split into (``_split``).
-ROUND_BOXES = 256
+ROUND_BOXES = 64
 
 
 @dataclass(frozen=True)
