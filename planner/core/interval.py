@@ -1,8 +1,9 @@
 """Interval arithmetic over arrays of boxes, rounded outward: the enclosures a certificate of
 infeasibility (``certify``) is built from.
 
-An ``Interval`` holds lower and upper bounds as numpy arrays (one entry per box); every
-operation returns bounds that contain every value the exact operation takes over the inputs'
+An ``Interval`` holds its lower and upper bounds in one numpy array (``b[0]``, ``b[1]``; one
+entry per box; ``lo`` and ``hi`` are views of it, not to be written); every operation returns
+bounds that contain every value the exact operation takes over the inputs'
 ranges. Rounding: numpy's +, -, *, / and sqrt are correctly rounded (within half an ulp) and
 libm's sin, cos, acos, atan2 within one or two ulps, so each result is widened outward by
 WIDEN of its magnitude (2^-50: four ulps, of which the widening's own rounding takes half

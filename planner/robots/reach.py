@@ -23,7 +23,9 @@ from .model import Chain
 GRID = 3
 MAX_STARTS = 16
 
-_CACHE: dict[int, tuple[Chain, tuple[float, float]]] = {}
+# Per chain (kept alive with its entry, so that its id is not reused): its tables and its
+# stance's expressions.
+_CACHE: dict = {}
 
 
 # Push forces (N) at which ``highest_hand`` is tabulated.
@@ -57,26 +59,36 @@ def hand_height_range(chain: Chain) -> tuple[float, float]:
     return _CACHE[key][1]
 
 
+def _stance(chain: Chain):
+    """The push stance's symbols and expressions, built once per chain (the kinematics'
+    expressions were two thirds of a process's reach tables, nine of the same stance): the
+    lean and free joints ``z``, the hand point, the centre of mass and the link clearances."""
+    key = (id(chain), "stance")
+    if key not in _CACHE:
+        free = [i for i, j in enumerate(chain.joints) if not j.braked]
+        z = ca.SX.sym("z", 1 + len(free))
+        q = [ca.SX(j.lower) for j in chain.joints]
+        for k, i in enumerate(free):
+            q[i] = z[1 + k]
+        base = (ca.SX(0.0), ca.SX(0.0), ca.SX(0.0))
+        clear = ca.vertcat(*[c[2] - r for link, c, r in spheres(chain, base, z[0], q)
+                             if not link.touches_ground])
+        _CACHE[key] = (chain, (z, hand_point(chain, base, z[0], q),
+                               centre_of_mass(chain, base, z[0], q), clear))
+    return _CACHE[key][1]
+
+
 def _extreme(chain: Chain, sign: float, force: float = 0.0, start=None):
     """min of sign * hand height (see ``hand_height_range``), pushing down with ``force``,
     and where (None if nowhere); from ``start`` alone when given."""
     free = [i for i, j in enumerate(chain.joints) if not j.braked]
     balancing = chain.base.kind == "balancing"
     ml = chain.base.max_lean_rad if balancing else 0.0
-    # Height, balance and link clearances as one CasADi Function with exact derivatives.
-    z = ca.SX.sym("z", 1 + len(free))
-    q = [ca.SX(j.lower) for j in chain.joints]
-    for k, i in enumerate(free):
-        q[i] = z[1 + k]
-    base = (ca.SX(0.0), ca.SX(0.0), ca.SX(0.0))
-    height = hand_point(chain, base, z[0], q)[2]
+    z, hand, com, clear = _stance(chain)
+    height = sign * hand[2]
     # Balance about the wheel axis (the base facing +x): the body's weight at its centre of
     # mass against the push's reaction, straight up, at the hand.
-    balance = chain.mass_kg * 9.81 * centre_of_mass(chain, base, z[0], q)[0] - \
-        force * hand_point(chain, base, z[0], q)[0]
-    clear = ca.vertcat(*[c[2] - r for link, c, r in spheres(chain, base, z[0], q)
-                         if not link.touches_ground])
-    height = sign * height
+    balance = chain.mass_kg * 9.81 * com[0] - force * hand[0]
     # Dense outputs: a buffer holds each output's nonzeros only.
     f = ca.Function("lowest", [z], [ca.densify(e) for e in (
         height, ca.gradient(height, z), balance, ca.gradient(balance, z), clear,
