@@ -236,8 +236,7 @@ def _periodic(b, f, crest: float) -> Interval:
     inside, which only widens)."""
     lo, hi = b[0], b[1]
     w = hi - lo
-    v = f(b)
-    m = _widened(_pair(np.minimum(v[0], v[1]), np.maximum(v[0], v[1])))
+    m = _widened(_hull_of(f(b)))
     turn = 2 * PI
     with np.errstate(invalid="ignore"):
         top = crest + turn * np.ceil((lo - crest) / turn - 1e-12) <= hi + 1e-12

@@ -573,12 +573,12 @@ def _refute(s: Section, conditions, cases, claim: str, dims: str,
         reps = len(cases)
         tiled = [Interval(np.tile(v.lo, reps), np.tile(v.hi, reps)) for v in box]
         params = {k: np.repeat([c[k] for c in cases], len(lo)) for k in cases[0]}
-        conds = {**own(*tiled, **params),
-                 **{k: (np.tile(np.broadcast_to(g.lo, (len(lo),)), reps), slack)
-                    for k, (g, slack) in common.items()}}
+        lows = {**{k: (g.lo, slack) for k, (g, slack) in own(*tiled, **params).items()},
+                **{k: (np.tile(np.broadcast_to(g.lo, (len(lo),)), reps), slack)
+                   for k, (g, slack) in common.items()}}
         out = np.zeros(reps * len(lo), bool)
-        for name, (g, slack) in conds.items():
-            fail = ~out & (np.asarray(getattr(g, "lo", g)) > slack)
+        for name, (g_lo, slack) in lows.items():
+            fail = ~out & (g_lo > slack)
             counts[name] = counts.get(name, 0) + int(fail.sum())
             out |= fail
         dead = out.reshape(reps, len(lo)).all(axis=0)
