@@ -101,6 +101,45 @@ def test_lm_leaves_a_point_that_meets_its_conditions_where_it_is():
     assert rj(far)[0] @ rj(far)[0] <= CONVERGED_E
 
 
+def test_lm_on_residuals_alone_takes_the_same_steps_with_fewer_jacobians():
+    """With ``residuals`` (r alone), LM evaluates a trial point without its Jacobian and asks
+    for J only where it takes the step: the same run to the last bit (the Rosenbrock valley,
+    where many trial steps are refused), fewer Jacobians."""
+    from planner.core.lm import levenberg_marquardt
+    calls = {"rj": 0, "r": 0}
+
+    def r(x):
+        calls["r"] += 1
+        return np.array([10 * (x[1] - x[0] ** 2), 1 - x[0]])
+
+    def rj(x):
+        calls["rj"] += 1
+        return r(x), np.array([[-20 * x[0], 10.0], [-1.0, 0.0]])
+    x0 = np.array([-1.2, 1.0])
+    plain = levenberg_marquardt(rj, x0)
+    with_rj = calls["rj"]
+    calls.update(rj=0, r=0)
+    split = levenberg_marquardt(rj, x0, residuals=r)
+    assert np.array_equal(plain, split)
+    assert np.allclose(split, [1.0, 1.0])
+    assert calls["rj"] < with_rj
+
+
+def test_compiled_residuals_alone_are_those_of_the_residuals_and_jacobian(solved):
+    """``_Compiled.r`` evaluates r's own Function where (r, J) was not evaluated at x: the
+    same numbers to the last bit (the 50 kg goal model: the stroke, the robot's poses), so
+    the LM runs and the plans do not depend on which."""
+    from planner.search.solve import _Compiled
+    model = solved("krang_lever_50kg").search.model
+    comp = _Compiled(model)
+    rng = np.random.default_rng(3)
+    lo, hi = np.array([v.lo for v in model.vars]), np.array([v.hi for v in model.vars])
+    for x in rng.uniform(lo, hi, (20, len(lo))):
+        alone = comp.r(x)
+        comp.J(x)
+        assert np.array_equal(alone, comp.r(x), equal_nan=True)
+
+
 def test_another_seed_gives_a_valid_design(solved):
     a, b = solved("krang_lever_50kg", 0), solve_file(EX50, seed=7)
     assert a.status is b.status is Status.SOLVED

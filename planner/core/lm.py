@@ -32,16 +32,19 @@ STALL_DECREASE = 1e-3
 def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 1e-12,
                         ftol: float = 1e-12, gtol: float = 1e-12,
                         target: float | None = None, deadline: float | None = None,
-                        converged: float = 0.0) -> np.ndarray:
+                        converged: float = 0.0, residuals=None) -> np.ndarray:
     """Minimize |r(x)|² from x0; ``rj(x) -> (r, J)`` with J of shape (len(r), len(x)). With
     ``target``, a run that stalls above it stops early (see STALL_WINDOW); past ``deadline``
     (``time.monotonic()``), at the next iteration (a run on a robot's whole model is up to
     ~0.8 s, which ``--timeout`` overran). A cost at or below ``converged`` ends the run, the
     start's too: past it there is nothing left to meet, and where the residuals are nearly
     flat (a design with room to move) the steps that take the cost from 1e-13 to 1e-20 can
-    carry x far along the flat directions."""
+    carry x far along the flat directions. ``residuals(x) -> r`` (optional): r alone,
+    cheaper than ``rj``; then a trial point is evaluated with it, and J only where the step is
+    taken (measured: 47 % of the evaluations of a 50 kg lever solve were rejected steps). It
+    must give the same numbers as ``rj``'s r: the run is the same either way."""
     x = np.array(x0, float)
-    r, J = rj(x)
+    r, J = rj(x) if residuals is None else (residuals(x), None)
     cost = float(r @ r)
     if not np.isfinite(cost):
         return x
@@ -54,6 +57,8 @@ def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 
         if target is not None and len(history) > STALL_WINDOW and cost > target and \
                 history[-STALL_WINDOW - 1] - cost < STALL_DECREASE * history[-STALL_WINDOW - 1]:
             break
+        if J is None:                           # a step taken on r alone
+            J = rj(x)[1]
         g = J.T @ r
         if np.max(np.abs(g), initial=0.0) <= gtol:
             break
@@ -67,7 +72,10 @@ def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 
             nu *= 2
             continue
         x_new = x + step
-        r_new, J_new = rj(x_new)
+        if residuals is None:
+            r_new, J_new = rj(x_new)
+        else:
+            r_new, J_new = residuals(x_new), None
         evals += 1
         c_new = float(r_new @ r_new)
         history.append(min(cost, c_new) if np.isfinite(c_new) else cost)

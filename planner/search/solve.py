@@ -150,15 +150,20 @@ class _Compiled:
         self._Jbuf = np.zeros(self.m * self.n)          # column-major, as CasADi stores it
         self._buf, self._run = bound(self.f, (self._xbuf, self._pbuf),
                                       (self._rbuf, self._Jbuf))
-        self._x = None
+        # r alone, through a buffer of its own: a fifth of (r, J)'s instructions on a lever's
+        # stroke model, and LM's rejected steps (about half its evaluations) need no more.
+        self._xr, self._rrbuf = np.zeros(self.n), np.zeros(self.m)
+        self._rbuf_r, self._run_r = bound(self._r, (self._xr, self._pbuf), (self._rrbuf,))
+        self._x = self._x_r = None
         self.calls = 0
         pad = max(0, self.n - self.m)                   # MINPACK's LM (the baseline) needs m >= n
         self._r_out = np.zeros(self.m + pad)
+        self._r_only = np.zeros(self.m + pad)
         self._J_out = np.zeros((self.m + pad, self.n))
 
     def set_params(self, values) -> None:
         self._pbuf[:] = values
-        self._x = None
+        self._x = self._x_r = None
 
     def values(self, x):
         return self._values(x, self._pbuf)
@@ -169,8 +174,9 @@ class _Compiled:
         out = object.__new__(_Compiled)
         out.__dict__.update(self.__dict__)
         out.w = np.asarray(w, float)
-        out._x = None
+        out._x = out._x_r = None
         out._r_out, out._J_out = self._r_out.copy(), self._J_out.copy()
+        out._r_only = self._r_only.copy()
         return out
 
     def _eval(self, x):
@@ -183,8 +189,17 @@ class _Compiled:
             self.calls += 1
 
     def r(self, x):
-        self._eval(x)
-        return self._r_out.copy()
+        """The residuals at x: from the last (r, J) evaluation if it was at x, else from r's
+        own Function (the same expression graph, so the same numbers to the last bit)."""
+        if self._x is not None and np.array_equal(x, self._x):
+            return self._r_out.copy()
+        if self._x_r is None or not np.array_equal(x, self._x_r):
+            self._xr[:] = x
+            self._run_r()
+            self._x_r = x.copy()
+            self._r_only[: self.m] = self._rrbuf * self.w
+            self.calls += 1
+        return self._r_only.copy()
 
     def J(self, x):
         self._eval(x)
@@ -746,7 +761,7 @@ def _lm(comp: _Compiled, x0: np.ndarray, finite_differences: bool = False,
         except (ValueError, np.linalg.LinAlgError):
             x = x0
     else:
-        x = levenberg_marquardt(lambda z: (comp.r(z), comp.J(z)), x0,
+        x = levenberg_marquardt(lambda z: (comp.r(z), comp.J(z)), x0, residuals=comp.r,
                                 max_evals=MAX_EVALS_PER_VAR * (comp.n + 1),
                                 target=TOL.feasible_E, deadline=deadline,
                                 converged=CONVERGED_E)
