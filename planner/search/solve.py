@@ -408,22 +408,29 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
                     best.feasible = bool(verdict)
                     best.refusal = None if verdict else getattr(verdict, "reason", None)
             return best
-    if scored:
-        count = min(MAX_CANDIDATES, max(MIN_CANDIDATES, CANDIDATES_PER_VAR * comp.n))
-        X = candidates(model, pool_seed, warm, count)
-        E = comp.batch_E(X, deadline)
-        if comp.n <= REFINE_MAX_VARS:
-            X, E = _refine(model, comp, X, E, pool_seed, deadline)
-        order = list(np.argsort(E, kind="stable"))
-    else:
+
+    def pool() -> tuple[np.ndarray, list[int]]:
+        """The starts (rows) and the order to run them in."""
+        if scored:
+            count = min(MAX_CANDIDATES, max(MIN_CANDIDATES, CANDIDATES_PER_VAR * comp.n))
+            X = candidates(model, pool_seed, warm, count)
+            E = comp.batch_E(X, deadline)
+            if comp.n <= REFINE_MAX_VARS:
+                X, E = _refine(model, comp, X, E, pool_seed, deadline)
+            return X, list(np.argsort(E, kind="stable"))
         X = np.array([sample(model, restart_seed(problem_seed, node_key, k))
                       for k in range(1 + restarts * (1 + REFUSED_RESTARTS_FACTOR))])
         if warm:
             X[0] = [warm.get(v.name, X[0, i]) for i, v in enumerate(model.vars)]
-        order = list(range(len(X)))
-    if x_p is not None:
-        X = np.vstack([x_p, X])
-        order = [0] + [i + 1 for i in order]
+        return X, list(range(len(X)))
+    # With the parts' point, the pool is built only if a start past it is needed: scoring a
+    # whole goal model's 2592 candidates was 0.59 s of the 100 kg and short-plank solves
+    # (seed 0), whose first run, from the parts' point, found the design.
+    if x_p is None:
+        X, order = pool()
+    else:
+        X, order = x_p[None, :], [0]
+    pooled = x_p is None
     span = np.array([max(v.hi - v.lo, 1e-12) for v in model.vars])
     # A node of few variables has its box covered by the scored candidates: LM from the best
     # few distinct ones decides it as well as from many (2 + 2n runs at the default restarts;
@@ -432,10 +439,14 @@ def solve_node(model: Model, node_key: str, problem_seed: int, restarts: int,
     used: list[np.ndarray] = []
     found: list[tuple[np.ndarray, float]] = []
     ends: list[tuple[float, np.ndarray]] = []       # every LM run's (E, end point)
-    while order and best.restarts < budget:
+    while (order or not pooled) and best.restarts < budget:
         if deadline is not None and time.monotonic() > deadline:
             best.timed_out = True
             break
+        if not order:
+            X_pool, order_pool = pool()
+            X, order, pooled = np.vstack([X, X_pool]), [i + 1 for i in order_pool], True
+            continue
         i = order.pop(0)
         if scored and any(np.max(np.abs(X[i] - u) / span) < MIN_START_SEPARATION for u in used):
             continue
