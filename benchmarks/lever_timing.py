@@ -9,7 +9,8 @@ hand force), in this checkout and, with ``--baseline``, in a git worktree of REV
 the run (the same worker code imported from there, solving this checkout's problem files).
 Prints one JSON record per (tree, example) with the per-seed figures and the median time,
 then a table with the ratios and the planned forces' range over the seeds; ``--paired`` runs
-the two trees at the same time (one core each), so that both see the machine as it is then.
+the two trees at the same time (one core each: one scoring thread), so that both see the
+machine as it is then.
 ``--commands``
 also times whole commands (median of 5: ``smplan solve`` on the 50 kg example, ``smplan
 --help``, ``smplan validate``). Never asserts on time.
@@ -49,8 +50,11 @@ print(json.dumps(out))
 """
 
 
-def start(tree: Path, name: str, seeds: list[int]) -> subprocess.Popen:
+def start(tree: Path, name: str, seeds: list[int], threads: int | None = None
+          ) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=str(tree))
+    if threads:         # the planner's scoring threads (planner/core/threads.py)
+        env["SMPLAN_EVAL_THREADS"] = str(threads)
     # Both trees solve this checkout's problem files: the same problems, whatever the
     # baseline's examples were then.
     return subprocess.Popen([sys.executable, "-c", WORKER, str(tree), name,
@@ -103,7 +107,8 @@ def main() -> None:
     try:
         for name in args.examples:
             if args.paired:     # both trees at once, one core each: the same machine state
-                procs = {t: start(tree, name, args.seeds) for t, tree in trees.items()}
+                procs = {t: start(tree, name, args.seeds, threads=1)
+                         for t, tree in trees.items()}
                 got = {t: finish(p) for t, p in procs.items()}
             for tree_name, tree in trees.items():
                 recs = got[tree_name] if args.paired else finish(start(tree, name, args.seeds))

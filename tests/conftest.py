@@ -1,5 +1,6 @@
 import copy
 import dataclasses
+import os
 from pathlib import Path
 
 import pytest
@@ -7,6 +8,7 @@ from click.testing import CliRunner
 from threadpoolctl import threadpool_limits
 
 from planner.cli import main
+from planner.core.threads import cores, set_eval_threads
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -24,13 +26,18 @@ def shared(name: str):
 
 
 @pytest.fixture(autouse=True, scope="session")
-def one_blas_thread():
+def threads_of_a_worker():
     """BLAS at one thread for the whole session, as ``api.solve`` runs (planner/core/threads.py:
     two processes each with OpenBLAS's default threads ran a search 3.7x slower): tests call
     the search, the certificates and the polish below it too. The limit holds for the BLAS
-    libraries loaded when it is set: numpy's is, by the test modules' imports."""
+    libraries loaded when it is set: numpy's is, by the test modules' imports. The scoring
+    threads (``eval_threads``) shared out between xdist's workers, as ``smplan bench -j N``
+    shares them between its jobs."""
     with threadpool_limits(limits=1, user_api="blas"):
+        workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+        set_eval_threads(max(1, cores() // workers))
         yield
+        set_eval_threads(None)
 
 
 @pytest.fixture

@@ -140,6 +140,31 @@ def test_compiled_residuals_alone_are_those_of_the_residuals_and_jacobian(solved
         assert np.array_equal(alone, comp.r(x), equal_nan=True)
 
 
+def test_scored_candidates_do_not_depend_on_the_threads(solved, monkeypatch):
+    """A batch of candidates split over threads scores each row to the same bits as one
+    thread does (the 50 kg goal model, 700 rows: a short last chunk too); the environment
+    sets the count, and a count that is not a positive integer is an error that names it."""
+    from planner.core import threads
+    from planner.search.solve import _Compiled, candidates
+    model = solved("krang_lever_50kg").search.model
+    comp = _Compiled(model)
+    X = candidates(model, 5, None, 700)
+    scores = []
+    for n in (1, 2, 3):
+        threads.set_eval_threads(n)
+        try:
+            scores.append(comp.batch_E(X))
+        finally:
+            threads.set_eval_threads(None)
+    assert np.isfinite(scores[0]).sum() > 600
+    assert all(np.array_equal(scores[0], e) for e in scores[1:])
+    monkeypatch.setenv("SMPLAN_EVAL_THREADS", "3")
+    assert threads.eval_threads() == 3
+    monkeypatch.setenv("SMPLAN_EVAL_THREADS", "two")
+    with pytest.raises(ValueError, match="SMPLAN_EVAL_THREADS"):
+        threads.eval_threads()
+
+
 def test_another_seed_gives_a_valid_design(solved):
     a, b = solved("krang_lever_50kg", 0), solve_file(EX50, seed=7)
     assert a.status is b.status is Status.SOLVED

@@ -26,6 +26,7 @@ from typing import Callable
 from .. import __version__
 from ..api import load, solve
 from ..core.errors import InputError
+from ..core.threads import MAX_EVAL_THREADS, cores, set_eval_threads
 from ..core.validate import Reader
 from ..core.yamlio import load_yaml
 from ..search.algorithm import VARIANTS
@@ -294,7 +295,8 @@ def read_records(path: Path) -> list[dict]:
 
 # --- runners ------------------------------------------------------------------------------
 
-def _worker_main(conn) -> None:
+def _worker_main(conn, threads: int) -> None:
+    set_eval_threads(threads)
     while True:
         job = conn.recv()
         if job is None:
@@ -312,12 +314,15 @@ def run_local(jobs: list[dict], n: int, on_record: Callable[[dict], None]) -> No
 
     def spawn() -> dict:
         parent, child = ctx.Pipe()
-        p = ctx.Process(target=_worker_main, args=(child,), daemon=True)
+        p = ctx.Process(target=_worker_main, args=(child, threads), daemon=True)
         p.start()
         child.close()
         return {"proc": p, "conn": parent, "job": None, "t": 0.0}
 
-    workers = [spawn() for _ in range(max(1, min(n, len(jobs))))]
+    count = max(1, min(n, len(jobs)))
+    # The cores shared out between the workers (each worker's scoring threads).
+    threads = max(1, min(MAX_EVAL_THREADS, cores() // count))
+    workers = [spawn() for _ in range(count)]
     try:
         while pending or any(w["job"] for w in workers):
             for i, w in enumerate(workers):

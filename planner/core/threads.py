@@ -1,4 +1,5 @@
-"""One BLAS thread for the planner's numerical work, scoped to it.
+"""Threads: one BLAS thread for the planner's numerical work, scoped to it; and how many
+threads a batch of independent evaluations may split over (``eval_threads``).
 
 Its matrices are small (an LM step's normal equations over tens of variables), where
 OpenBLAS's threads cost more than they give; and where several solves run at once (the test
@@ -19,8 +20,14 @@ one thread, as its tests start them.)
 from __future__ import annotations
 
 import functools
+import os
 
 from threadpoolctl import threadpool_limits
+
+# The most threads a batch of evaluations (a node's scored candidates, ``_Compiled.batch_E``)
+# is split over.
+MAX_EVAL_THREADS = 4
+_eval_threads: int | None = None
 
 
 def one_blas_thread(f):
@@ -30,3 +37,32 @@ def one_blas_thread(f):
         with threadpool_limits(limits=1, user_api="blas"):
             return f(*args, **kwargs)
     return run
+
+
+def eval_threads() -> int:
+    """Threads for a batch of independent evaluations: ``set_eval_threads``'s, else the
+    environment's SMPLAN_EVAL_THREADS, else the cores this process may run on, at most
+    MAX_EVAL_THREADS (measured on 2 cores: a 50 kg solve's 2592 scored candidates of its
+    goal model in 0.31 s on two threads against 0.56 s on one, the same numbers)."""
+    if _eval_threads is not None:
+        return _eval_threads
+    env = os.environ.get("SMPLAN_EVAL_THREADS")
+    if env is not None:
+        if not env.isdigit() or int(env) < 1:
+            raise ValueError(f"SMPLAN_EVAL_THREADS must be a positive integer, not {env!r}")
+        return int(env)
+    return max(1, min(MAX_EVAL_THREADS, cores()))
+
+
+def cores() -> int:
+    """The cores this process may run on."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
+def set_eval_threads(n: int | None) -> None:
+    """Hold ``eval_threads`` at n (None: back to its default): where several solves run at
+    once on a machine (``smplan bench -j N``'s workers), each takes its share of the cores."""
+    global _eval_threads
+    _eval_threads = None if n is None else max(1, int(n))

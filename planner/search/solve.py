@@ -22,6 +22,7 @@ from scipy.stats import qmc
 
 from ..core.buffers import bound
 from ..core.lm import levenberg_marquardt
+from ..core.threads import eval_threads
 from ..core.tolerances import TOL, Tolerances
 from ..inputs.problem import SolverSettings
 from ..model.continuous import Model, Residual
@@ -236,14 +237,18 @@ class _Compiled:
                 break
             chunk = X[i:i + BATCH_ROWS]
             k = len(chunk)
-            if k not in self._maps:
+            threads = eval_threads()
+            if (k, threads) not in self._maps:
                 # Through a buffer as ``_eval``: the DM conversions of a plain call were a
-                # quarter of the scoring's time (the pedestal's polish pool, cProfile).
-                f = self._r.map(k, [False, True], [False])             # params shared
-                xs, out = np.zeros(k * self.n), np.zeros(k * self.m)
-                self._maps[k] = (xs, out) + bound(f, (xs, self._pbuf), (out,))
-            xs, out, _, run = self._maps[k]
+                # quarter of the scoring's time (the pedestal's polish pool, cProfile). The
+                # rows split over threads (each row's numbers are the same either way).
+                f = self._r.map(k, "thread", threads)
+                xs, ps, out = np.zeros(k * self.n), np.zeros(k * self._pbuf.size), \
+                    np.zeros(k * self.m)
+                self._maps[k, threads] = (xs, ps, out) + bound(f, (xs, ps), (out,))
+            xs, ps, out, _, run = self._maps[k, threads]
             xs[:] = chunk.ravel()           # row-major (k, n) is CasADi's column-major (n, k)
+            ps[:] = np.tile(self._pbuf, k)  # the params, one column per row
             run()
             R = out.reshape(k, self.m).T * self.w[:, None]
             with np.errstate(over="ignore", invalid="ignore"):
