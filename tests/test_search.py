@@ -142,8 +142,9 @@ def test_compiled_residuals_alone_are_those_of_the_residuals_and_jacobian(solved
 
 def test_scored_candidates_do_not_depend_on_the_threads(solved, monkeypatch):
     """A batch of candidates split over threads scores each row to the same bits as one
-    thread does (the 50 kg goal model, 700 rows: a short last chunk too); the environment
-    sets the count, and a count that is not a positive integer is an error that names it."""
+    thread does, and as the row's own residuals give (the 50 kg goal model, 700 rows: mapped
+    blocks and a remainder one at a time); the environment sets the count, and a count that
+    is not a positive integer is an error that names it."""
     from planner.core import threads
     from planner.search.solve import _Compiled, candidates
     model = solved("krang_lever_50kg").search.model
@@ -158,6 +159,11 @@ def test_scored_candidates_do_not_depend_on_the_threads(solved, monkeypatch):
             threads.set_eval_threads(None)
     assert np.isfinite(scores[0]).sum() > 600
     assert all(np.array_equal(scores[0], e) for e in scores[1:])
+    R = np.array([comp.r(x)[: comp.m] for x in X]).T           # (m, rows), as batch_E sums
+    with np.errstate(over="ignore", invalid="ignore"):
+        own = np.sum(R * R, axis=0)
+    own[~np.isfinite(own)] = np.inf
+    assert np.array_equal(scores[0], own)
     monkeypatch.setenv("SMPLAN_EVAL_THREADS", "3")
     assert threads.eval_threads() == 3
     monkeypatch.setenv("SMPLAN_EVAL_THREADS", "two")

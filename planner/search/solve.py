@@ -117,6 +117,7 @@ CANDIDATES_PER_VAR = 96
 MIN_CANDIDATES = 512            # a power of two (Sobol); a small box is still sampled densely
 MAX_CANDIDATES = 4096
 BATCH_ROWS = 512                # candidates evaluated at once, between looks at the deadline
+BLOCK_ROWS = 64                 # rows of one call of a model's mapped residuals (``batch_E``)
 # Two starts closer than this (in units of each variable's range, max norm) are one basin:
 # the next start is the best candidate at least this far from every start already run.
 MIN_START_SEPARATION = 0.05
@@ -141,7 +142,7 @@ class _Compiled:
         self.grid = np.exp2(np.floor(np.log2(np.maximum(self.span, 1e-6) * SNAP_FRACTION)))
         self.f = ca.Function("rj", [x, p], [ca.densify(r), ca.densify(ca.jacobian(r, x))])
         self._r = ca.Function("r", [x, p], [ca.densify(r)])
-        self._maps: dict[int, tuple] = {}       # rows -> (inputs, outputs, buffer, run)
+        self._maps: dict[int, tuple] = {}       # threads -> (inputs, outputs, buffer, run)
         self._values = ca.Function("values", [x, p], [ca.vertcat(*[res.value for res in
                                                                    model.residuals])])
         self.w = np.ones(self.m)
@@ -230,27 +231,39 @@ class _Compiled:
         """E (sum of squared residuals) at each row of X (k, n); inf where not finite, and
         for the rows not reached by the ``deadline`` (evaluated BATCH_ROWS at a time: 4096
         candidates of a robot's model took ~1 s, which ``--timeout`` overran; none at all
-        past it: a first batch always evaluated cost the weak-arm example 0.25 s past it)."""
+        past it: a first batch always evaluated cost the weak-arm example 0.25 s past it).
+        The rows go through r mapped over BLOCK_ROWS of them, split over ``eval_threads``, and
+        the last few one at a time: one map of a size per model, built in ~2 ms, where a map
+        of 512 rows took 45-60 ms to build (a lever's stroke model), more than its 512 rows
+        took to evaluate on two threads, and each remainder's size had its own."""
         E = np.full(len(X), np.inf)
+        threads = eval_threads()
+        if threads not in self._maps:
+            # Through a buffer as ``_eval``: the DM conversions of a plain call were a quarter
+            # of the scoring's time (the pedestal's polish pool, cProfile).
+            f = self._r.map(BLOCK_ROWS, "thread", threads)
+            xs, ps = np.zeros(BLOCK_ROWS * self.n), np.zeros(BLOCK_ROWS * self._pbuf.size)
+            out = np.zeros(BLOCK_ROWS * self.m)
+            self._maps[threads] = (xs, ps, out) + bound(f, (xs, ps), (out,))
+        xs, ps, out, _, run = self._maps[threads]
+        ps[:] = np.tile(self._pbuf, BLOCK_ROWS)     # the params, one column per row
+        m = self.m
         for i in range(0, len(X), BATCH_ROWS):
             if deadline is not None and time.monotonic() > deadline:
                 break
             chunk = X[i:i + BATCH_ROWS]
             k = len(chunk)
-            threads = eval_threads()
-            if (k, threads) not in self._maps:
-                # Through a buffer as ``_eval``: the DM conversions of a plain call were a
-                # quarter of the scoring's time (the pedestal's polish pool, cProfile). The
-                # rows split over threads (each row's numbers are the same either way).
-                f = self._r.map(k, "thread", threads)
-                xs, ps, out = np.zeros(k * self.n), np.zeros(k * self._pbuf.size), \
-                    np.zeros(k * self.m)
-                self._maps[k, threads] = (xs, ps, out) + bound(f, (xs, ps), (out,))
-            xs, ps, out, _, run = self._maps[k, threads]
-            xs[:] = chunk.ravel()           # row-major (k, n) is CasADi's column-major (n, k)
-            ps[:] = np.tile(self._pbuf, k)  # the params, one column per row
-            run()
-            R = out.reshape(k, self.m).T * self.w[:, None]
+            rows = np.empty(k * m)          # row-major (k, m), as a map of k rows writes it
+            whole = k - k % BLOCK_ROWS
+            for j in range(0, whole, BLOCK_ROWS):
+                xs[:] = chunk[j:j + BLOCK_ROWS].ravel()     # (rows, n) is CasADi's (n, rows)
+                run()
+                rows[j * m:(j + BLOCK_ROWS) * m] = out
+            for j in range(whole, k):
+                self._xr[:] = chunk[j]
+                self._run_r()
+                rows[j * m:(j + 1) * m] = self._rrbuf
+            R = rows.reshape(k, m).T * self.w[:, None]
             with np.errstate(over="ignore", invalid="ignore"):
                 e = np.sum(R * R, axis=0)
             e[~np.isfinite(e)] = np.inf
