@@ -1,10 +1,12 @@
 import copy
 import dataclasses
+import json
 import os
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from filelock import FileLock
 from threadpoolctl import threadpool_limits
 
 from planner.cli import main
@@ -66,4 +68,25 @@ def solved():
         out = cache[key]
         return dataclasses.replace(out, plan=copy.deepcopy(out.plan),
                                    timings=dict(out.timings))
+    return get
+
+
+@pytest.fixture(scope="session")
+def solved_plan(solved, tmp_path_factory, worker_id):
+    """``solved_plan(name, seed=0)``: the plan of ``solved(name, seed)`` as its JSON reads
+    back, solved once for the whole run: xdist's workers share it through a file, the first to
+    ask solving it under a lock (pytest-xdist's own recipe for a fixture run once), where
+    ``solved`` solves once per worker (measured: 80 s of the suite's CPU were examples solved
+    on both workers, the prism lever's 33 s twice). Each call reads its own copy."""
+    from planner.output.plan import dumps
+    if worker_id == "master":           # no xdist: the session's own cache is the run's
+        return lambda name, seed=0: json.loads(dumps(solved(name, seed).plan))
+    root = tmp_path_factory.getbasetemp().parent        # this run's, shared by its workers
+
+    def get(name: str, seed: int = 0):
+        path = root / f"solved-{name}-{seed}.json"
+        with FileLock(f"{path}.lock"):
+            if not path.is_file():
+                path.write_text(dumps(solved(name, seed).plan))
+        return json.loads(path.read_text())
     return get

@@ -7,7 +7,6 @@ import yaml
 from conftest import EXAMPLES, SHARED, shared
 from planner.output.plan import dumps
 
-EXIT = {"solved": 0, "infeasible": 10, "incomplete": 12, "timeout": 23}
 FILES = sorted(EXAMPLES.glob("*.yaml"))
 
 
@@ -17,18 +16,15 @@ def test_there_are_examples():
 
 @pytest.mark.parametrize("path", [pytest.param(p, marks=[shared(p.stem)] if p.stem in SHARED
                                                else []) for p in FILES], ids=lambda p: p.stem)
-def test_example_reaches_declared_status(path, run, solved, tmp_path):
-    """The example's plan at its own seed, solved once for the session (what `smplan solve
+def test_example_reaches_declared_status(path, run, solved_plan, tmp_path):
+    """The example's plan at its own seed, solved once for the run (what `smplan solve
     <example> -o plan.json` computes: the command is ``solve_file`` and ``dumps``; its exit
-    codes and -o are tested in test_cli.py and test_viewer.py), written and read back as the
-    command writes it."""
+    codes and -o are tested in test_cli.py and test_viewer.py), as its JSON reads back."""
     expect = yaml.safe_load(path.read_text())["expect"]
-    outcome = solved(path.stem)
-    assert outcome.exit_code == EXIT[expect], outcome.plan["explanation"]
+    plan = solved_plan(path.stem)
+    assert plan["status"] == expect, plan["explanation"]
     out = tmp_path / "plan.json"
-    out.write_text(dumps(outcome.plan))
-    plan = json.loads(out.read_text())
-    assert plan["status"] == expect
+    out.write_text(dumps(plan))
     if expect == "solved":
         assert plan["verification"]["ok"]
         if plan["mechanics"]:

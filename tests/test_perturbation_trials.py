@@ -18,8 +18,8 @@ FRICTION = (0.5, 0.55, 0.7)
 
 
 @pytest.fixture(scope="module")
-def plan50(solved):
-    return solved("krang_lever_50kg").plan
+def plan50(solved_plan):
+    return solved_plan("krang_lever_50kg")
 
 
 def test_draws_are_seeded_and_within_the_box():

@@ -22,8 +22,8 @@ LOW = EXAMPLES / "low_fulcrum_stroke_no_design.yaml"
 
 
 @pytest.fixture(scope="module")
-def plans(solved):
-    return {p.stem: solved(p.stem).plan for p in SOLVED}
+def plans(solved_plan):
+    return {p.stem: solved_plan(p.stem) for p in SOLVED}
 
 
 def test_solve_turn_finds_the_angle():
@@ -125,7 +125,7 @@ def _without_stroke_domain(tmp_path):
     return out
 
 
-def test_the_stroke_rejects_what_the_initial_moment_accepts(tmp_path, solved):
+def test_the_stroke_rejects_what_the_initial_moment_accepts(tmp_path, solved_plan):
     data = yaml.safe_load(LOW.read_text())
     data["domain"] = str(_without_stroke_domain(tmp_path))
     seed_planner = load(LOW, data=data)
@@ -140,9 +140,9 @@ def test_the_stroke_rejects_what_the_initial_moment_accepts(tmp_path, solved):
     tilt = next(c for n, c in checks.items() if "stroke: tilt reached" in n)
     assert not tilt["ok"] and "reaches the ground" in tilt["name"]   # ... the stroke is not
     # With the stroke in the design the problem has no design, and the explanation says why.
-    out = solved(LOW.stem)
-    assert out.exit_code == 10              # proven: every node refused by a certificate
-    ex = out.plan["explanation"]
+    plan = solved_plan(LOW.stem)
+    assert plan["status"] == "infeasible"   # proven: every node refused by a certificate
+    ex = plan["explanation"]
     assert all(a["proof"]["certificate"] for a in ex["attempts"])
     assert ex["binding_constraints"].get("lever_stroke: bound", 0) >= 4
 
@@ -214,11 +214,11 @@ def _check_corners(plan):
 
 
 @pytest.fixture(scope="module")
-def stairs(solved, tmp_path_factory):
+def stairs(solved_plan, tmp_path_factory):
     """The stairs examples' plans, and the two-step stairs turned 0.7 rad (its climb along
     (cos 0.7, sin 0.7): spots with ``axes``)."""
     from planner.api import solve_file
-    out = {n: solved(n).plan for n in ("stairs_two_step_window", "stairs_six_box")}
+    out = {n: solved_plan(n) for n in ("stairs_two_step_window", "stairs_six_box")}
     data = yaml.safe_load((EXAMPLES / "stairs_two_step_window.yaml").read_text())
     for o in data["objects"]:
         o["pose"]["rpy"] = [0.0, 0.0, 0.7]

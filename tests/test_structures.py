@@ -41,8 +41,8 @@ goal:
 
 
 @pytest.fixture(scope="module")
-def plans(solved):
-    return {p.stem: solved(p.stem).plan for p in SOLVED}
+def plans(solved_plan):
+    return {p.stem: solved_plan(p.stem) for p in SOLVED}
 
 
 def test_there_are_structure_examples():

@@ -24,8 +24,8 @@ def _lever_use(plan):
 
 
 @pytest.fixture
-def plan50(solved):
-    return solved("krang_lever_50kg").plan          # a copy of its own for each test
+def plan50(solved_plan):
+    return solved_plan("krang_lever_50kg")          # a copy of its own for each test
 
 
 def test_no_perturbation_is_the_planned_pose(plan50):
@@ -167,6 +167,9 @@ def tight():
     return solve(dataclasses.replace(problem, tolerance=Tolerance(0.003, 0.005)))
 
 
+# The tests that read ``tight`` on one xdist worker: a module's fixture is set up once per
+# worker that runs one of its tests (the 27 s solve was made on both).
+@pytest.mark.xdist_group("tolerance_tight")
 def test_solve_with_a_tolerance_finds_a_design_that_passes_it(tmp_path, run, plan50, tight):
     """3 mm and 0.005 rad already refuse the design of the plain problem (its stroke ends at
     the edge of Krang's reach); the search goes on to one that works at every corner, and
@@ -205,6 +208,7 @@ def test_a_search_device_proves_nothing():
         assert m.dead == dead
 
 
+@pytest.mark.xdist_group("tolerance_tight")
 def test_a_tolerance_tightens_the_search_devices_only_under_it(solved, tight):
     """Without ``tolerance`` the lever's models are what they were (no device residuals);
     with one, the bite is held ``position`` (less the contact tolerance) and the tightened

@@ -40,15 +40,15 @@ BROWSER_WAIT_MS = 120_000
 
 
 @pytest.fixture(scope="module")
-def plans(tmp_path_factory, solved):
-    """domain -> (plan dict, path of its JSON file), solved once for the session."""
+def plans(tmp_path_factory, solved_plan):
+    """domain -> (plan dict, path of its JSON file), solved once for the run."""
     folder = tmp_path_factory.mktemp("plans")
     out = {}
     for kind, name in EXAMPLE_OF.items():
-        outcome = solved(name)
-        assert outcome.plan["status"] == "solved", name
+        plan = solved_plan(name)
+        assert plan["status"] == "solved", name
         path = folder / f"{name}.json"
-        path.write_text(dumps(outcome.plan))
+        path.write_text(dumps(plan))
         out[kind] = (json.loads(path.read_text()), path)
     return out
 
