@@ -41,7 +41,7 @@ def levenberg_marquardt(rj, x0: np.ndarray, max_evals: int = 200, xtol: float = 
     flat (a design with room to move) the steps that take the cost from 1e-13 to 1e-20 can
     carry x far along the flat directions. ``residuals(x) -> r`` (optional): r alone,
     cheaper than ``rj``; then a trial point is evaluated with it, and J only where the step is
-    taken (measured: 47 % of the evaluations of a 50 kg lever solve were rejected steps). It
+    taken (measured: 45 % of the evaluations of a 50 kg lever solve were rejected steps). It
     must give the same numbers as ``rj``'s r: the run is the same either way."""
     x = np.array(x0, float)
     r, J = rj(x) if residuals is None else (residuals(x), None)
