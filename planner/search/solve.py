@@ -143,8 +143,7 @@ class _Compiled:
         self.f = ca.Function("rj", [x, p], [ca.densify(r), ca.densify(ca.jacobian(r, x))])
         self._r = ca.Function("r", [x, p], [ca.densify(r)])
         self._maps: dict[int, tuple] = {}       # threads -> (inputs, outputs, buffer, run)
-        self._values = ca.Function("values", [x, p], [ca.vertcat(*[res.value for res in
-                                                                   model.residuals])])
+        self._values = None                     # built on first use (the polish's)
         self.w = np.ones(self.m)
         self._xbuf = np.zeros(self.n)
         self._pbuf = np.zeros(p.numel())
@@ -168,6 +167,9 @@ class _Compiled:
         self._x = self._x_r = None
 
     def values(self, x):
+        if self._values is None:
+            (xs, p), res = self._sym, self._residuals
+            self._values = ca.Function("values", [xs, p], [ca.vertcat(*[r.value for r in res])])
         return self._values(x, self._pbuf)
 
     def weighted(self, w: np.ndarray) -> "_Compiled":
