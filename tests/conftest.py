@@ -10,7 +10,7 @@ from filelock import FileLock
 from threadpoolctl import threadpool_limits
 
 from planner.cli import main
-from planner.core.threads import cores, set_eval_threads
+from planner.core.threads import set_eval_threads, share_of_cores
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -37,7 +37,7 @@ def threads_of_a_worker():
     shares them between its jobs."""
     with threadpool_limits(limits=1, user_api="blas"):
         workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
-        set_eval_threads(max(1, cores() // workers))
+        set_eval_threads(share_of_cores(workers))
         yield
         set_eval_threads(None)
 

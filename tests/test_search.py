@@ -143,8 +143,9 @@ def test_compiled_residuals_alone_are_those_of_the_residuals_and_jacobian(solved
 def test_scored_candidates_do_not_depend_on_the_threads(solved, monkeypatch):
     """A batch of candidates split over threads scores each row to the same bits as one
     thread does, and as the row's own residuals give (the 50 kg goal model, 700 rows: mapped
-    blocks and a remainder one at a time); the environment sets the count, and a count that
-    is not a positive integer is an error that names it."""
+    blocks and a remainder one at a time); processes solving at once share the cores out; the
+    environment sets the count, and a count that is not a positive integer is an error that
+    names it."""
     from planner.core import threads
     from planner.search.solve import _Compiled, candidates
     model = solved("krang_lever_50kg").search.model
@@ -164,6 +165,8 @@ def test_scored_candidates_do_not_depend_on_the_threads(solved, monkeypatch):
         own = np.sum(R * R, axis=0)
     own[~np.isfinite(own)] = np.inf
     assert np.array_equal(scores[0], own)
+    assert threads.share_of_cores(threads.cores()) == threads.share_of_cores(10 ** 6) == 1
+    assert threads.share_of_cores(1) == min(threads.MAX_EVAL_THREADS, threads.cores())
     monkeypatch.setenv("SMPLAN_EVAL_THREADS", "3")
     assert threads.eval_threads() == 3
     monkeypatch.setenv("SMPLAN_EVAL_THREADS", "two")

@@ -26,7 +26,7 @@ from typing import Callable
 from .. import __version__
 from ..api import load, solve
 from ..core.errors import InputError
-from ..core.threads import MAX_EVAL_THREADS, cores, set_eval_threads
+from ..core.threads import set_eval_threads, share_of_cores
 from ..core.validate import Reader
 from ..core.yamlio import load_yaml
 from ..search.algorithm import VARIANTS
@@ -320,8 +320,7 @@ def run_local(jobs: list[dict], n: int, on_record: Callable[[dict], None]) -> No
         return {"proc": p, "conn": parent, "job": None, "t": 0.0}
 
     count = max(1, min(n, len(jobs)))
-    # The cores shared out between the workers (each worker's scoring threads).
-    threads = max(1, min(MAX_EVAL_THREADS, cores() // count))
+    threads = share_of_cores(count)         # each worker's scoring threads
     workers = [spawn() for _ in range(count)]
     try:
         while pending or any(w["job"] for w in workers):

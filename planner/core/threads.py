@@ -42,8 +42,8 @@ def one_blas_thread(f):
 def eval_threads() -> int:
     """Threads for a batch of independent evaluations: ``set_eval_threads``'s, else the
     environment's SMPLAN_EVAL_THREADS, else the cores this process may run on, at most
-    MAX_EVAL_THREADS (measured on 2 cores: a 50 kg solve's 2592 scored candidates of its
-    goal model in 0.31 s on two threads against 0.56 s on one, the same numbers)."""
+    MAX_EVAL_THREADS (measured on 2 cores: 2592 scored candidates of the 50 kg example's goal
+    model in 0.36-0.39 s on two threads against 0.58-0.61 s on one, the same numbers)."""
     if _eval_threads is not None:
         return _eval_threads
     env = os.environ.get("SMPLAN_EVAL_THREADS")
@@ -51,7 +51,7 @@ def eval_threads() -> int:
         if not env.isdigit() or int(env) < 1:
             raise ValueError(f"SMPLAN_EVAL_THREADS must be a positive integer, not {env!r}")
         return int(env)
-    return max(1, min(MAX_EVAL_THREADS, cores()))
+    return share_of_cores(1)
 
 
 def cores() -> int:
@@ -59,6 +59,11 @@ def cores() -> int:
     if hasattr(os, "sched_getaffinity"):
         return len(os.sched_getaffinity(0))
     return os.cpu_count() or 1
+
+
+def share_of_cores(processes: int) -> int:
+    """Threads for each of ``processes`` solving at once on this machine's cores."""
+    return max(1, min(MAX_EVAL_THREADS, cores() // max(1, processes)))
 
 
 def set_eval_threads(n: int | None) -> None:

@@ -142,7 +142,7 @@ class _Compiled:
         self.grid = np.exp2(np.floor(np.log2(np.maximum(self.span, 1e-6) * SNAP_FRACTION)))
         self.f = ca.Function("rj", [x, p], [ca.densify(r), ca.densify(ca.jacobian(r, x))])
         self._r = ca.Function("r", [x, p], [ca.densify(r)])
-        self._maps: dict[int, tuple] = {}       # threads -> (inputs, outputs, buffer, run)
+        self._maps: dict[int, tuple] = {}       # threads -> (x, params, out, buffer, run)
         self._values = None                     # built on first use (the polish's)
         self.w = np.ones(self.m)
         self._xbuf = np.zeros(self.n)
@@ -154,7 +154,7 @@ class _Compiled:
         # r alone, through a buffer of its own: a fifth of (r, J)'s instructions on a lever's
         # stroke model, and LM's rejected steps (about half its evaluations) need no more.
         self._xr, self._rrbuf = np.zeros(self.n), np.zeros(self.m)
-        self._rbuf_r, self._run_r = bound(self._r, (self._xr, self._pbuf), (self._rrbuf,))
+        self._buf_r, self._run_r = bound(self._r, (self._xr, self._pbuf), (self._rrbuf,))
         self._x = self._x_r = None
         self.calls = 0
         pad = max(0, self.n - self.m)                   # MINPACK's LM (the baseline) needs m >= n
@@ -235,9 +235,9 @@ class _Compiled:
         candidates of a robot's model took ~1 s, which ``--timeout`` overran; none at all
         past it: a first batch always evaluated cost the weak-arm example 0.25 s past it).
         The rows go through r mapped over BLOCK_ROWS of them, split over ``eval_threads``, and
-        the last few one at a time: one map of a size per model, built in ~2 ms, where a map
-        of 512 rows took 45-60 ms to build (a lever's stroke model), more than its 512 rows
-        took to evaluate on two threads, and each remainder's size had its own."""
+        the last few one at a time: one map of one size per model, built in ~2 ms, where a
+        map of 512 rows of a lever's stroke model took 30-60 ms to build, a quarter to a half
+        of evaluating them on one thread, and each remainder's size had a map of its own."""
         E = np.full(len(X), np.inf)
         threads = eval_threads()
         if threads not in self._maps:
