@@ -152,12 +152,9 @@ def test_scored_candidates_do_not_depend_on_the_threads(solved, monkeypatch):
     comp = _Compiled(model)
     X = candidates(model, 5, None, 700)
     scores = []
-    for n in (1, 2, 3):
-        threads.set_eval_threads(n)
-        try:
-            scores.append(comp.batch_E(X))
-        finally:
-            threads.set_eval_threads(None)
+    for n in (1, 2, 3):             # monkeypatch puts the session's count back after
+        monkeypatch.setattr(threads, "_eval_threads", n)
+        scores.append(comp.batch_E(X))
     assert np.isfinite(scores[0]).sum() > 600
     assert all(np.array_equal(scores[0], e) for e in scores[1:])
     R = np.array([comp.r(x)[: comp.m] for x in X]).T           # (m, rows), as batch_E sums
@@ -167,6 +164,7 @@ def test_scored_candidates_do_not_depend_on_the_threads(solved, monkeypatch):
     assert np.array_equal(scores[0], own)
     assert threads.share_of_cores(threads.cores()) == threads.share_of_cores(10 ** 6) == 1
     assert threads.share_of_cores(1) == min(threads.MAX_EVAL_THREADS, threads.cores())
+    monkeypatch.setattr(threads, "_eval_threads", None)
     monkeypatch.setenv("SMPLAN_EVAL_THREADS", "3")
     assert threads.eval_threads() == 3
     monkeypatch.setenv("SMPLAN_EVAL_THREADS", "two")
