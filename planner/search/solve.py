@@ -123,6 +123,13 @@ BLOCK_ROWS = 64                 # rows of one call of a model's mapped residuals
 MIN_START_SEPARATION = 0.05
 
 
+def _key(x) -> bytes:
+    """x's bits, the key of ``_Compiled``'s last evaluations: a bytes comparison, where
+    ``np.array_equal`` was 1.2 s of the deep crate's search (138 928 calls, cProfile); and
+    exact, where it took -0.0 for 0.0."""
+    return np.asarray(x, dtype=float).tobytes()
+
+
 class _Compiled:
     """r(x) and J(x) from one CasADi Function call, cached per x (scipy asks for them apart).
     Evaluated through ``Function.buffer()`` into preallocated numpy arrays, which avoids the
@@ -184,10 +191,11 @@ class _Compiled:
         return out
 
     def _eval(self, x):
-        if self._x is None or not np.array_equal(x, self._x):
+        key = _key(x)
+        if key != self._x:
             self._xbuf[:] = x
             self._run()
-            self._x = x.copy()
+            self._x = key
             self._r_out[: self.m] = self._rbuf * self.w
             self._J_out[: self.m] = self._Jbuf.reshape(self.n, self.m).T * self.w[:, None]
             self.calls += 1
@@ -195,12 +203,13 @@ class _Compiled:
     def r(self, x):
         """The residuals at x: from the last (r, J) evaluation if it was at x, else from r's
         own Function (the same expression graph, so the same numbers to the last bit)."""
-        if self._x is not None and np.array_equal(x, self._x):
+        key = _key(x)
+        if key == self._x:
             return self._r_out.copy()
-        if self._x_r is None or not np.array_equal(x, self._x_r):
+        if key != self._x_r:
             self._xr[:] = x
             self._run_r()
-            self._x_r = x.copy()
+            self._x_r = key
             self._r_only[: self.m] = self._rrbuf * self.w
             self.calls += 1
         return self._r_only.copy()
