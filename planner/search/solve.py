@@ -125,8 +125,9 @@ MIN_START_SEPARATION = 0.05
 
 def _key(x) -> bytes:
     """x's bits, the key of ``_Compiled``'s last evaluations: a bytes comparison, where
-    ``np.array_equal`` was 1.2 s of the deep crate's search (138 928 calls, cProfile); and
-    exact, where it took -0.0 for 0.0."""
+    ``np.array_equal`` was 1.2 s of the deep crate's search (138 928 calls, cProfile; 2.9 µs
+    a call against 0.25 µs for 27 numbers, ``python -m timeit``); and exact, where it took
+    -0.0 for 0.0."""
     return np.asarray(x, dtype=float).tobytes()
 
 
