@@ -1,5 +1,4 @@
 """Every shipped example reaches the status it declares; solved plans pass `smplan check`."""
-import json
 
 import pytest
 import yaml
