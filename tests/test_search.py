@@ -12,6 +12,7 @@ from conftest import EXAMPLES, shared
 from planner.checks.scene import Scene
 from planner.checks.verify_lever import lever_setup
 from planner.api import load, solve, solve_file
+from planner.core.errors import InputError
 from planner.inputs.problem import Status
 from planner.model.continuous import Model
 from planner.physics.stroke import trace
@@ -140,12 +141,12 @@ def test_compiled_residuals_alone_are_those_of_the_residuals_and_jacobian(solved
         assert np.array_equal(alone, comp.r(x), equal_nan=True)
 
 
-def test_scored_candidates_do_not_depend_on_the_threads(solved, monkeypatch):
+def test_scored_candidates_do_not_depend_on_the_threads(solved, monkeypatch, run, tmp_path):
     """A batch of candidates split over threads scores each row to the same bits as one
     thread does, and as the row's own residuals give (the 50 kg goal model, 700 rows: mapped
     blocks and a remainder one at a time); processes solving at once share the cores out; the
-    environment sets the count, and a count that is not a positive integer is an error that
-    names it."""
+    environment sets the count, and a count that is not a positive integer is bad input (exit
+    31) that names it."""
     from planner.core import threads
     from planner.search.solve import _Compiled, candidates
     model = solved("krang_lever_50kg").search.model
@@ -168,8 +169,10 @@ def test_scored_candidates_do_not_depend_on_the_threads(solved, monkeypatch):
     monkeypatch.setenv("SMPLAN_EVAL_THREADS", "3")
     assert threads.eval_threads() == 3
     monkeypatch.setenv("SMPLAN_EVAL_THREADS", "two")
-    with pytest.raises(ValueError, match="SMPLAN_EVAL_THREADS"):
+    with pytest.raises(InputError, match="environment: SMPLAN_EVAL_THREADS: must be a positive"):
         threads.eval_threads()
+    res = run("solve", EX50, "-o", tmp_path / "plan.json")
+    assert res.exit_code == 31 and "SMPLAN_EVAL_THREADS" in res.stderr
 
 
 def test_another_seed_gives_a_valid_design(solved):

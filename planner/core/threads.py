@@ -24,6 +24,8 @@ import os
 
 from threadpoolctl import threadpool_limits
 
+from .errors import InputError
+
 # The most threads a batch of evaluations (a node's scored candidates, ``_Compiled.batch_E``)
 # is split over.
 MAX_EVAL_THREADS = 4
@@ -49,7 +51,9 @@ def eval_threads() -> int:
     env = os.environ.get("SMPLAN_EVAL_THREADS")
     if env is not None:
         if not env.isdigit() or int(env) < 1:
-            raise ValueError(f"SMPLAN_EVAL_THREADS must be a positive integer, not {env!r}")
+            # Bad input like a file's: exit 31 with the key named, not an internal error.
+            raise InputError(f"must be a positive integer, got {env!r}", file="environment",
+                             key="SMPLAN_EVAL_THREADS")
         return int(env)
     return share_of_cores(1)
 
