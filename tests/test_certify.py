@@ -122,3 +122,20 @@ def test_a_certificate_gives_up_at_the_deadline():
             assert lever_bound.certify(push, use["args"], deadline=0.0) is None
             return
     pytest.fail("no node of the 500 kg example has a lift-off certificate")
+
+
+def test_nodes_refuted_together_as_one_at_a_time():
+    """Many nodes' branch and bounds in one pass (``refute``, as the search asks for them)
+    give each node the message it gets alone: the stacked sections' numbers, a node dropped
+    when a placement meets its conditions, the boxes' counts. Nodes of two examples, some
+    with a proof and some without, and both kinds of job."""
+    jobs = []
+    for name, n in (("krang_lever_500kg_no_design.yaml", 3), ("krang_lever_50kg.yaml", 3)):
+        for _, push, _ in list(_nodes(name))[:n]:
+            jobs += [lever_bound.refutation(push, _use(push, "lever_moment")["args"]),
+                     lever_bound.refutation_stroke(push, _use(push, "lever_stroke")["args"])]
+    jobs = [j for j in jobs if j is not None]
+    alone = [lever_bound.refute([j])[0] for j in jobs]
+    assert lever_bound.refute(jobs) == alone
+    assert any(alone) and not all(alone)
+    assert {j.conditions for j in jobs} == {lever_bound.lift_off, lever_bound.stroke_end}

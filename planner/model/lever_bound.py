@@ -27,7 +27,8 @@ the node's failure stays unproven.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, fields, replace
 
 import casadi as ca
 import numpy as np
@@ -79,7 +80,14 @@ class Section:
     # moves (``stroke._next_pivot``), first at one of those.
     corners_f: tuple[tuple[float, float], ...] = ()
     beside_f: tuple[tuple[float, float], ...] = ()
+    # For each of ``beside_f``, the outline's other corners relative to it (as many for each:
+    # one padded with a repeat of its own, which asks nothing new).
+    rests_f: tuple[tuple[tuple[float, float], ...], ...] = ()
     mu_p: float | None = None  # the load on the ground at its pivot (None: the pivot holds)
+    clearance: float = 0.0     # the lever's corners' least height at tip-over (``stroke_end``)
+    # Many nodes' sections at once (``_stack``): each number an array, one entry per box of
+    # a round of ``refute``, the boxes of all the nodes side by side (``_rows``).
+    stacked: bool = False
 
 
 def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
@@ -224,8 +232,9 @@ def _underside_normal(s: Section, x_c: Interval) -> tuple[Interval, Interval]:
     with the lift point (dz = 0), where it is pi itself (the same cos and sin as -pi)."""
     rho = (x_c.square() + s.dz ** 2).sqrt()
     turn = (s.t / rho).min(1.0).acos()
-    if s.dz != 0:
-        beta = atan2(Interval(np.full_like(x_c.lo, -s.dz)), -x_c) - turn
+    if np.all(np.not_equal(s.dz, 0)):     # (a stack's sections all or none: ``_kind``)
+        beta = atan2(Interval(np.broadcast_to(np.negative(s.dz), np.shape(x_c.lo))),
+                     -x_c) - turn
     else:
         beta = np.pi - turn
     return beta.cos(), beta.sin()
@@ -240,18 +249,19 @@ def _wrap(x: Interval) -> Interval:
     return Interval(np.where(same, x.lo + shift, -np.pi), np.where(same, x.hi + shift, np.pi))
 
 
-def stroke_end(s: Section, x_c, b, clearance: float) -> dict[str, tuple]:
+def stroke_end(s: Section, x_c, b, *_) -> dict[str, tuple]:
     """``lever_stroke``'s conditions (a load with a slot) and ``in_slot``'s and
     ``above_ground``'s at lift-off, as (g, slack) with g <= slack required: at the load's
     tip-over the lever, turned about the edge until its tip's top corner meets the tilted
     ceiling — or, where it comes down on a face of the fulcrum first, about that face's far
     corner from there (``stroke._next_pivot``) — still has that corner inside the slot and
-    every corner above the ground. Where it is not certain which of the two happens, a
-    condition is refuted only where it fails either way."""
+    every corner above the ground (by ``s.clearance`` at tip-over). Where it is not certain
+    which of the two happens, a condition is refuted only where it fails either way. (A
+    third box dimension, the hand's offset, changes none of it.)"""
     x_c, b = Interval.of(x_c), Interval.of(b)
     m_h, m_z, C, corners = _lever_in_plane(s, x_c, b)
     X = corners[0]                                      # the tip's top corner
-    g1, phi1, cp, sp = _end(s, C, X, corners, clearance)
+    g1, phi1, cp, sp = _end(s, C, X, corners)
     reach1 = g1["lever reaches the load at tip-over"]
     # Per fulcrum corner: surely on the fulcrum's side at rest, surely on the lever's (a
     # lever through the fulcrum: a corner it never comes down on, as stroke._next_pivot),
@@ -271,7 +281,7 @@ def stroke_end(s: Section, x_c, b, clearance: float) -> dict[str, tuple]:
     if len(need):
         pick = lambda v: Interval(np.broadcast_to(v.lo, sure.shape)[need],  # noqa: E731
                                   np.broadcast_to(v.hi, sure.shape)[need])
-        g_sw = _switched(s, pick(x_c), pick(b), clearance)
+        g_sw = _switched(_rows(s, need), pick(x_c), pick(b))
     for k, v in g1.items():
         lo = np.array(np.broadcast_to(v.lo, np.shape(sure)), float)
         if len(need):
@@ -303,7 +313,7 @@ def _lever_in_plane(s: Section, x_c: Interval, b: Interval):
     return m_h, m_z, C, corners
 
 
-def _end(s: Section, C, X, corners, clearance):
+def _end(s: Section, C, X, corners):
     """The end-state conditions (g, with g <= slack required) with the lever's tip corner X
     turned about C onto the ceiling at tip-over, and the turn, its cosine and sine."""
     c, sn = np.cos(s.theta), np.sin(s.theta)
@@ -322,11 +332,11 @@ def _end(s: Section, C, X, corners, clearance):
          "tip corner inside the slot at tip-over": -depth,
          "tip corner within the slot's depth at tip-over": depth - s.depth}
     for i, Z in enumerate(corners):
-        g[f"lever corner {i} height at tip-over"] = clearance - turn(Z)[1]
+        g[f"lever corner {i} height at tip-over"] = s.clearance - turn(Z)[1]
     return g, phi, cp, sp
 
 
-def _switched(s: Section, x_c: Interval, b: Interval, clearance) -> dict[str, np.ndarray]:
+def _switched(s: Section, x_c: Interval, b: Interval) -> dict[str, np.ndarray]:
     """The end-state conditions' lower bounds where the lever comes down on the fulcrum's
     face at a corner W beside the edge first (the least turn at which the bottom face's line
     reaches one) and turns on about W: the least over the corners that can be first, +inf
@@ -336,10 +346,14 @@ def _switched(s: Section, x_c: Interval, b: Interval, clearance) -> dict[str, np
     not their length, is the cost)."""
     n, k = np.size(x_c.lo), len(s.beside_f)
     rep = lambda v: Interval(np.tile(v.lo, k), np.tile(v.hi, k))  # noqa: E731
+    # A point per box for each corner, the corners one after the other (as ``rep``).
+    per = lambda vs: np.concatenate([np.broadcast_to(v, (n,)) for v in vs])  # noqa: E731
+    w_h, w_z = per([w[0] for w in s.beside_f]), per([w[1] for w in s.beside_f])
+    rest = [(per([r[i][0] for r in s.rests_f]), per([r[i][1] for r in s.rests_f]))
+            for i in range(len(s.rests_f[0]))]
+    s = _rows(s, np.tile(np.arange(n), k))
     m_h, m_z, C, corners = _lever_in_plane(s, rep(x_c), rep(b))
     X = corners[0]
-    W = np.asarray(s.beside_f, float)
-    w_h, w_z = np.repeat(W[:, 0], n), np.repeat(W[:, 1], n)
     # In the plane a positive turn lowers the tip: the tip rises (the hand goes down) at
     # negative turns, and corner w is reached at the root of -(m_turned . w) in (-pi, 0).
     a = m_h * w_h + m_z * w_z
@@ -350,20 +364,12 @@ def _switched(s: Section, x_c: Interval, b: Interval, clearance) -> dict[str, np
     cw, sw_ = phi_w.cos(), phi_w.sin()
     on = _turned(C, cw, sw_)
     C2 = (C[0] + w_h, C[1] + w_z)
-    g2, _, cq, sq = _end(s, C2, on(X), [on(Z) for Z in corners], clearance)
+    g2, _, cq, sq = _end(s, C2, on(X), [on(Z) for Z in corners])
     # A corner surely under the ground by then went through it on the way: that stroke
     # ends on the ground (``stroke.run`` fails it), the path is no design.
     for Z in corners:
         possible &= ~(on(Z)[1].hi < -1e-4)
     mh2, mz2 = cw * m_h - sw_ * m_z, sw_ * m_h + cw * m_z
-    # The fulcrum's other corners relative to each W (as many for each: one padded with a
-    # repeat of its own, which asks nothing new).
-    rests = [[(v[0] - w[0], v[1] - w[1]) for v in s.corners_f
-              if abs(v[0] - w[0]) + abs(v[1] - w[1]) > 1e-9] for w in s.beside_f]
-    most = max(map(len, rests))
-    rests = [r + r[:1] * (most - len(r)) for r in rests]
-    rest = [(np.repeat([r[i][0] for r in rests], n), np.repeat([r[i][1] for r in rests], n))
-            for i in range(most)]
     ok = _clear_of(rest, (0.0, 0.0), mh2, mz2, cq, sq)
     return {key: np.where(possible, np.where(ok, np.broadcast_to(v.lo, possible.shape),
                                              -np.inf), np.inf).reshape(k, n).min(axis=0)
@@ -482,10 +488,10 @@ def section(model, args) -> tuple[Section, list[int]] | None:
 
 
 def _outline(ws) -> dict:
-    """``corners_f`` and ``beside_f`` of a Section from the fulcrum's corners in the plane
-    relative to the edge: the corners of their convex polygon (the edge's own projects to
-    the origin, a corner of it) but the origin, counter-clockwise, and the origin's two
-    neighbours."""
+    """``corners_f``, ``beside_f`` and ``rests_f`` of a Section from the fulcrum's corners in
+    the plane relative to the edge: the corners of their convex polygon (the edge's own
+    projects to the origin, a corner of it) but the origin, counter-clockwise, the origin's
+    two neighbours, and the others relative to each of those."""
     P = np.vstack([np.zeros((1, 2)), np.round(np.asarray(ws, float), 12)])
     order = list(ConvexHull(P).vertices)
     if 0 not in order:
@@ -493,17 +499,47 @@ def _outline(ws) -> dict:
     k = order.index(0)
     ring = order[k + 1:] + order[:k]
     pts = [tuple(float(v) for v in P[i]) for i in ring]
-    return {"corners_f": tuple(pts), "beside_f": (pts[0], pts[-1])}
+    beside = (pts[0], pts[-1])
+    rests = [[(v[0] - w[0], v[1] - w[1]) for v in pts
+              if abs(v[0] - w[0]) + abs(v[1] - w[1]) > 1e-9] for w in beside]
+    most = max(map(len, rests))
+    return {"corners_f": tuple(pts), "beside_f": beside,
+            "rests_f": tuple(tuple(r + r[:1] * (most - len(r))) for r in rests)}
+
+
+@dataclass(frozen=True)
+class Refutation:
+    """One node's branch and bound, to be run with others' (``refute``): its section, its
+    conditions ``conditions(s, *box, **case)`` in each of ``cases`` and ``shared(s, *box)``
+    the same in every case (both ``{name: (g, slack)}``, g <= slack required), and the
+    message's words."""
+    s: Section
+    conditions: Callable
+    cases: tuple[dict, ...]
+    claim: str
+    dims: str
+    shared: Callable | None = None
+
+    # The nodes' certificates are asked for together (``search.algorithm._certify_late``).
+    @staticmethod
+    def refute(jobs: list["Refutation"], deadline: float | None = None) -> list[str | None]:
+        return refute(jobs, deadline)
 
 
 def certify(model, args, deadline: float | None = None) -> str | None:
     """A message proving the node infeasible by its lift-off conditions, with the stroke's
     end (``stroke_end``) where the node holds that too, or None (also when the ``deadline``
-    passes first). ``args``: a ``lever_moment`` use of the node. Together, because each may
-    be met where the other is not: a node whose lift-off needs the lever far out over the
-    fulcrum and whose stroke's end needs it near (measured: the low-fulcrum example's
-    lever on its side, whose lift-off alone the tip's friction limited by the pivot no
-    longer refutes)."""
+    passes first). ``args``: a ``lever_moment`` use of the node."""
+    job = refutation(model, args)
+    return None if job is None else refute([job], deadline)[0]
+
+
+def refutation(model, args) -> Refutation | None:
+    """``certify``'s branch and bound, or None where the node's conditions are not the
+    planar ones. The lift-off and the stroke's end together, because each may be met where
+    the other is not: a node whose lift-off needs the lever far out over the fulcrum and
+    whose stroke's end needs it near (measured: the low-fulcrum example's lever on its side,
+    whose lift-off alone the tip's friction limited by the pivot no longer refutes)."""
     got = section(model, args)
     if got is None or len(got[1]) != 3 or not _check(model, *got):
         return None
@@ -511,12 +547,10 @@ def certify(model, args, deadline: float | None = None) -> str | None:
     clearance = _stroke_clearance(model, args, *got)
     claim = "no lever placement meets the lift-off conditions" + (
         "" if clearance is None else " and reaches the tip-over still in the slot")
-    return _refute(s, lambda *box, **kw: lift_off(s, *box, **kw),
-                   [{"slip": d, "pivot": p} for d in (1.0, -1.0, 0.0)
-                    for p in ("holds", "slides")],
-                   claim, "contact, bite and hand offset", deadline,
-                   shared=None if clearance is None else
-                   (lambda *box: stroke_end(s, *box[:2], clearance)))
+    return Refutation(
+        s if clearance is None else replace(s, clearance=clearance), lift_off,
+        tuple({"slip": d, "pivot": p} for d in (1.0, -1.0, 0.0) for p in ("holds", "slides")),
+        claim, "contact, bite and hand offset", None if clearance is None else stroke_end)
 
 
 def _stroke_clearance(model, args, s: Section, idx) -> float | None:
@@ -534,72 +568,180 @@ def certify_stroke(model, args, deadline: float | None = None) -> str | None:
     """A message proving the node infeasible by the stroke's end (``lever_stroke``, a load
     with a slot) with the lever's lift-off placement (``in_slot``, ``above_ground``), or
     None. ``args``: a ``lever_stroke`` use of the node."""
+    job = refutation_stroke(model, args)
+    return None if job is None else refute([job], deadline)[0]
+
+
+def refutation_stroke(model, args) -> Refutation | None:
+    """``certify_stroke``'s branch and bound, or None (no slot, or conditions that are not
+    the planar ones)."""
     got = section(model, args)
     if got is None or got[0].depth <= 0 or not _check_stroke(model, args, *got):
         return None
-    s = got[0]
-    clearance = float(args.get("clearance", 0.02))
-    return _refute(s, lambda *box, **kw: stroke_end(s, *box[:2], clearance), [{}],
-                   "no lever placement reaches the tip-over still in the slot and above the "
-                   "ground", "contact and bite", deadline)
+    return Refutation(replace(got[0], clearance=float(args.get("clearance", 0.02))),
+                      stroke_end, ({},),
+                      "no lever placement reaches the tip-over still in the slot and above "
+                      "the ground", "contact and bite")
 
 
-def _refute(s: Section, conditions, cases, claim: str, dims: str,
-            deadline: float | None = None, shared=None) -> str | None:
-    """Interval branch and bound over the section's ranges: refute every box (in every one
-    of ``cases``: a box is refuted when each case is), splitting the survivors; a message
-    when none survives, None when one's centre meets every condition (nothing to refute) or
-    the boxes run out (MAX_BOXES). ``shared``: conditions the same in every case, held once
-    per round (measured: the stroke's end asked again in each of 6 cases was 50 of an 85 s
-    search on a sweep problem without a design)."""
-    own = conditions
-    if shared is not None:       # all of them, where a box's centre is asked (``_at_points``)
-        conditions = lambda *box, **kw: {**own(*box, **kw), **shared(*box)}  # noqa: E731
-    lo0 = np.array([r[0] for r in s.ranges])
-    hi0 = np.array([r[1] for r in s.ranges])
-    lo, hi = lo0[None], hi0[None]
-    seen = 0
-    counts: dict[str, int] = {}
-    while len(lo):
-        if seen + len(lo) > MAX_BOXES or (deadline is not None
-                                           and time.monotonic() > deadline):
-            return None
-        seen += len(lo)
-        box = [Interval(lo[:, i], hi[:, i]) for i in range(lo.shape[1])]
-        common = {} if shared is None else shared(*box)
-        # Every case in one evaluation, the boxes repeated once per case (each operation one
-        # numpy call for all: a call's overhead, not its length, is the cost); the shared
+def refute(jobs: list[Refutation], deadline: float | None = None) -> list[str | None]:
+    """Each job's message (``_refute``), or None; the jobs alike (``_kind``) in one branch and
+    bound, a round's boxes of all of them evaluated in one pass: a round's cost is mostly
+    numpy's per-operation overhead, which one node's few boxes pay as much as many nodes'
+    (measured: the 500 kg proofs' 24 nodes took 5.6 s one at a time)."""
+    out: list[str | None] = [None] * len(jobs)
+    kinds: dict[tuple, list[int]] = {}
+    for i, j in enumerate(jobs):
+        kinds.setdefault(_kind(j), []).append(i)
+    for idx in kinds.values():
+        for i, msg in zip(idx, _refute([jobs[i] for i in idx], deadline)):
+            out[i] = msg
+    return out
+
+
+def _kind(j: Refutation) -> tuple:
+    """What jobs must share to be stacked: their conditions, cases and box dimensions, and
+    the sections' branches (``if`` on a section's number in the conditions)."""
+    s = j.s
+    return (j.conditions, j.shared, repr(j.cases), len(s.ranges), s.mu_p is None,
+            s.dz == 0, len(s.beside_f), tuple(len(r) > 0 for r in s.rests_f))
+
+
+def _stack(sections: list[Section]) -> Section:
+    """The sections as one whose numbers are arrays, one entry per section (``_rows`` picks
+    one per box). The fulcrum's corners are padded to the same count with repeats of each
+    one's first, which ask nothing new."""
+    def corners(pts, n):
+        return tuple(pts) + tuple(pts[:1]) * (n - len(pts))
+
+    def col(vals):
+        return tuple(np.array(v, float) for v in zip(*vals)) if vals[0] else ()
+    n_f = max(len(s.corners_f) for s in sections)
+    n_r = max((len(r) for s in sections for r in s.rests_f), default=0)
+    k = len(sections[0].rests_f)
+    got = {}
+    for f in fields(Section):
+        vals = [getattr(s, f.name) for s in sections]
+        if f.name == "ranges":
+            got[f.name] = ()
+        elif f.name == "stacked":
+            got[f.name] = True
+        elif f.name == "mu_p" and vals[0] is None:
+            got[f.name] = None
+        elif f.name in ("corners_f", "beside_f"):
+            n = n_f if f.name == "corners_f" else len(vals[0])
+            got[f.name] = tuple(tuple(np.array([corners(v, n)[i][a] for v in vals], float)
+                                      for a in (0, 1)) for i in range(n))
+        elif f.name == "rests_f":
+            got[f.name] = tuple(
+                tuple(tuple(np.array([corners(v[j], n_r)[i][a] for v in vals], float)
+                            for a in (0, 1)) for i in range(n_r)) for j in range(k))
+        elif isinstance(vals[0], tuple):
+            got[f.name] = col(vals)
+        else:
+            got[f.name] = np.array(vals, float)
+    return Section(**got)
+
+
+def _rows(s: Section, idx) -> Section:
+    """A stacked section's numbers at the entries ``idx`` (one per box); a section of one
+    node as it is (its numbers broadcast)."""
+    if not s.stacked:
+        return s
+
+    def at(v):
+        if isinstance(v, np.ndarray):
+            return v[idx]
+        return tuple(at(e) for e in v) if isinstance(v, tuple) else v
+    return Section(**{f.name: at(getattr(s, f.name)) for f in fields(Section)})
+
+
+def _refute(jobs: list[Refutation], deadline: float | None = None) -> list[str | None]:
+    """Interval branch and bound over each job's ranges: refute every box (in every one of
+    the cases: a box is refuted when each case is), splitting the survivors; a job's
+    message when none of its boxes survives, None when one's centre meets every condition
+    (nothing to refute) or its boxes run out (MAX_BOXES), for all when the ``deadline``
+    passes. The shared conditions are held once per round (measured: the stroke's end asked
+    again in each of 6 cases was 50 of an 85 s search on a sweep problem without a
+    design)."""
+    own, shared, cases = jobs[0].conditions, jobs[0].shared, jobs[0].cases
+    S = _stack([j.s for j in jobs])
+    reps = len(cases)
+
+    def conditions(s, *box):      # all of them, where a box's centre is asked (_at_points)
+        got = own(s, *box)
+        return got if shared is None else {**got, **shared(s, *box)}
+    out: list[str | None] = [None] * len(jobs)
+    live = {}                     # job: its boxes' lower and upper corners
+    for i, j in enumerate(jobs):
+        lo0, hi0 = (np.array([r[e] for r in j.s.ranges]) for e in (0, 1))
+        live[i] = (lo0[None], hi0[None])
+    seen = [0] * len(jobs)
+    counts: list[dict[str, int]] = [{} for _ in jobs]
+    while live:
+        if deadline is not None and time.monotonic() > deadline:
+            return [None] * len(jobs)
+        for i in [i for i, (lo, _) in live.items() if seen[i] + len(lo) > MAX_BOXES]:
+            del live[i]
+        if not live:
+            break
+        order = list(live)
+        sizes = [len(live[i][0]) for i in order]
+        lo = np.vstack([live[i][0] for i in order])
+        hi = np.vstack([live[i][1] for i in order])
+        job_of = np.repeat(order, sizes)          # each box's job
+        pos = np.repeat(np.arange(len(order)), sizes)
+        for i, m in zip(order, sizes):
+            seen[i] += m
+        m = len(lo)
+        box = [Interval(lo[:, d], hi[:, d]) for d in range(lo.shape[1])]
+        common = {} if shared is None else shared(_rows(S, job_of), *box)
+        # Every case in one evaluation, the boxes repeated once per case; the shared
         # conditions, evaluated once, repeated alike.
-        reps = len(cases)
         tiled = [Interval(np.tile(v.lo, reps), np.tile(v.hi, reps)) for v in box]
-        params = {k: np.repeat([c[k] for c in cases], len(lo)) for k in cases[0]}
-        lows = {**{k: (g.lo, slack) for k, (g, slack) in own(*tiled, **params).items()},
-                **{k: (np.tile(np.broadcast_to(g.lo, (len(lo),)), reps), slack)
-                   for k, (g, slack) in common.items()}}
-        out = np.zeros(reps * len(lo), bool)
+        params = {k: np.repeat([c[k] for c in cases], m) for k in cases[0]}
+        rep = lambda v: np.tile(np.broadcast_to(v, (m,)), reps) if np.ndim(v) else v  # noqa
+        lows = {**{k: (g.lo, slack) for k, (g, slack) in
+                   own(_rows(S, np.tile(job_of, reps)), *tiled, **params).items()},
+                **{k: (rep(g.lo), rep(slack)) for k, (g, slack) in common.items()}}
+        refuted = np.zeros(reps * m, bool)
+        at_pos = np.tile(pos, reps)
         for name, (g_lo, slack) in lows.items():
-            fail = ~out & (g_lo > slack)
-            counts[name] = counts.get(name, 0) + int(fail.sum())
-            out |= fail
-        dead = out.reshape(reps, len(lo)).all(axis=0)
-        lo, hi = lo[~dead], hi[~dead]
+            fail = ~refuted & (g_lo > slack)
+            got = np.bincount(at_pos[fail], minlength=len(order))
+            for p, i in enumerate(order):
+                counts[i][name] = counts[i].get(name, 0) + int(got[p])
+            refuted |= fail
+        keep = ~refuted.reshape(reps, m).all(axis=0)
+        for p, i in enumerate(order):
+            if not keep[pos == p].any():
+                del live[i]
+                top = sorted(counts[i].items(), key=lambda kv: -kv[1])
+                why = ", ".join(f"{k} ({v})" for k, v in top if v)
+                out[i] = f"{jobs[i].claim} ({seen[i]} boxes of {jobs[i].dims} refuted by: {why})"
+        lo, hi, job_of, pos = lo[keep], hi[keep], job_of[keep], pos[keep]
         if not len(lo):
             break
-        at = _at_points(conditions, lo, hi)
-        if np.any(np.all([g[0] <= 0 for g in at.values()], axis=0)):
-            return None       # a placement meets the conditions: nothing to refute
-        lo, hi = _split(lo, hi, _split_order(at))
-    top = sorted(counts.items(), key=lambda kv: -kv[1])
-    why = ", ".join(f"{k} ({v})" for k, v in top if v)
-    return f"{claim} ({seen} boxes of {dims} refuted by: {why})"
+        at = _at_points(conditions, S, job_of, lo, hi)
+        met = np.all([g[0] <= 0 for g in at.values()], axis=0)
+        split = _split_order(at)
+        for p in np.unique(pos):
+            mine, i = pos == p, order[p]
+            if met[mine].any():
+                del live[i]       # a placement meets the conditions: nothing to refute
+            else:
+                live[i] = _split(lo[mine], hi[mine], split[mine])
+    return out
 
 
-def _at_points(conditions, lo: np.ndarray, hi: np.ndarray) -> dict[str, np.ndarray]:
+def _at_points(conditions, s: Section, job_of, lo: np.ndarray, hi: np.ndarray
+               ) -> dict[str, np.ndarray]:
     """The conditions' lower bounds at each box's centre and at the centre moved to the box's
     upper side along each axis in turn: ``{name: array (1 + n, boxes)}``, row 0 the centres.
     One call on all the points stacked (the conditions are elementwise over boxes): a
     call's cost is mostly numpy's per-operation overhead, not its rows, and one call per
-    point set made the centre and split points 5 of a lift-off round's 8 calls."""
+    point set made the centre and split points 5 of a lift-off round's 8 calls. ``job_of``:
+    each box's entry of the stacked section ``s``."""
     c = (lo + hi) / 2
     n = lo.shape[1]
     pts = [c]
@@ -608,7 +750,7 @@ def _at_points(conditions, lo: np.ndarray, hi: np.ndarray) -> dict[str, np.ndarr
         x[:, i] = hi[:, i]
         pts.append(x)
     X = np.vstack(pts)
-    got = conditions(*[X[:, j] for j in range(n)])
+    got = conditions(_rows(s, np.tile(job_of, 1 + n)), *[X[:, j] for j in range(n)])
     return {name: np.broadcast_to(g.lo, (len(X),)).reshape(1 + n, len(lo))
             for name, (g, _) in got.items()}
 
@@ -672,7 +814,7 @@ def _check_stroke(model, args, s: Section, idx) -> bool:
     hi = np.array([v.hi for v in model.vars])
     X = lo + rng.random((CHECK_POINTS, len(lo))) * (hi - lo)
     d_model, z_model, r_model = (np.array(v).ravel() for v in f.map(CHECK_POINTS)(X.T))
-    conds = stroke_end(s, X[:, idx[0]], X[:, idx[1]], 0.0)
+    conds = stroke_end(replace(s, clearance=0.0), X[:, idx[0]], X[:, idx[1]])
     r_mine = conds["lever reaches the load at tip-over"][0].lo
     # Where the lever may come down on the fulcrum's face the planar conditions stand aside
     # (-inf) and the model's pivot moves: compared only where it surely does not.

@@ -475,25 +475,46 @@ class _Failure:
 
 def _certify_late(unproven, stats, deadline) -> bool:
     """Offer each node whose LM runs failed to the certificates of the templates its action
-    added (``Template.certify``): a template that proves its conditions unsatisfiable in
-    the node turns the failure into a proof, for the node and for every node the cache
-    skipped because it contains it. Run only when the search has exhausted its choices
-    without a design (the proofs decide between exit 10 and 12; a solved plan, a node budget
-    spent, report none), so a problem with a design pays for none. False if the deadline
-    passed first."""
-    for failure, att, model, uses in unproven:
-        if deadline is not None and time.monotonic() > deadline:
-            return False
-        for use in uses:
-            msg = TEMPLATES[use["template"]].certify(model, use["args"], deadline)
+    added (``Template.certify``), in their order until one proves its conditions
+    unsatisfiable in the node: that turns the failure into a proof, for the node and for
+    every node the cache skipped because it contains it. Every node's next template at once,
+    those that can run together (``Template.refutation``) in one batch per kind. Run only
+    when the search has exhausted its choices without a design (the proofs decide between
+    exit 10 and 12; a solved plan, a node budget spent, report none), so a problem with a
+    design pays for none. False if the deadline passed first."""
+    def proven(failure, att, use, msg):
+        stats.bounds += 1
+        failure.proof = att.proof = "bound"
+        att.note, att.what = f"{use['label']}: {msg}", f"{use['template']}: bound"
+        att.design_ok = False
+        for c in failure.cited:
+            c.proof = "cache: bound"
+    todo = [(failure, att, model, list(uses)) for failure, att, model, uses in unproven]
+    while todo:
+        batches: dict[object, list] = {}
+        left = []
+        for failure, att, model, uses in todo:
+            if deadline is not None and time.monotonic() > deadline:
+                return False
+            use = uses.pop(0)
+            template = TEMPLATES[use["template"]]
+            job = template.refutation(model, use["args"])
+            if job is not None:
+                batches.setdefault(type(job), []).append((failure, att, model, uses, use, job))
+                continue
+            msg = template.certify(model, use["args"], deadline)
             if msg:
-                stats.bounds += 1
-                failure.proof = att.proof = "bound"
-                att.note, att.what = f"{use['label']}: {msg}", f"{use['template']}: bound"
-                att.design_ok = False
-                for c in failure.cited:
-                    c.proof = "cache: bound"
-                break
+                proven(failure, att, use, msg)
+            elif uses:
+                left.append((failure, att, model, uses))
+        for kind, items in batches.items():
+            for (failure, att, model, uses, use, _), msg in zip(
+                    items, kind.refute([it[-1] for it in items], deadline)):
+                if msg:
+                    proven(failure, att, use, msg)
+                elif uses:
+                    left.append((failure, att, model, uses))
+        todo = left
     # A certificate that gave up at the deadline proved nothing: out of time, not evidence.
     return deadline is None or time.monotonic() <= deadline
 

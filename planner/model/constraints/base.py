@@ -81,6 +81,13 @@ class Template:
         few enough dimensions give one (``lever_moment``)."""
         return None
 
+    @classmethod
+    def refutation(cls, model, args: dict):
+        """``certify``'s work as an object whose ``refute(jobs, deadline)`` runs many
+        nodes' at once, a message or None for each (``lever_bound.Refutation``: one numpy
+        pass for every node's boxes), or None: then ``certify`` alone."""
+        return None
+
 
 def json_arg(v):
     if isinstance(v, (Feature, PointRef)):

@@ -23,7 +23,7 @@ from ...physics.shared_geometry import tip_over_angle, tip_top_corners
 from ...physics.stroke import STEPS, rot
 from ..continuous import Residual, length_residual
 from ..lever_bound import certify as certify_lift_off
-from ..lever_bound import certify_stroke
+from ..lever_bound import certify_stroke, refutation, refutation_stroke
 from .base import Template
 
 
@@ -62,6 +62,10 @@ class LeverMoment(Template):
     @classmethod
     def certify(cls, model, args, deadline=None):
         return certify_lift_off(model, args, deadline)
+
+    @classmethod
+    def refutation(cls, model, args):
+        return refutation(model, args)
 
     @classmethod
     def build(cls, model, args, label):
@@ -224,6 +228,10 @@ class LeverStroke(Template):
     @classmethod
     def certify(cls, model, args, deadline=None):
         return certify_stroke(model, args, deadline)
+
+    @classmethod
+    def refutation(cls, model, args):
+        return refutation_stroke(model, args)
 
     @classmethod
     def build(cls, model, args, label):
