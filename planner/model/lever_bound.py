@@ -672,23 +672,26 @@ def _refute(jobs: list[Refutation], deadline: float | None = None) -> list[str |
         got = own(s, *box)
         return got if shared is None else {**got, **shared(s, *box)}
     out: list[str | None] = [None] * len(jobs)
-    live = {}                     # job: its boxes' lower and upper corners
+    # Each job's boxes' lower and upper corners, and the cases each box has still open: a
+    # case refuted on a box fails at every point of it, so in each of its halves too, which
+    # are asked only the cases their box left open.
+    live = {}
     for i, j in enumerate(jobs):
         lo0, hi0 = (np.array([r[e] for r in j.s.ranges]) for e in (0, 1))
-        live[i] = (lo0[None], hi0[None])
+        live[i] = (lo0[None], hi0[None], np.ones((1, reps), bool))
     seen = [0] * len(jobs)
     counts: list[dict[str, int]] = [{} for _ in jobs]
+    case_of = {k: np.array([c[k] for c in cases]) for k in cases[0]}
     while live:
         if deadline is not None and time.monotonic() > deadline:
             return [None] * len(jobs)
-        for i in [i for i, (lo, _) in live.items() if seen[i] + len(lo) > MAX_BOXES]:
+        for i in [i for i, (lo, _, _) in live.items() if seen[i] + len(lo) > MAX_BOXES]:
             del live[i]
         if not live:
             break
         order = list(live)
         sizes = [len(live[i][0]) for i in order]
-        lo = np.vstack([live[i][0] for i in order])
-        hi = np.vstack([live[i][1] for i in order])
+        lo, hi, open_ = (np.vstack([live[i][e] for i in order]) for e in (0, 1, 2))
         job_of = np.repeat(order, sizes)          # each box's job
         pos = np.repeat(np.arange(len(order)), sizes)
         for i, m in zip(order, sizes):
@@ -696,30 +699,32 @@ def _refute(jobs: list[Refutation], deadline: float | None = None) -> list[str |
         m = len(lo)
         box = [Interval(lo[:, d], hi[:, d]) for d in range(lo.shape[1])]
         common = {} if shared is None else shared(_rows(S, job_of), *box)
-        # Every case in one evaluation, the boxes repeated once per case; the shared
-        # conditions, evaluated once, repeated alike.
-        tiled = [Interval(np.tile(v.lo, reps), np.tile(v.hi, reps)) for v in box]
-        params = {k: np.repeat([c[k] for c in cases], m) for k in cases[0]}
-        rep = lambda v: np.tile(np.broadcast_to(v, (m,)), reps) if np.ndim(v) else v  # noqa
+        # Every box's open cases in one evaluation, a row per (box, case); the shared
+        # conditions, evaluated once per box, repeated alike.
+        at_box, at_case = np.nonzero(open_)
+        rows = [Interval(v.lo[at_box], v.hi[at_box]) for v in box]
+        params = {k: v[at_case] for k, v in case_of.items()}
+        per = lambda v: np.broadcast_to(v, (m,))[at_box] if np.ndim(v) else v  # noqa: E731
         lows = {**{k: (g.lo, slack) for k, (g, slack) in
-                   own(_rows(S, np.tile(job_of, reps)), *tiled, **params).items()},
-                **{k: (rep(g.lo), rep(slack)) for k, (g, slack) in common.items()}}
-        refuted = np.zeros(reps * m, bool)
-        at_pos = np.tile(pos, reps)
+                   own(_rows(S, job_of[at_box]), *rows, **params).items()},
+                **{k: (per(g.lo), per(slack)) for k, (g, slack) in common.items()}}
+        refuted = np.zeros(len(at_box), bool)
+        at_pos = pos[at_box]
         for name, (g_lo, slack) in lows.items():
             fail = ~refuted & (g_lo > slack)
             got = np.bincount(at_pos[fail], minlength=len(order))
             for p, i in enumerate(order):
                 counts[i][name] = counts[i].get(name, 0) + int(got[p])
             refuted |= fail
-        keep = ~refuted.reshape(reps, m).all(axis=0)
+        open_[at_box[refuted], at_case[refuted]] = False
+        keep = open_.any(axis=1)
         for p, i in enumerate(order):
             if not keep[pos == p].any():
                 del live[i]
                 top = sorted(counts[i].items(), key=lambda kv: -kv[1])
                 why = ", ".join(f"{k} ({v})" for k, v in top if v)
                 out[i] = f"{jobs[i].claim} ({seen[i]} boxes of {jobs[i].dims} refuted by: {why})"
-        lo, hi, job_of, pos = lo[keep], hi[keep], job_of[keep], pos[keep]
+        lo, hi, open_, job_of, pos = lo[keep], hi[keep], open_[keep], job_of[keep], pos[keep]
         if not len(lo):
             break
         at = _at_points(conditions, S, job_of, lo, hi)
@@ -730,7 +735,7 @@ def _refute(jobs: list[Refutation], deadline: float | None = None) -> list[str |
             if met[mine].any():
                 del live[i]       # a placement meets the conditions: nothing to refute
             else:
-                live[i] = _split(lo[mine], hi[mine], split[mine])
+                live[i] = _split(lo[mine], hi[mine], split[mine], open_[mine])
     return out
 
 
@@ -772,11 +777,12 @@ def _split_order(at: dict[str, np.ndarray]) -> np.ndarray:
     return np.argsort(-smear, axis=1, kind="stable")
 
 
-def _split(lo: np.ndarray, hi: np.ndarray, order: np.ndarray):
+def _split(lo: np.ndarray, hi: np.ndarray, order: np.ndarray, open_: np.ndarray):
     """The boxes halved along their first side in ``order``, and along the next ones too
     while a round stays within ROUND_BOXES: a round's cost is mostly numpy's per-operation
     overhead, nearly the same for 1 box as for a few hundred, so the first rounds, with a
-    handful of boxes, take several levels of the tree at once."""
+    handful of boxes, take several levels of the tree at once. Each half keeps its box's
+    cases still ``open_`` (one row of booleans per box)."""
     levels = 1
     while levels < order.shape[1] and len(lo) << (levels + 1) <= ROUND_BOXES:
         levels += 1
@@ -788,7 +794,8 @@ def _split(lo: np.ndarray, hi: np.ndarray, order: np.ndarray):
         hi1[rows, k] = mid
         lo2[rows, k] = mid
         lo, hi, order = np.vstack([lo, lo2]), np.vstack([hi1, hi]), np.vstack([order, order])
-    return lo, hi
+        open_ = np.vstack([open_, open_])
+    return lo, hi, open_
 
 
 def _check_stroke(model, args, s: Section, idx) -> bool:
