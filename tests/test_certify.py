@@ -1,12 +1,15 @@
 """Certificates of infeasibility: exit 10 only with a proof for every refused node; the
 planar lever bound computes the model's own numbers and never refutes a node that has a
 design."""
+import dataclasses
+
 import casadi as ca
 import numpy as np
 import pytest
 
 from conftest import EXAMPLES, shared
 from planner.api import load
+from planner.core.interval import Interval, atan2
 from planner.model import lever_bound
 from planner.model.continuous import Model
 from planner.output.plan import dumps
@@ -139,3 +142,97 @@ def test_nodes_refuted_together_as_one_at_a_time():
     assert lever_bound.refute(jobs) == alone
     assert any(alone) and not all(alone)
     assert {j.conditions for j in jobs} == {lever_bound.lift_off, lever_bound.stroke_end}
+
+
+def test_stroke_end_without_angles_is_the_turn():
+    """``lever_bound._end`` places the turned lever by algebra (where the circle through the
+    tip corner about the edge meets the ceiling, the lever's frame turned with it); here by
+    the turn's angle, as ``stroke.solve_turn`` does: the root nearest 0 of the tip corner's
+    turn onto the ceiling (where the circle misses it, the turn towards it), then every
+    corner and the top normal turned by it. At random placements of the 500 kg example's
+    stroke nodes, reachable or not."""
+    rng = np.random.default_rng(3)
+    compared = 0
+    for _, push, _ in list(_nodes("krang_lever_500kg_no_design.yaml"))[:6]:
+        got = lever_bound.section(push, _use(push, "lever_stroke")["args"])
+        if got is None:
+            continue
+        s = dataclasses.replace(got[0], clearance=0.0)
+        lo, hi = (np.array([r[e] for r in s.ranges[:2]]) for e in (0, 1))
+        P = lo + rng.random((500, 2)) * (hi - lo)
+        x_c, b = Interval(P[:, 0]), Interval(P[:, 1])
+        m_h, m_z, C, corners = lever_bound._lever_in_plane(s, x_c, b)
+        g, (mt_h, mt_z) = lever_bound._end(s, C, corners[0],
+                                           *lever_bound._tip_from_edge(s, x_c, b))
+        pt = lambda q: np.array([np.broadcast_to(getattr(q[0], "lo", q[0]), (500,)),  # noqa
+                                 np.broadcast_to(getattr(q[1], "lo", q[1]), (500,))])
+        Cp, Z = pt(C), [pt(z) for z in corners]
+        c, sn = np.cos(s.theta), np.sin(s.theta)
+        Pv = np.array(s.P)[:, None]
+        A1 = Pv + np.array([[c, -sn], [sn, c]]) @ (np.array([[0.0], [s.z_A]]) - Pv)
+        face1 = Pv + np.array([[c, -sn], [sn, c]]) @ (np.array([[s.face_h], [0.0]]) - Pv)
+        up, h1 = np.array([[-sn], [c]]), np.array([[c], [sn]])
+        v = Z[0] - Cp
+        a, bb = (up * v).sum(0), up[1] * v[0] - up[0] * v[1]
+        target = (up * (A1 - Cp)).sum(0)
+        r = np.sqrt(a ** 2 + bb ** 2 + 1e-18)
+        base, half = np.arctan2(bb, a), np.arccos(np.clip(target / r, -1, 1))
+        wrap = lambda t: (t + np.pi) % (2 * np.pi) - np.pi                      # noqa: E731
+        r1, r2 = wrap(base + half), wrap(base - half)
+        clear = np.abs(np.abs(r1) - np.abs(r2)) > 1e-6
+        phi = np.where(np.abs(r1) < np.abs(r2), r1, r2)
+        R = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
+        turned = [Cp + np.einsum("ijk,jk->ik", R, z - Cp) for z in Z]
+        m = np.array([np.broadcast_to(m_h.lo, (500,)), np.broadcast_to(m_z.lo, (500,))])
+        depth = -(h1 * (turned[0] - face1)).sum(0)
+        want = {"lever reaches the load at tip-over": np.abs(target) - r,
+                "tip corner inside the slot at tip-over": -depth,
+                "tip corner within the slot's depth at tip-over": depth - s.depth,
+                **{f"lever corner {i} height at tip-over": -turned[i][1] for i in range(4)}}
+        for k, ref in want.items():
+            assert np.allclose(g[k].lo[clear], ref[clear], atol=1e-9), k
+            assert np.allclose(g[k].hi[clear], ref[clear], atol=1e-9), k
+        mt = np.einsum("ijk,jk->ik", R, m)
+        assert np.allclose(mt_h.lo[clear], mt[0][clear], atol=1e-9)
+        assert np.allclose(mt_z.lo[clear], mt[1][clear], atol=1e-9)
+        compared += int(clear.sum())
+        assert (np.abs(target) > r).any() and (np.abs(target) < r).any()
+    assert compared >= 1000
+
+
+def test_fulcrum_corner_pivot_keeps_the_tip_in_the_levers_frame():
+    """Where the turning lever comes down on a fulcrum corner W first (``_switched``), the tip
+    corner relative to W in the turned lever's frame is taken as the edge's frame less
+    |W - C| along (W meets the bottom face, as C is on it): the same as the dot products of
+    the lever turned by the contact's angle, at random placements of both proofs' nodes."""
+    rng = np.random.default_rng(5)
+    points = 0
+    for name in ("krang_lever_500kg_no_design.yaml", "low_fulcrum_stroke_no_design.yaml"):
+        for _, push, _ in list(_nodes(name))[:6]:
+            got = lever_bound.section(push, _use(push, "lever_stroke")["args"])
+            if got is None:
+                continue
+            s = got[0]
+            lo, hi = (np.array([r[e] for r in s.ranges[:2]]) for e in (0, 1))
+            P = lo + rng.random((300, 2)) * (hi - lo)
+            x_c, b = Interval(P[:, 0]), Interval(P[:, 1])
+            along, across = lever_bound._tip_from_edge(s, x_c, b)
+            for w in s.beside_f:
+                m_h, m_z, C, corners = lever_bound._lever_in_plane(s, x_c, b)
+                phi = atan2(-(m_h * w[0] + m_z * w[1]), m_h * w[1] - m_z * w[0]) - np.pi
+                cw, sw = phi.cos().lo, phi.sin().lo
+                mh, mz = m_h.lo, m_z.lo
+                d_t = np.array([cw * mz + sw * mh, sw * mz - cw * mh])
+                m_t = np.array([cw * mh - sw * mz, sw * mh + cw * mz])
+                X = np.array([np.broadcast_to(v.lo, (300,)) for v in corners[0]])
+                Cp = np.array([P[:, 0], np.full(300, s.z_A + s.dz)])
+                turned = Cp + np.array([[cw, -sw], [sw, cw]]).transpose(2, 0, 1).__matmul__(
+                    (X - Cp).T[:, :, None])[:, :, 0].T
+                v2 = turned - Cp - np.array(w)[:, None]
+                wd = (np.array(w)[:, None] * d_t).sum(0)
+                assert np.allclose(np.abs(wd), np.hypot(*w), atol=1e-9)
+                assert np.allclose((v2 * d_t).sum(0), along.lo - np.sign(wd) * np.hypot(*w),
+                                   atol=1e-9)
+                assert np.allclose((v2 * m_t).sum(0), across.lo, atol=1e-9)
+                points += 300
+    assert points >= 3000

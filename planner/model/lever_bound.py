@@ -240,15 +240,6 @@ def _underside_normal(s: Section, x_c: Interval) -> tuple[Interval, Interval]:
     return beta.cos(), beta.sin()
 
 
-def _wrap(x: Interval) -> Interval:
-    """Angles into (-pi, pi]: exact where the interval does not straddle a branch point."""
-    k = np.floor((x.lo + np.pi) / (2 * np.pi))
-        # the same turn count at both ends: shift; else the whole circle
-    same = k == np.floor((x.hi + np.pi) / (2 * np.pi))
-    shift = -2 * np.pi * k
-    return Interval(np.where(same, x.lo + shift, -np.pi), np.where(same, x.hi + shift, np.pi))
-
-
 def stroke_end(s: Section, x_c, b, *_) -> dict[str, tuple]:
     """``lever_stroke``'s conditions (a load with a slot) and ``in_slot``'s and
     ``above_ground``'s at lift-off, as (g, slack) with g <= slack required: at the load's
@@ -261,14 +252,13 @@ def stroke_end(s: Section, x_c, b, *_) -> dict[str, tuple]:
     x_c, b = Interval.of(x_c), Interval.of(b)
     m_h, m_z, C, corners = _lever_in_plane(s, x_c, b)
     X = corners[0]                                      # the tip's top corner
-    g1, phi1, cp, sp = _end(s, C, X, corners)
+    g1, (mt_h, mt_z) = _end(s, C, X, *_tip_from_edge(s, x_c, b))
     reach1 = g1["lever reaches the load at tip-over"]
     # Per fulcrum corner: surely on the fulcrum's side at rest, surely on the lever's (a
     # lever through the fulcrum: a corner it never comes down on, as stroke._next_pivot),
     # and whether the turned lever keeps it on the far side surely, or surely not (a
     # corner's side changes once per half turn: the rest and the turned end hold the whole
     # way).
-    mt_h, mt_z = cp * m_h - sp * m_z, sp * m_h + cp * m_z
     sure = reach1.hi <= 0            # about the edge all the way
     passed = reach1.lo > 0           # surely not
     for w in s.corners_f:
@@ -313,27 +303,57 @@ def _lever_in_plane(s: Section, x_c: Interval, b: Interval):
     return m_h, m_z, C, corners
 
 
-def _end(s: Section, C, X, corners):
+def _tip_from_edge(s: Section, x_c: Interval, b: Interval) -> tuple[Interval, Interval]:
+    """The tip's top corner X relative to the edge C in the lever's own frame: along it (tip
+    to effort end) and across (bottom to top). The edge lies on the bottom face, t below
+    the top face through A and sqrt(|C - A|^2 - t^2) from A along it; where |C - A| < t
+    (no lever lies so: ``_touches``) the placement's construction leaves the lever's face
+    through C square to C - A (across |C - A|, along 0)."""
+    rho2 = x_c.square() + s.dz ** 2
+    return -b - (rho2 - s.t ** 2).sqrt(), rho2.sqrt().min(s.t)
+
+
+def _end(s: Section, C, X, along, across):
     """The end-state conditions (g, with g <= slack required) with the lever's tip corner X
-    turned about C onto the ceiling at tip-over, and the turn, its cosine and sine."""
+    turned about C onto the ceiling at tip-over, and the turned lever's top normal. ``along``
+    and ``across``: X - C in the lever's frame (``_tip_from_edge``). Turned, X lies where
+    the circle about C through it meets the ceiling, at the meeting point nearer X (the
+    turn nearest 0, ``stroke.solve_turn``: the shorter chord), or, where they do not meet,
+    at the circle's point nearest the ceiling (the model's turn there); the lever's frame
+    turns with it. Written so and not as a turn angle: the enclosures of the angle's atan2
+    and acos and of the rotations by it were 30-95 times the conditions' ranges on boxes of
+    any size (the 500 kg example's stroke ends), these are close to them."""
     c, sn = np.cos(s.theta), np.sin(s.theta)
     rot = lambda p: (s.P[0] + c * (p[0] - s.P[0]) - sn * (p[1] - s.P[1]),  # noqa: E731
                      s.P[1] + sn * (p[0] - s.P[0]) + c * (p[1] - s.P[1]))
     A1 = rot((0.0, s.z_A))
     up = (-sn, c)                                       # the ceiling's normal at tip-over
-    h1 = (c, sn)                                        # the lift face's normal
+    h1 = (c, sn)                                        # the lift face's normal, along it
     face1 = rot((s.face_h, 0.0))
-    phi, reach = _turn_to_ceiling(C, X, up, A1)
-    cp, sp = phi.cos(), phi.sin()
-    turn = _turned(C, cp, sp)
-    Y = turn(X)
+    along, across = Interval.of(along), Interval.of(across)
+    rr = along.square() + across.square() + TOL.norm_eps ** 2
+    rho = rr.sqrt()
+    height = up[0] * (A1[0] - C[0]) + up[1] * (A1[1] - C[1])   # of the ceiling above C
+    reach = height.abs() - rho
+    h = height.clip(lo=-rho, hi=rho)
+    chord = h1[0] * (X[0] - C[0]) + h1[1] * (X[1] - C[1])
+    side = Interval(np.where(chord.lo > 0, 1.0, -1.0), np.where(chord.hi < 0, -1.0, 1.0))
+    k = side * (rr - h.square()).sqrt()
+    w = (h * up[0] + k * h1[0], h * up[1] + k * h1[1])         # the turned X - C
+    Y = (C[0] + w[0], C[1] + w[1])
+    # The frame (d along, m = d turned a quarter across) that has X - C at (along, across)
+    # has w there once turned: w = along d + across m, so d = (along w - across m_w) / |w|^2
+    # with m_w = w turned a quarter.
+    d = ((along * w[0] + across * w[1]) / rr, (along * w[1] - across * w[0]) / rr)
+    m = (-d[1], d[0])
     depth = -(h1[0] * (Y[0] - face1[0]) + h1[1] * (Y[1] - face1[1]))
     g = {"lever reaches the load at tip-over": reach,
          "tip corner inside the slot at tip-over": -depth,
          "tip corner within the slot's depth at tip-over": depth - s.depth}
-    for i, Z in enumerate(corners):
-        g[f"lever corner {i} height at tip-over"] = s.clearance - turn(Z)[1]
-    return g, phi, cp, sp
+    # The corners as ``_lever_in_plane`` orders them, from the tip's top one.
+    for i, (u, v) in enumerate(((0.0, 0.0), (0.0, -s.t), (s.L, 0.0), (s.L, -s.t))):
+        g[f"lever corner {i} height at tip-over"] = s.clearance - (Y[1] + u * d[1] + v * m[1])
+    return g, m
 
 
 def _switched(s: Section, x_c: Interval, b: Interval) -> dict[str, np.ndarray]:
@@ -364,36 +384,22 @@ def _switched(s: Section, x_c: Interval, b: Interval) -> dict[str, np.ndarray]:
     cw, sw_ = phi_w.cos(), phi_w.sin()
     on = _turned(C, cw, sw_)
     C2 = (C[0] + w_h, C[1] + w_z)
-    g2, _, cq, sq = _end(s, C2, on(X), [on(Z) for Z in corners])
+    # X - W in the turned lever's frame: across as X - C (W is on the bottom face, as C),
+    # along less W's distance from C, which is |W - C| either way along.
+    along, across = _tip_from_edge(s, rep(x_c), rep(b))
+    wd = w_h * (cw * m_z + sw_ * m_h) + w_z * (sw_ * m_z - cw * m_h)
+    wn = np.hypot(w_h, w_z)
+    wd = Interval(np.where(wd.lo > 0, wn, np.maximum(wd.lo, -wn)),
+                  np.where(wd.hi < 0, -wn, np.minimum(wd.hi, wn)))
+    g2, (mh2, mz2) = _end(s, C2, on(X), along - wd, across)
     # A corner surely under the ground by then went through it on the way: that stroke
     # ends on the ground (``stroke.run`` fails it), the path is no design.
     for Z in corners:
         possible &= ~(on(Z)[1].hi < -1e-4)
-    mh2, mz2 = cw * m_h - sw_ * m_z, sw_ * m_h + cw * m_z
-    ok = _clear_of(rest, (0.0, 0.0), mh2, mz2, cq, sq)
+    ok = _clear_of(rest, (0.0, 0.0), mh2, mz2)
     return {key: np.where(possible, np.where(ok, np.broadcast_to(v.lo, possible.shape),
                                              -np.inf), np.inf).reshape(k, n).min(axis=0)
             for key, v in g2.items()}
-
-
-def _turn_to_ceiling(C, X, up, A1):
-    """The turn about C nearest 0 that brings the lever's tip corner X onto the ceiling
-    through A1 with normal ``up`` (``stroke.solve_turn``), and how far from having one
-    (<= 0 when it has)."""
-    v = (X[0] - C[0], X[1] - C[1])
-    a = up[0] * v[0] + up[1] * v[1]
-    bb = up[1] * v[0] - up[0] * v[1]
-    target = up[0] * (A1[0] - C[0]) + up[1] * (A1[1] - C[1])
-    r = (a.square() + bb.square() + TOL.norm_eps ** 2).sqrt()
-    base = atan2(bb, a)
-    half = (target / r).max(-1.0).min(1.0).acos()
-    r1, r2 = _wrap(base + half), _wrap(base - half)
-    pick1 = r1.abs().hi < r2.abs().lo
-    pick2 = r2.abs().hi < r1.abs().lo
-    both = r1.hull(r2)
-    phi = Interval(np.where(pick1, r1.lo, np.where(pick2, r2.lo, both.lo)),
-                   np.where(pick1, r1.hi, np.where(pick2, r2.hi, both.hi)))
-    return phi, target.abs() - r
 
 
 def _turned(C, cp, sp):
@@ -402,11 +408,10 @@ def _turned(C, cp, sp):
                       C[1] + sp * (p[0] - C[0]) + cp * (p[1] - C[1]))
 
 
-def _clear_of(ws, origin, m_h, m_z, cp, sp) -> np.ndarray:
-    """Where (per box) the lever, its top normal m turned by the angle of cosine ``cp`` and
-    sine ``sp`` about ``origin``, certainly keeps every point of ``ws`` (relative to that
-    pivot) on the far side of its bottom face."""
-    mt_h, mt_z = cp * m_h - sp * m_z, sp * m_h + cp * m_z
+def _clear_of(ws, origin, mt_h, mt_z) -> np.ndarray:
+    """Where (per box) the lever of top normal (``mt_h``, ``mt_z``) about ``origin``
+    certainly keeps every point of ``ws`` (relative to that pivot) on the far side of its
+    bottom face."""
     clear = np.ones(np.shape(np.asarray(Interval.of(mt_h).lo)), bool)
     for w_h, w_z in ws:
         clear &= (-(mt_h * (w_h - origin[0]) + mt_z * (w_z - origin[1]))).lo > 0.0
