@@ -51,7 +51,7 @@ def test_planar_statics_are_the_models(name):
     f = ca.Function("f", [push.x], [ca.vertcat(*[push.residuals[i].value
                                                  for i in by_what.values()])])
     rng = np.random.default_rng(1)
-    compared = 0
+    compared = cops = 0
     for _ in range(40):
         x = np.array([rng.uniform(v.lo, v.hi) for v in push.vars])
         got = dict(zip(by_what, np.array(f(x)).ravel()))
@@ -73,7 +73,16 @@ def test_planar_statics_are_the_models(name):
         ground = float(mine["fulcrum ground friction (fulcrum slides)"][0].lo)
         assert ground == pytest.approx(got[key], rel=1e-6, abs=1e-6)
         del mu_f
-    assert compared >= 5
+        if ground <= 0:
+            # The centre of pressure (the fulcrum pressed down enough not to slide: the cut
+            # of its load leaves it as it is) is the model's distance inside the base's two
+            # edges across the plane.
+            edges = [v for k, v in got.items() if k[0].startswith("fulcrum centre of pressure")]
+            for side in ("near", "far"):
+                d = -float(mine[f"fulcrum centre of pressure inside its base ({side})"][0].lo)
+                assert min(abs(d - e) for e in edges) <= 1e-9
+            cops += 1
+    assert compared >= 5 and cops >= 3
 
 
 def test_stroke_end_is_the_models():

@@ -152,12 +152,15 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
     # The fulcrum: the lever's push -R at C, its weight at G_f; the ground's reaction where
     # its moment balances (the centre of pressure, along h), and its friction.
     Fg = (-R[0], -R[1] - s.m_f * s.g)
-    G_f = (x_c + s.G_f[0], s.z_A + s.dz + s.G_f[1])
     force = TOL.check_slack * s.fmax
     # The ground's friction condition (below) needs the fulcrum pressed down by at least
     # |F_h| / mu_g: cut the vertical load to that before dividing by it.
     press = Fg[1].clip(hi=-(Fg[0].abs().lo - force) / s.mu_g)
-    cop = (_cr(C, (-R[0], -R[1])) + _cr(G_f, (0.0, -s.m_f * s.g))) / press
+    # The centre of pressure from the edge, by the moments about C of the lever's push, the
+    # fulcrum's weight and the ground's reaction (x_c, on which all of them depend, drops
+    # out: taken about the origin as a quotient, its enclosure was 100-800 times the
+    # condition's range on small boxes). Exact where the cut leaves the load as it is.
+    cop_C = ((s.z_A + s.dz) * R[0] - s.G_f[0] * s.m_f * s.g) / press
     return {**consistent,
         "tip force's arm about the pivot": (0.01 - tau_push, TOL.check_slack),
         "push's arm about the fulcrum": (0.01 - tau_hand, TOL.check_slack),
@@ -165,9 +168,9 @@ def lift_off(s: Section, x_c, b, s_h, slip: float | None = None,
         "hand force not negative": (-F, force),
         "fulcrum normal force": (-R_n, force),
         "fulcrum friction (lever slides)": (R_t - s.mu_f * R_n, force),
-        "fulcrum centre of pressure inside its base (near)": (x_c + s.base[0] - cop,
+        "fulcrum centre of pressure inside its base (near)": (s.base[0] - cop_C,
                                                                TOL.check_slack),
-        "fulcrum centre of pressure inside its base (far)": (cop - x_c - s.base[1],
+        "fulcrum centre of pressure inside its base (far)": (cop_C - s.base[1],
                                                               TOL.check_slack),
         "fulcrum ground friction (fulcrum slides)": (Fg[0].abs() + s.mu_g * Fg[1], force),
     }
