@@ -668,8 +668,8 @@ def _refute(jobs: list[Refutation], deadline: float | None = None) -> list[str |
     """Interval branch and bound over each job's ranges: refute every box (in every one of
     the cases: a box is refuted when each case is), splitting the survivors; a job's
     message when none of its boxes survives, None when one's centre meets every condition
-    (nothing to refute) or its boxes run out (MAX_BOXES), for all when the ``deadline``
-    passes. The shared conditions are held once per round (measured: the stroke's end asked
+    (nothing to refute), its boxes run out (MAX_BOXES) or the ``deadline`` passes first. The
+    shared conditions are held once per round (measured: the stroke's end asked
     again in each of 6 cases was 50 of an 85 s search on a sweep problem without a
     design)."""
     own, shared, cases = jobs[0].conditions, jobs[0].shared, jobs[0].cases
@@ -692,7 +692,7 @@ def _refute(jobs: list[Refutation], deadline: float | None = None) -> list[str |
     case_of = {k: np.array([c[k] for c in cases]) for k in cases[0]}
     while live:
         if deadline is not None and time.monotonic() > deadline:
-            return [None] * len(jobs)
+            return out            # the proofs complete by then, and None for the rest
         for i in [i for i, (lo, _, _) in live.items() if seen[i] + len(lo) > MAX_BOXES]:
             del live[i]
         if not live:
