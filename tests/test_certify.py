@@ -13,7 +13,7 @@ from planner.core.interval import Interval, atan2
 from planner.model import lever_bound
 from planner.model.continuous import Model
 from planner.output.plan import dumps
-from planner.search.algorithm import extend
+from planner.search.algorithm import Attempt, SearchStats, _certify_late, _Failure, extend
 from planner.search.ground import applicable, apply, constants, initial_state
 
 
@@ -245,3 +245,12 @@ def test_fulcrum_corner_pivot_keeps_the_tip_in_the_levers_frame():
                 assert np.allclose((v2 * m_t).sum(0), across.lo, atol=1e-9)
                 points += 300
     assert points >= 3000
+
+
+def test_a_node_whose_action_added_no_constraints_is_offered_nothing():
+    """An action of a user's domain may add no constraint templates: its failed node has
+    no certificate to ask, and asking none is no error."""
+    failure = _Failure(frozenset(), None)
+    att = Attempt(("act()",), {}, "act()")
+    assert _certify_late([(failure, att, None, [])], SearchStats(), None)
+    assert failure.proof is None and att.proof is None

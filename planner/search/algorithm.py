@@ -489,7 +489,8 @@ def _certify_late(unproven, stats, deadline) -> bool:
         att.design_ok = False
         for c in failure.cited:
             c.proof = "cache: bound"
-    todo = [(failure, att, model, list(uses)) for failure, att, model, uses in unproven]
+    todo = [(failure, att, model, list(uses)) for failure, att, model, uses in unproven
+            if uses]
     while todo:
         batches: dict[object, list] = {}
         left = []
