@@ -279,12 +279,10 @@ def validate_cmd(file):
         read_plan(Path(file))
         kind = "plan"
     else:
-        from .api import load
         from .inputs.problem import load_any_input
         from .model.constraints import TEMPLATES
-        kind = load_any_input(Path(file), TEMPLATES)
-        if kind == "problem":
-            load(file)
+        from .search.ground import check_static_args
+        kind = load_any_input(Path(file), TEMPLATES, check_static_args)
     click.echo(f"{file}: valid {kind} file")
 
 

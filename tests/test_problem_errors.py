@@ -139,10 +139,11 @@ def test_robot_without_kinematics_is_bad_input(tmp_path, run):
     robot = tmp_path / "band.yaml"
     robot.write_text("smplan_robot: 1\nmax_hand_force: 300\n"
                      "reach_band: {min_height: 0.4, max_height: 1.2}\n")
-    res = run("solve", _write(tmp_path, GOOD.replace("robot: krang", "robot: band.yaml")))
-    assert res.exit_code == 31 and "robot 'band' has no kinematics" in res.stderr
-    res = run("solve", _write(tmp_path, GOOD.replace("robot: krang\n", "")))
-    assert res.exit_code == 31 and "names no robot" in res.stderr
+    for command in ("solve", "validate"):
+        res = run(command, _write(tmp_path, GOOD.replace("robot: krang", "robot: band.yaml")))
+        assert res.exit_code == 31 and "robot 'band' has no kinematics" in res.stderr
+        res = run(command, _write(tmp_path, GOOD.replace("robot: krang\n", "")))
+        assert res.exit_code == 31 and "names no robot" in res.stderr
 
 
 def test_mesh_outside_the_size_range(tmp_path, run):

@@ -8,7 +8,7 @@ from __future__ import annotations
 import enum
 import hashlib
 import json
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -403,13 +403,17 @@ def _reach(t: Reader) -> dict:
     return out
 
 
-def load_any_input(path: Path, templates: Mapping[str, Any]) -> str:
+def load_any_input(path: Path, templates: Mapping[str, Any],
+                   problem_check: Callable[[Problem], None] | None = None) -> str:
     """Validate a problem, domain, object or robot file by its format key; return its kind.
-    ``templates``: as for ``load_problem``."""
+    ``templates``: as for ``load_problem``; ``problem_check``: further checks of a problem
+    (the search's of the actions' arguments), given the loaded problem."""
     data, _ = load_yaml(path, InputError)
     if isinstance(data, dict):
         if "smplan" in data:
-            load_problem(path, templates)
+            problem = load_problem(path, templates)
+            if problem_check is not None:
+                problem_check(problem)
             return "problem"
         if "smplan_domain" in data:
             load_domain(path, templates)
