@@ -11,6 +11,7 @@ from conftest import EXAMPLES, shared
 from planner.api import load
 from planner.core.interval import Interval, atan2
 from planner.model import lever_bound
+from planner.model.constraints import TEMPLATES
 from planner.model.continuous import Model
 from planner.output.plan import dumps
 from planner.search.algorithm import Attempt, SearchStats, _certify_late, _Failure, extend
@@ -99,8 +100,8 @@ def test_nodes_of_found_designs_are_never_refuted(solved):
         out = solved(name, 0)
         assert out.exit_code == 0
         model = out.search.model.design_stage
-        assert lever_bound.certify(model, _use(model, "lever_moment")["args"]) is None
-        assert lever_bound.certify_stroke(model, _use(model, "lever_stroke")["args"]) is None
+        assert TEMPLATES["lever_moment"].certify(model, _use(model, "lever_moment")["args"]) is None
+        assert TEMPLATES["lever_stroke"].certify(model, _use(model, "lever_stroke")["args"]) is None
 
 
 @shared("krang_lever_500kg_no_design")
@@ -130,8 +131,8 @@ def test_a_certificate_gives_up_at_the_deadline():
     refutes a 500 kg node gives no certificate (the search then ends as a timeout)."""
     for _, push, _ in _nodes("krang_lever_500kg_no_design.yaml"):
         use = _use(push, "lever_moment")
-        if lever_bound.certify(push, use["args"]):
-            assert lever_bound.certify(push, use["args"], deadline=0.0) is None
+        if TEMPLATES["lever_moment"].certify(push, use["args"]):
+            assert TEMPLATES["lever_moment"].certify(push, use["args"], deadline=0.0) is None
             return
     pytest.fail("no node of the 500 kg example has a lift-off certificate")
 
@@ -235,8 +236,7 @@ def test_fulcrum_corner_pivot_keeps_the_tip_in_the_levers_frame():
                 m_t = np.array([cw * mh - sw * mz, sw * mh + cw * mz])
                 X = np.array([np.broadcast_to(v.lo, (300,)) for v in corners[0]])
                 Cp = np.array([P[:, 0], np.full(300, s.z_A + s.dz)])
-                turned = Cp + np.array([[cw, -sw], [sw, cw]]).transpose(2, 0, 1).__matmul__(
-                    (X - Cp).T[:, :, None])[:, :, 0].T
+                turned = Cp + np.einsum("ijk,jk->ik", np.array([[cw, -sw], [sw, cw]]), X - Cp)
                 v2 = turned - Cp - np.array(w)[:, None]
                 wd = (np.array(w)[:, None] * d_t).sum(0)
                 assert np.allclose(np.abs(wd), np.hypot(*w), atol=1e-9)

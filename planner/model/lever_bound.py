@@ -13,7 +13,7 @@ survive has no design: the search's certificate "bound" (DESIGN §1, exit 10). W
 tip's friction may be full or limited by what the load's ground holds at its pivot, and may
 slide either way, each is a case with the condition that makes it so, and a box is refuted
 when every case is; where the node also holds the stroke's end (``lever_stroke``, a load
-with a slot), its conditions on contact and bite join the lift-off's (``certify``).
+with a slot), its conditions on contact and bite join the lift-off's (``refutation``).
 
 What it proves and what it takes for granted: the conditions are those of the node's own
 model (the same numbers: ``_check`` compares the planar expressions with the model's
@@ -534,17 +534,12 @@ class Refutation:
         return refute(jobs, deadline)
 
 
-def certify(model, args, deadline: float | None = None) -> str | None:
-    """A message proving the node infeasible by its lift-off conditions, with the stroke's
-    end (``stroke_end``) where the node holds that too, or None (also when the ``deadline``
-    passes first). ``args``: a ``lever_moment`` use of the node."""
-    job = refutation(model, args)
-    return None if job is None else refute([job], deadline)[0]
-
-
 def refutation(model, args) -> Refutation | None:
-    """``certify``'s branch and bound, or None where the node's conditions are not the
-    planar ones. The lift-off and the stroke's end together, because each may be met where
+    """The branch and bound (``refute``) that proves the node infeasible by its lift-off
+    conditions, with the stroke's end (``stroke_end``) where the node holds that too, or None
+    where the node's conditions are not the planar ones. ``args``: a ``lever_moment`` use of
+    the node (``LeverMoment.certify`` runs it alone). The lift-off and the stroke's end
+    together, because each may be met where
     the other is not: a node whose lift-off needs the lever far out over the fulcrum and
     whose stroke's end needs it near (measured: the low-fulcrum example's lever on its side,
     whose lift-off alone the tip's friction limited by the pivot no longer refutes)."""
@@ -572,17 +567,11 @@ def _stroke_clearance(model, args, s: Section, idx) -> float | None:
     return limits.pop()
 
 
-def certify_stroke(model, args, deadline: float | None = None) -> str | None:
-    """A message proving the node infeasible by the stroke's end (``lever_stroke``, a load
-    with a slot) with the lever's lift-off placement (``in_slot``, ``above_ground``), or
-    None. ``args``: a ``lever_stroke`` use of the node."""
-    job = refutation_stroke(model, args)
-    return None if job is None else refute([job], deadline)[0]
-
-
 def refutation_stroke(model, args) -> Refutation | None:
-    """``certify_stroke``'s branch and bound, or None (no slot, or conditions that are not
-    the planar ones)."""
+    """The branch and bound that proves the node infeasible by the stroke's end
+    (``lever_stroke``, a load with a slot) with the lever's lift-off placement (``in_slot``,
+    ``above_ground``), or None (no slot, or conditions that are not the planar ones).
+    ``args``: a ``lever_stroke`` use of the node."""
     got = section(model, args)
     if got is None or got[0].depth <= 0 or not _check_stroke(model, args, *got):
         return None

@@ -78,14 +78,16 @@ class Template:
         """A proof that no point of ``model`` (a node whose constraints include this use)
         meets this template's conditions, as a message; None when there is none, or none
         found by the ``deadline`` (``time.monotonic``). Templates whose conditions reduce to
-        few enough dimensions give one (``lever_moment``)."""
-        return None
+        few enough dimensions give one (``lever_moment``): by default their ``refutation``,
+        run alone."""
+        job = cls.refutation(model, args)
+        return None if job is None else job.refute([job], deadline)[0]
 
     @classmethod
     def refutation(cls, model, args: dict):
         """``certify``'s work as an object whose ``refute(jobs, deadline)`` runs many
         nodes' at once, a message or None for each (``lever_bound.Refutation``: one numpy
-        pass for every node's boxes), or None: then ``certify`` alone."""
+        pass for every node's boxes), or None."""
         return None
 
 

@@ -22,8 +22,7 @@ from ...physics.mechanics import LeverInput, contact_friction, face_inward_dista
 from ...physics.shared_geometry import tip_over_angle, tip_top_corners
 from ...physics.stroke import STEPS, rot
 from ..continuous import Residual, length_residual
-from ..lever_bound import certify as certify_lift_off
-from ..lever_bound import certify_stroke, refutation, refutation_stroke
+from ..lever_bound import refutation, refutation_stroke
 from .base import Template
 
 
@@ -58,10 +57,6 @@ class LeverMoment(Template):
     @classmethod
     def label(cls, args):
         return f"lever_moment[{args['lever_face'].obj}]"
-
-    @classmethod
-    def certify(cls, model, args, deadline=None):
-        return certify_lift_off(model, args, deadline)
 
     @classmethod
     def refutation(cls, model, args):
@@ -224,10 +219,6 @@ class LeverStroke(Template):
     @classmethod
     def label(cls, args):
         return f"lever_stroke[{args['lever_face'].obj}]"
-
-    @classmethod
-    def certify(cls, model, args, deadline=None):
-        return certify_stroke(model, args, deadline)
 
     @classmethod
     def refutation(cls, model, args):
