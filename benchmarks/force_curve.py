@@ -118,6 +118,7 @@ def sim_curve(plan: dict, cap_N: float, speed: float | None = None, overrides=No
         every = max(1, int(1.0 / (RECORD_HZ * S.TIMESTEP)))
         jac = np.zeros((3, m.nv))
         start, rows, F = None, [], 0.0
+        servo = S.Servo(cap_N, push_s * speed, speed)
         for k in range(n_total):
             d.qfrc_applied[:] = 0.0
             R = d.xmat[sim.lever_id].reshape(3, 3)
@@ -128,8 +129,7 @@ def sim_curve(plan: dict, cap_N: float, speed: float | None = None, overrides=No
                     start = point @ sim.u
                 mujoco.mj_jac(m, d, jac, None, point, sim.lever_id)
                 s, v = point @ sim.u - start, float(sim.u @ (jac @ d.qvel))
-                target = min((k - n_settle) * S.TIMESTEP, push_s) * speed
-                F = float(np.clip(S.SERVO_KP * (target - s) - S.SERVO_KD * v, 0.0, cap_N))
+                F = servo.force(s, v)
                 mujoco.mj_applyFT(m, d, F * sim.u, np.zeros(3), point, sim.lever_id,
                                   d.qfrc_applied)
             mujoco.mj_step(m, d)

@@ -12,8 +12,8 @@ from planner.api import load
 from planner.checks.verify import verify_plan
 from planner.physics import stroke
 from planner.physics.shared_geometry import tip_over_angle
-from planner.physics.simulate import (LeverSim, Timeout, planned_force, simulate,
-                                     simulate_structure)
+from planner.physics.simulate import (PUSH_SPEED, SERVO_KD, SERVO_KP, TIMESTEP, LeverSim, Servo,
+                                     Timeout, planned_force, simulate, simulate_structure)
 
 SOLVED = [p for p in sorted(EXAMPLES.glob("*.yaml"))
           if yaml.safe_load(p.read_text())["expect"] == "solved"
@@ -64,6 +64,29 @@ def test_every_solved_lever_example_tips_in_mujoco(plans, name):
     assert F == plan["mechanics"]["stroke"]["peak_hand_force_N"]
     assert sim.run(F).tipped
     assert not sim.run(0.0).tipped                 # it is the push that tips it, not settling
+
+
+def test_a_stalled_push_presses_with_its_cap_and_does_not_surge_after():
+    cap = 40.0
+    servo = Servo(cap, end_m=0.5, speed=PUSH_SPEED)
+    assert servo.force(0.0, 0.0) < cap                      # it starts from rest
+    stalled = [servo.force(0.0, 0.0) for _ in range(5000)]   # 5 s held at s = 0
+    assert stalled[-1] == cap
+    # Moving at its speed, it can still press with the whole cap.
+    assert servo.force(0.0, PUSH_SPEED) == cap
+    # Freed, the hand catches up a target that stayed within a few mm of it: its spring
+    # (less the damper at its speed) is at most SERVO_LEAD times the cap, not the 5 s of
+    # travel (0.25 m, 5 kN) a target running on the clock would have gathered.
+    assert servo.target <= (1.25 * cap + SERVO_KD * PUSH_SPEED) / SERVO_KP + 1e-12
+    s, forces = 0.0, []
+    for _ in range(200):
+        forces.append(servo.force(s, PUSH_SPEED))
+        s += PUSH_SPEED * TIMESTEP
+    assert max(forces) <= cap and servo.target - s <= servo.lead
+    # It ends at its end.
+    while servo.target < 0.5 - 1e-9:
+        servo.force(servo.target, 0.0)
+    assert servo.force(0.5, 0.0) == 0.0
 
 
 def test_simulate_finds_a_threshold_near_the_prediction(plans):

@@ -37,10 +37,34 @@ SETTLE_S = 0.5
 PUSH_SPEED = 0.05        # m/s
 SERVO_KP = 2.0e4         # N/m
 SERVO_KD = 1.0e3         # N·s/m
+# The servo's target runs ahead of the hand by at most the distance at which its spring
+# reaches SERVO_LEAD times the cap moving at PUSH_SPEED (the damper takes SERVO_KD · speed of
+# it): a push moving at its speed or stalled presses with its whole cap, and one that gets
+# going again does not surge to catch up with a target that ran on while it stood (measured:
+# sweep seed 41's push capped at 30.8 N stood 8 s at the slot ceiling's step while its target
+# ran 0.4 m ahead; the catch-up threw the load through the fulcrum's far-edge step, where the
+# model needs 61.4 N, and the bisection found 30.7 N "enough").
+SERVO_LEAD = 1.25
 HOLD_S = 1.0
 # A tilt this far past the tip-over angle means the load went over (it then falls freely).
 TIPPED_PAST_RAD = 0.05
 BISECTION_STEPS = 10
+
+
+class Servo:
+    """The robot's push along its direction: a PD spring towards a target that moves at
+    ``speed`` up to ``end_m`` but never more than SERVO_LEAD · cap / SERVO_KP ahead of the
+    hand, its force clipped to [0, cap]."""
+
+    def __init__(self, cap_N: float, end_m: float, speed: float):
+        self.cap, self.end, self.step = cap_N, end_m, speed * TIMESTEP
+        self.lead = (SERVO_LEAD * cap_N + SERVO_KD * speed) / SERVO_KP
+        self.target = 0.0
+
+    def force(self, s: float, v: float) -> float:
+        """The force at the hand's travel ``s`` (m) and speed ``v`` (m/s), one step on."""
+        self.target = min(self.target + self.step, self.end, s + self.lead)
+        return float(np.clip(SERVO_KP * (self.target - s) - SERVO_KD * v, 0.0, self.cap))
 
 
 @dataclass
@@ -176,6 +200,7 @@ class LeverSim:
         tipped_at = None
         out = Run(force_N, False, 0.0)
         start = None
+        servo = Servo(force_N, push_s * PUSH_SPEED, PUSH_SPEED)
         jac = np.zeros((3, m.nv))
         for k in range(n_total):
             _check(self.deadline, k)
@@ -187,8 +212,7 @@ class LeverSim:
                     start = point @ self.u
                 mujoco.mj_jac(m, d, jac, None, point, self.lever_id)
                 s, v = point @ self.u - start, float(self.u @ (jac @ d.qvel))
-                target = min((k - n_settle) * TIMESTEP, push_s) * PUSH_SPEED
-                F = float(np.clip(SERVO_KP * (target - s) - SERVO_KD * v, 0.0, force_N))
+                F = servo.force(s, v)
                 mujoco.mj_applyFT(m, d, F * self.u, np.zeros(3), point, self.lever_id,
                                   d.qfrc_applied)
             mujoco.mj_step(m, d)
