@@ -118,7 +118,7 @@ def sim_curve(plan: dict, cap_N: float, speed: float | None = None, overrides=No
         every = max(1, int(1.0 / (RECORD_HZ * S.TIMESTEP)))
         jac = np.zeros((3, m.nv))
         start, rows, F = None, [], 0.0
-        servo = S.Servo(cap_N, push_s * speed, speed)
+        servo = S.Servo(cap_N, push_s, speed)
         for k in range(n_total):
             d.qfrc_applied[:] = 0.0
             R = d.xmat[sim.lever_id].reshape(3, 3)

@@ -68,7 +68,7 @@ def test_every_solved_lever_example_tips_in_mujoco(plans, name):
 
 def test_a_stalled_push_presses_with_its_cap_and_does_not_surge_after():
     cap = 40.0
-    servo = Servo(cap, end_m=0.5, speed=PUSH_SPEED)
+    servo = Servo(cap, push_s=10.0, speed=PUSH_SPEED)
     assert servo.force(0.0, 0.0) < cap                      # it starts from rest
     stalled = [servo.force(0.0, 0.0) for _ in range(5000)]   # 5 s held at s = 0
     assert stalled[-1] == cap
@@ -83,10 +83,27 @@ def test_a_stalled_push_presses_with_its_cap_and_does_not_surge_after():
         forces.append(servo.force(s, PUSH_SPEED))
         s += PUSH_SPEED * TIMESTEP
     assert max(forces) <= cap and servo.target - s <= servo.lead
-    # It ends at its end.
-    while servo.target < 0.5 - 1e-9:
+    # A hand that keeps up gets the target a clock would give, step for step.
+    servo = Servo(cap, push_s=0.2, speed=PUSH_SPEED)
+    for k in range(400):
+        servo.force(k * TIMESTEP * PUSH_SPEED - 1e-4, PUSH_SPEED)
+        assert servo.target == min(k * TIMESTEP, 0.2) * PUSH_SPEED
+    # It ends at its end, the time it stood given back.
+    servo = Servo(cap, push_s=1.0, speed=PUSH_SPEED)
+    for _ in range(500):
+        servo.force(0.0, 0.0)                               # half of it stalled
+    for _ in range(1500):
         servo.force(servo.target, 0.0)
-    assert servo.force(0.5, 0.0) == 0.0
+    assert servo.target == 1.0 * PUSH_SPEED and servo.force(servo.target, 0.0) == 0.0
+
+
+def test_a_push_capped_below_the_step_stalls_and_does_not_creep_through(plans):
+    # The 50 kg design needs its planned force where the slot's ceiling takes over; capped at
+    # half of it, MuJoCo's soft contacts would let the push creep on; the run calls it
+    # stalled, pressing with its cap and standing, and does not tip it.
+    plan = plans["krang_lever_50kg"]
+    run = LeverSim(plan).run(0.5 * planned_force(plan))
+    assert run.stalled and not run.tipped
 
 
 def test_simulate_finds_a_threshold_near_the_prediction(plans):

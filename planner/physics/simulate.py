@@ -5,8 +5,10 @@ slot cut out of its collision shape (``slot.Slot``) but the declared box's mass 
 the fulcrum and the lever, free, at their planned poses. The robot is not simulated: its push
 is a force along the planned direction at the planned hand point, fixed in the lever (the hand
 follows the lever down). The scene first settles without the push; the push then ramps up
-and is held. The load "tipped" when its tilt passes the tip-over angle the plan states. The
-simulated threshold force is found by bisection on the held force.
+and is held, a slow servo's force capped at the force under test (``Servo``). The load
+"tipped" when its tilt passes the tip-over angle the plan states; the push "stalled" when it
+pressed with its whole cap for STALL_S and barely moved (the run ends there). The simulated
+threshold force is found by bisection on the cap.
 
 Contact settings follow ENGINEERING.md (stiff, low-slip): elliptic cones, impratio 10, a 2 ms
 solref time constant, a 1 ms step. Frames, on request, are side views drawn with matplotlib
@@ -45,6 +47,17 @@ SERVO_KD = 1.0e3         # N·s/m
 # ran 0.4 m ahead; the catch-up threw the load through the fulcrum's far-edge step, where the
 # model needs 61.4 N, and the bisection found 30.7 N "enough").
 SERVO_LEAD = 1.25
+# A push pressing with its whole cap for the last STALL_S, its hand travelling less than
+# STALL_FRACTION of PUSH_SPEED's distance meanwhile, has stalled: the run ends there, not
+# tipped. (Not so a push whose hand ran ahead of its target, where the lever fell by itself
+# and the servo waits: sweep seed 78's hand ran 8 cm ahead, and stood while its target caught
+# up.) With
+# rigid contacts it would stand for good; MuJoCo's soft ones let it creep on (the 50 kg
+# example capped just under the slot ceiling's step: 0.007 rad in 16 s, a threshold that did
+# not converge with the time step or the contacts' stiffness, docs/physics.md), and the
+# threshold would be the force that creeps through in the time allowed.
+STALL_S = 2.0
+STALL_FRACTION = 0.1
 HOLD_S = 1.0
 # A tilt this far past the tip-over angle means the load went over (it then falls freely).
 TIPPED_PAST_RAD = 0.05
@@ -53,18 +66,25 @@ BISECTION_STEPS = 10
 
 class Servo:
     """The robot's push along its direction: a PD spring towards a target that moves at
-    ``speed`` up to ``end_m`` but never more than SERVO_LEAD · cap / SERVO_KP ahead of the
-    hand, its force clipped to [0, cap]."""
+    ``speed`` for ``push_s`` seconds, but never more than SERVO_LEAD · cap / SERVO_KP (and the
+    damper's share at that speed) ahead of the hand; its force clipped to [0, cap]. The clock
+    is set back by the time the hand stood (``lost``), so a push that stalls and gets going
+    again goes on to its whole travel; where the lead never binds, the push is, to the last
+    bit, the one a target running on the clock gives."""
 
-    def __init__(self, cap_N: float, end_m: float, speed: float):
-        self.cap, self.end, self.step = cap_N, end_m, speed * TIMESTEP
+    def __init__(self, cap_N: float, push_s: float, speed: float):
+        self.cap, self.speed, self.end = cap_N, speed, push_s * speed
         self.lead = (SERVO_LEAD * cap_N + SERVO_KD * speed) / SERVO_KP
-        self.target = 0.0
+        self.k, self.lost, self.target = 0, 0.0, 0.0
 
     def force(self, s: float, v: float) -> float:
-        """The force at the hand's travel ``s`` (m) and speed ``v`` (m/s), one step on."""
-        self.target = min(self.target + self.step, self.end, s + self.lead)
-        return float(np.clip(SERVO_KP * (self.target - s) - SERVO_KD * v, 0.0, self.cap))
+        """The force at the hand's travel ``s`` (m) and speed ``v`` (m/s); one step on."""
+        t = min(self.k * TIMESTEP * self.speed - self.lost, self.end)
+        if t > s + self.lead:
+            self.lost += t - (s + self.lead)
+            t = s + self.lead
+        self.k, self.target = self.k + 1, t
+        return float(np.clip(SERVO_KP * (t - s) - SERVO_KD * v, 0.0, self.cap))
 
 
 @dataclass
@@ -72,6 +92,7 @@ class Run:
     force_N: float
     tipped: bool
     max_tilt_rad: float
+    stalled: bool = False
     frames: list = field(default_factory=list)      # (t, {body: (R, p)}) when recorded
 
 
@@ -200,7 +221,10 @@ class LeverSim:
         tipped_at = None
         out = Run(force_N, False, 0.0)
         start = None
-        servo = Servo(force_N, push_s * PUSH_SPEED, PUSH_SPEED)
+        servo = Servo(force_N, push_s, PUSH_SPEED)
+        window = int(STALL_S / TIMESTEP)
+        travel = np.zeros(n_total - n_settle)      # the hand's travel at each step of the push
+        pressed = 0                                 # steps since the servo's force was below its cap
         jac = np.zeros((3, m.nv))
         for k in range(n_total):
             _check(self.deadline, k)
@@ -213,6 +237,13 @@ class LeverSim:
                 mujoco.mj_jac(m, d, jac, None, point, self.lever_id)
                 s, v = point @ self.u - start, float(self.u @ (jac @ d.qvel))
                 F = servo.force(s, v)
+                j = k - n_settle
+                travel[j] = s
+                pressed = pressed + 1 if F >= force_N else 0
+                if pressed > window and not out.tipped and \
+                        s - travel[j - window] < STALL_FRACTION * PUSH_SPEED * STALL_S:
+                    out.stalled = True
+                    break
                 mujoco.mj_applyFT(m, d, F * self.u, np.zeros(3), point, self.lever_id,
                                   d.qfrc_applied)
             mujoco.mj_step(m, d)
