@@ -476,7 +476,9 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output, timeout):
             ok = "tipped over" if rep["tipped_with_planned_force"] else "did NOT tip"
             click.echo(f"{plan}: the load {ok} with the planned {rep['planned_force_N']:.1f} N "
                        f"(max tilt {rep['max_tilt_with_planned_force_rad']:.3f} of "
-                       f"{rep['tilt_needed_rad']:.3f} rad needed)")
+                       f"{rep['tilt_needed_rad']:.3f} rad needed"
+                       + ("; the push stalled there, pressing with all of it"
+                          if rep["stalled_with_planned_force"] else "") + ")")
             if "simulated_threshold_N" in rep:
                 thr = rep["simulated_threshold_N"]
                 shown = f"{thr:.1f} N" if thr is not None else "none up to 3x the planned force"

@@ -129,6 +129,7 @@ def test_simulate_command_exit_codes(plans, run, tmp_path):
     q.write_text(json.dumps(weak))
     res = run("simulate", q, "--no-bisect")
     assert res.exit_code == 1 and "did NOT tip" in res.stdout
+    assert "the push stalled there" in res.stdout and "the push stalled" not in ok.stdout
     bad = tmp_path / "inf.json"
     bad.write_text(json.dumps({**plans["pedestal_arm_lever"], "status": "infeasible"}))
     assert run("simulate", bad).exit_code == 31

@@ -49,13 +49,14 @@ SERVO_KD = 1.0e3         # N·s/m
 SERVO_LEAD = 1.25
 # A push pressing with its whole cap for the last STALL_S, its hand travelling less than
 # STALL_FRACTION of PUSH_SPEED's distance meanwhile, has stalled: the run ends there, not
-# tipped. (Not so a push whose hand ran ahead of its target, where the lever fell by itself
-# and the servo waits: sweep seed 78's hand ran 8 cm ahead, and stood while its target caught
-# up.) With
-# rigid contacts it would stand for good; MuJoCo's soft ones let it creep on (the 50 kg
-# example capped just under the slot ceiling's step: 0.007 rad in 16 s, a threshold that did
-# not converge with the time step or the contacts' stiffness, docs/physics.md), and the
-# threshold would be the force that creeps through in the time allowed.
+# tipped. With rigid contacts it would stand for good; MuJoCo's soft ones let it creep on
+# (the 50 kg example capped just under the slot ceiling's step: 0.007 rad in 16 s, and a
+# threshold that did not converge with the time step or the contacts' stiffness,
+# docs/physics.md), and the threshold was the force that creeps through in the time allowed.
+# A hand that ran ahead of its target (the lever falling by itself) is not pressing: sweep
+# seed 78's ran 8 cm ahead and stood while its target caught up. A 1 s window stopped the
+# short-plank example at lift-off, where its planned force is just what the lift needs and
+# the push starts at 0.3-1.4 mm/s.
 STALL_S = 2.0
 STALL_FRACTION = 0.1
 HOLD_S = 1.0
@@ -333,6 +334,7 @@ def simulate(plan: dict, bisect: bool = True, n_frames: int = 0,
     out = {"load": sim.load, "tilt_needed_rad": sim.tilt_needed, "planned_force_N": F,
            "tipped_with_planned_force": at_plan.tipped,
            "max_tilt_with_planned_force_rad": at_plan.max_tilt_rad,
+           "stalled_with_planned_force": at_plan.stalled,
            "tipped_with_85_percent": less.tipped,
            "predicted_initial_force_N": plan["mechanics"]["hand_force_N"]}
     if bisect:
