@@ -71,6 +71,27 @@ def test_past_what_the_ground_holds_the_pivot_slides_at_its_limit(mu_pivot):
     assert more["tip_friction"] > s["tip_friction"]
 
 
+@pytest.mark.parametrize("mu_pivot", [0.1, 0.2, 0.3])
+def test_where_even_a_frictionless_tip_slides_the_pivot_the_tip_holds_the_load_back(mu_pivot):
+    """The lever's face at the tip turned 0.6 rad, so that its push alone drives the load
+    along the ground harder than the ground under the pivot holds: the tip's friction turns
+    against the slide (the tip holds the load back), just enough to put the pivot at its
+    limit, and the push needed is less than with a frictionless tip (measured in MuJoCo,
+    docs/physics.md)."""
+    n = np.array([-np.sin(0.6), 0.0, np.cos(0.6)])
+    q = dataclasses.replace(_pivot_limited(mu_pivot), n=n)
+    s = lever_statics(q)
+    free = lever_statics(dataclasses.replace(q, mu_tip=0.0, mu_pivot=None))
+    F_free = np.asarray(free["F_A"], float)
+    assert abs(F_free[0]) > mu_pivot * (50 * 9.81 - F_free[2])     # the pivot would slide
+    F = np.asarray(s["F_A"], float)
+    assert -0.6 < s["tip_friction"] < 0
+    assert abs(F[0]) == pytest.approx(mu_pivot * (50 * 9.81 - F[2]), rel=1e-9)
+    assert s["hand_force"] < free["hand_force"]
+    # Where even the full friction held back leaves it sliding, the tip holds all it can.
+    assert lever_statics(dataclasses.replace(q, mu_tip=0.05))["tip_friction"] == -0.05
+
+
 @settings(max_examples=40, deadline=None)
 @given(mu_pivot=st.floats(0.02, 1.0), lift_x=st.floats(-0.25, -0.1), lift_z=st.floats(0.0, 0.3),
        tilt=st.floats(-0.3, 0.3))

@@ -99,14 +99,14 @@ def test_mirrored_corners_of_a_mirrored_scene_agree(plan50):
 
 
 def test_the_friction_range_is_decided_at_its_ends(plan50):
-    """The forces depend on the tip's friction alone, which grows with the tip's and the
-    load's ground's coefficients, each its worst at an end of the range
+    """The forces depend on the tip's friction alone, which grows with the load's ground's
+    coefficient and is cut at plus or minus the tip's, each its worst at an end of the range
     (``friction_corners``): no pair of coefficients inside does worse."""
     a = _lever_use(plan50)
     setup = lever_setup(Scene(perturbed_plan(plan50, a, CORNER)), a)[0]
     lo, hi = 0.3, 0.9
-    assert friction_corners(Tolerance(friction=(lo, hi)), 0.6, 0.6, 0.6, 0.6) == [
-        (lo, lo, lo, lo), (hi, lo, lo, hi)]
+    corners = friction_corners(Tolerance(friction=(lo, hi)), 0.6, 0.6, 0.6, 0.6)
+    assert corners == [(lo, lo, lo, lo), (hi, lo, lo, hi), (hi, lo, lo, lo), (lo, lo, lo, hi)]
 
     def at(mu_tip, mu_pivot):
         q = dataclasses.replace(setup.q, mu_tip=mu_tip, mu_pivot=mu_pivot)
@@ -114,7 +114,7 @@ def test_the_friction_range_is_decided_at_its_ends(plan50):
         return np.array([st["peak_hand_force_N"], st["max_fulcrum_friction_ratio"],
                          st["max_fulcrum_ground_friction_ratio"],
                          -st["min_fulcrum_cop_inside_m"]])
-    ends = np.maximum(at(lo, lo), at(hi, hi))
+    ends = np.max([at(t, p) for t, _, _, p in corners], axis=0)
     assert abs(at(lo, lo)[0] - at(hi, hi)[0]) > 1.0     # friction matters here
     grid = np.linspace(lo, hi, 4)
     for mu_tip, mu_pivot in itertools.product(grid, grid):

@@ -98,14 +98,17 @@ def friction_corners(tol: Tolerance, mu_tip: float, mu_fulcrum: float, mu_ground
     (``mechanics.lever_statics``: the fulcrum's and the ground's reactions are what
     equilibrium needs, whatever their coefficients), which the checks then compare with what
     those two contacts have. The tip's friction is the tip's coefficient, or less where the
-    load's ground cannot hold the pivot against it (``mechanics.tip_friction``): it grows with
-    both coefficients, so its least and largest are where both are low and both high. The
-    fulcrum's and its ground's coefficients take their low end only: their other corners can
-    only pass where these do. Without a range: the plan's own coefficients."""
+    load's ground cannot hold the pivot against it, down to the tip's coefficient held back
+    (``mechanics.tip_friction``): it grows with the load's ground's coefficient, and is cut
+    at plus or minus the tip's, so its least and largest are at the four corners of those
+    two. The fulcrum's and its ground's coefficients take their low end only: their other
+    corners can only pass where these do. Without a range: the plan's own coefficients."""
     if tol.friction is None:
         return [(mu_tip, mu_fulcrum, mu_ground, mu_pivot)]
     lo, hi = tol.friction
-    return [(lo, lo, lo, lo), (hi, lo, lo, hi)] if hi > lo else [(lo, lo, lo, lo)]
+    if hi <= lo:
+        return [(lo, lo, lo, lo)]
+    return [(lo, lo, lo, lo), (hi, lo, lo, hi), (hi, lo, lo, lo), (lo, lo, lo, hi)]
 
 
 def _heading(sc: Scene, a: dict) -> np.ndarray:

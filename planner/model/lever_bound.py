@@ -189,7 +189,8 @@ def _tip_friction(s: Section, AP, n, sl, tau_w: float, pivot: str | None = None)
     condition that the ground holds it) or "slides" (the pivot at its limit, with the
     condition that it could not hold the full friction), one case at a time as the slide's
     sign is; None: both in one enclosure (where the pivot-limited friction's denominator K
-    is not surely positive or surely not, any friction between none and the full)."""
+    is not surely positive or surely not, any friction between the full held back, -mu, and
+    the full)."""
     mu = s.mu_tip
     if s.mu_p is None:
         return Interval.of(mu), {}
@@ -201,7 +202,7 @@ def _tip_friction(s: Section, AP, n, sl, tau_w: float, pivot: str | None = None)
     # The ground cannot hold the full friction where both K > 0 and mu K > Q.
     over = K.min(K * mu - Q)
     with np.errstate(all="ignore"):
-        r = (Q / K.clip(lo=np.finfo(float).tiny)).clip(0.0, mu)
+        r = (Q / K.clip(lo=np.finfo(float).tiny)).clip(-mu, mu)
     if pivot is not None:
         # "holds" or "slides", or one of them per box: each case's condition stands aside
         # (-inf, never refuting) in the other's boxes.
@@ -211,7 +212,7 @@ def _tip_friction(s: Section, AP, n, sl, tau_w: float, pivot: str | None = None)
             "the pivot holding the full friction": (_select(holds, over, aside), 0.0),
             "the pivot sliding under the full friction": (_select(holds, aside, -over), 0.0)}
     pos, nonpos = K.lo > 0, K.hi <= 0
-    return Interval(np.where(pos, r.lo, np.where(nonpos, mu, 0.0)),
+    return Interval(np.where(pos, r.lo, np.where(nonpos, mu, -mu)),
                     np.where(pos, r.hi, mu)), {}
 
 

@@ -67,7 +67,7 @@ def _clip(x, lo, hi):
 
 def tip_friction(AP, e_P, n, slip, tau_weight, W: float, mu: float, mu_ground: float | None,
                  eps: float):
-    """The tip's friction per newton of its normal force, ``beta`` (0 <= beta <= mu), where
+    """The tip's friction per newton of its normal force, ``beta`` (-mu <= beta <= mu), where
     the tip's contact normal is n, the lever slides along the load in direction ``slip``,
     ``AP`` runs from the load's pivot to the tip, the load's weight W has moment
     ``tau_weight`` about the pivot axis ``e_P`` and the pivot's ground has ``mu_ground``.
@@ -85,8 +85,14 @@ def tip_friction(AP, e_P, n, slip, tau_weight, W: float, mu: float, mu_ground: f
     size along d is at most its whole size, so the beta found is at least the exact one (the
     direction barely turns in a lever's vertical plane, where it is exact).
 
-    Where even a frictionless tip leaves the pivot more than it holds, beta is 0: the pivot
-    slides whatever the tip does, and a tip holding the load back is not modelled."""
+    Where even a frictionless tip leaves the pivot more than it holds, the tip holds the load
+    back (beta < 0: its friction against the slide), as much as puts the pivot at its limit:
+    the load's sliding reverses the lever's slip along it, or the tip sticks. Measured
+    (docs/physics.md): sweep seed 5's design, where beta was cut at 0 and the model asked
+    10.56 N at lift-off, tips in MuJoCo at 5.84 N with the tip's friction 0.18 of its normal
+    force against the slide; with beta below 0 the model asks 5.90 N and its tip force is
+    254 N with 0.23 against the slide (MuJoCo: 242 N, 0.18). Past even the full friction
+    held back, beta is -mu: the pivot slides whatever the tip does, as before."""
     if mu_ground is None:
         return mu
     z = _vec(np.array([0.0, 0.0, 1.0]), n)
@@ -103,7 +109,7 @@ def tip_friction(AP, e_P, n, slip, tau_weight, W: float, mu: float, mu_ground: f
     Q = mg * W * tau_n - a * (dot(n, d) + mg * dot(n, z))
     # K <= 0: more friction never makes the pivot slide (or it slides whatever the tip does):
     # the full friction, as with a held pivot.
-    return _where(K > 0, _clip(Q / _where(K > 0, K, 1.0), 0.0, mu), mu)
+    return _where(K > 0, _clip(Q / _where(K > 0, K, 1.0), -mu, mu), mu)
 
 
 def lever_statics(q: LeverInput) -> dict:

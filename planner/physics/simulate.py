@@ -225,7 +225,7 @@ class LeverSim:
         servo = Servo(force_N, push_s, PUSH_SPEED)
         window = int(STALL_S / TIMESTEP)
         travel = np.zeros(n_total - n_settle)      # the hand's travel at each step of the push
-        pressed = 0                                 # steps since the servo's force was below its cap
+        pressed = 0                     # steps since the servo pressed with less than its cap
         jac = np.zeros((3, m.nv))
         for k in range(n_total):
             _check(self.deadline, k)
