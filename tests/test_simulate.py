@@ -12,8 +12,9 @@ from planner.api import load
 from planner.checks.verify import verify_plan
 from planner.physics import stroke
 from planner.physics.shared_geometry import tip_over_angle
-from planner.physics.simulate import (PUSH_SPEED, SERVO_KD, SERVO_KP, TIMESTEP, LeverSim, Servo,
-                                     Timeout, planned_force, simulate, simulate_structure)
+from planner.physics.simulate import (PUSH_SPEED, SERVO_KD, SERVO_KP, SERVO_LEAD, TIMESTEP,
+                                     LeverSim, Servo, Timeout, planned_force, simulate,
+                                     simulate_structure)
 
 SOLVED = [p for p in sorted(EXAMPLES.glob("*.yaml"))
           if yaml.safe_load(p.read_text())["expect"] == "solved"
@@ -77,7 +78,7 @@ def test_a_stalled_push_presses_with_its_cap_and_does_not_surge_after():
     # Freed, the hand catches up a target that stayed within a few mm of it: its spring
     # (less the damper at its speed) is at most SERVO_LEAD times the cap, not the 5 s of
     # travel (0.25 m, 5 kN) a target running on the clock would have gathered.
-    assert servo.target <= (1.25 * cap + SERVO_KD * PUSH_SPEED) / SERVO_KP + 1e-12
+    assert servo.target <= (SERVO_LEAD * cap + SERVO_KD * PUSH_SPEED) / SERVO_KP + 1e-12
     s, forces = 0.0, []
     for _ in range(200):
         forces.append(servo.force(s, PUSH_SPEED))
