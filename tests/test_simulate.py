@@ -64,7 +64,9 @@ def test_every_solved_lever_example_tips_in_mujoco(plans, name):
     F = planned_force(plan)
     assert F == plan["mechanics"]["stroke"]["peak_hand_force_N"]
     assert sim.run(F).tipped
-    assert not sim.run(0.0).tipped                 # it is the push that tips it, not settling
+    zero = sim.run(0.0)
+    assert not zero.tipped                         # it is the push that tips it, not settling
+    assert not zero.stalled                        # and no push is none to stall
 
 
 def test_a_stalled_push_presses_with_its_cap_and_does_not_surge_after():

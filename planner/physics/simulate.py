@@ -240,7 +240,7 @@ class LeverSim:
                 F = servo.force(s, v)
                 j = k - n_settle
                 travel[j] = s
-                pressed = pressed + 1 if F >= force_N else 0
+                pressed = pressed + 1 if 0 < force_N <= F else 0     # no push: no stall
                 if pressed > window and not out.tipped and \
                         s - travel[j - window] < STALL_FRACTION * PUSH_SPEED * STALL_S:
                     out.stalled = True
