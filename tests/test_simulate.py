@@ -73,7 +73,7 @@ def test_a_stalled_push_presses_with_its_cap_and_does_not_surge_after():
     cap = 40.0
     servo = Servo(cap, push_s=10.0, speed=PUSH_SPEED)
     assert servo.force(0.0, 0.0) < cap                      # it starts from rest
-    stalled = [servo.force(0.0, 0.0) for _ in range(5000)]   # 5 s held at s = 0
+    stalled = [servo.force(0.0, 0.0) for _ in range(int(5.0 / TIMESTEP))]   # 5 s held
     assert stalled[-1] == cap
     # Moving at its speed, it can still press with the whole cap.
     assert servo.force(0.0, PUSH_SPEED) == cap
@@ -93,9 +93,9 @@ def test_a_stalled_push_presses_with_its_cap_and_does_not_surge_after():
         assert servo.target == min(k * TIMESTEP, 0.2) * PUSH_SPEED
     # It ends at its end, the time it stood given back.
     servo = Servo(cap, push_s=1.0, speed=PUSH_SPEED)
-    for _ in range(500):
+    for _ in range(int(0.5 / TIMESTEP)):
         servo.force(0.0, 0.0)                               # half of it stalled
-    for _ in range(1500):
+    for _ in range(int(1.5 / TIMESTEP)):
         servo.force(servo.target, 0.0)
     assert servo.target == 1.0 * PUSH_SPEED and servo.force(servo.target, 0.0) == 0.0
 

@@ -11,8 +11,9 @@ pressed with its whole cap for STALL_S and barely moved (the run ends there). Th
 threshold force is found by bisection on the cap.
 
 Contact settings follow ENGINEERING.md (stiff, low-slip): elliptic cones, impratio 10, a 2 ms
-solref time constant, a 1 ms step. Frames, on request, are side views drawn with matplotlib
-from the simulated poses (no OpenGL context needed on a headless machine).
+solref time constant; the lever push adds MuJoCo's noslip pass and a 0.5 ms step (TIMESTEP),
+a structure stands with a 1 ms one (STAND_TIMESTEP). Frames, on request, are side views drawn
+with matplotlib from the simulated poses (no OpenGL context needed on a headless machine).
 """
 from __future__ import annotations
 
@@ -29,7 +30,19 @@ from .placements import placements, vehicles  # noqa: F401  (vehicles: re-export
 from .shared_geometry import tip_over_angle
 from .stroke import ready_for
 
-TIMESTEP = 1e-3
+# The lever push's step, and its noslip pass (MuJoCo's post-processing of the friction forces
+# that removes the slip its soft friction cones allow). Without them the threshold was partly
+# the simulator's: a push capped under a step the model's statics put at 32.2 N crept
+# through it, sticking contacts sliding slowly, and one capped above it could stall, its
+# servo's damper turning the lever's chatter on the slot ceiling into a force swinging
+# between 0 and twice the need (measured on 16 sweep designs and the examples,
+# docs/measurements.md "A push without creep"): sweep seed 2's threshold was 26 % under its
+# lift-off statics and the pedestal example's 20 % under its peak; with both they are 5 % and
+# 0.5 %, and a quarter-millisecond step or half the push speed moves the sixteen by 0-5 %.
+TIMESTEP = 5e-4
+NOSLIP_ITERATIONS = 20
+# A structure's stand from rest (no push, no friction-limited equilibrium to creep from).
+STAND_TIMESTEP = 1e-3
 SETTLE_S = 0.5
 # The push: the hand point is driven along the push direction at PUSH_SPEED by a stiff PD
 # servo whose force is capped at the force under test, so the push is quasi-static (a held
@@ -140,11 +153,16 @@ def _v(a) -> str:
 
 
 def build_xml(plan: dict, static_fixed: bool = False, extra: list[dict] = (),
-              contact_friction: dict | None = None) -> str:
+              contact_friction: dict | None = None, timestep: float | None = None,
+              noslip: int | None = None) -> str:
     """The plan's scene as MJCF. ``static_fixed``: fixed objects are part of the world (a
     wall, a platform) rather than free bodies (a lever's load); ``extra``: more free boxes
     ({name, size, mass, position}), such as test vehicles; ``contact_friction``: {(body,
-    body): mu} for contacts whose coefficient is not the objects' own (``_pairs``)."""
+    body): mu} for contacts whose coefficient is not the objects' own (``_pairs``);
+    ``timestep`` and ``noslip`` (iterations): the lever push's TIMESTEP and
+    NOSLIP_ITERATIONS unless given."""
+    timestep = TIMESTEP if timestep is None else timestep
+    noslip = NOSLIP_ITERATIONS if noslip is None else noslip
     scene = plan["scene"]
     design = plan["design"]["objects"]
     mu = scene["friction"]
@@ -178,8 +196,8 @@ def build_xml(plan: dict, static_fixed: bool = False, extra: list[dict] = (),
             f'<geom type="box" size="{_v(np.asarray(e["size"]) / 2)}" mass="{e["mass"]}" '
             f'friction="{mu} 0.005 0.0001"/></body>')
     return (f'<mujoco model="smplan"><compiler angle="radian"/>'
-            f'<option timestep="{TIMESTEP}" gravity="0 0 {-scene["gravity"]}" cone="elliptic" '
-            f'impratio="10" integrator="implicitfast"/>'
+            f'<option timestep="{timestep}" gravity="0 0 {-scene["gravity"]}" cone="elliptic" '
+            f'impratio="10" integrator="implicitfast" noslip_iterations="{noslip}"/>'
             f'<default><geom solref="0.002 1" condim="4"/></default>'
             f'<asset>{"".join(assets)}</asset><worldbody>'
             f'<geom name="ground" type="plane" size="20 20 0.1" friction="{mu} 0.005 0.0001"/>'
@@ -418,7 +436,8 @@ class Stand:
 def _stand(plan: dict, extra: list[dict], n_frames: int, duration_s: float,
            deadline: float | None) -> Stand:
     """One run from rest with the test vehicles ``extra``, recording ``n_frames`` poses."""
-    model = mujoco.MjModel.from_xml_string(build_xml(plan, static_fixed=True, extra=extra))
+    model = mujoco.MjModel.from_xml_string(build_xml(plan, static_fixed=True, extra=extra,
+                                                     timestep=STAND_TIMESTEP, noslip=0))
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     free = [i for i in range(1, model.nbody) if model.body_jntnum[i] > 0]
@@ -427,7 +446,7 @@ def _stand(plan: dict, extra: list[dict], n_frames: int, duration_s: float,
     R0 = {i: data.xmat[i].reshape(3, 3).copy() for i in free}
     moved = dict.fromkeys(names, 0.0)
     turned = dict.fromkeys(names, 0.0)
-    n = int(duration_s / TIMESTEP)
+    n = int(duration_s / STAND_TIMESTEP)
     every = max(1, n // max(1, n_frames - 1)) if n_frames else 0
     recorded = []
     for k in range(n + 1):
@@ -440,7 +459,7 @@ def _stand(plan: dict, extra: list[dict], n_frames: int, duration_s: float,
             turned[name] = max(turned[name], float(np.arccos(np.clip(
                 (np.trace(dR) - 1) / 2, -1.0, 1.0))))
         if every and k % every == 0:
-            recorded.append((k * TIMESTEP, {model.body(i).name: (
+            recorded.append((k * STAND_TIMESTEP, {model.body(i).name: (
                 data.xmat[i].reshape(3, 3).copy(), data.xpos[i].copy())
                 for i in range(1, model.nbody)}))
     score = {nm: moved[nm] / STILL_M + turned[nm] / STILL_RAD for nm in names}
