@@ -27,6 +27,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from sim_settings import SETTINGS, overridden  # noqa: E402
 
 # Samples of the MuJoCo push kept per second of simulated time.
 RECORD_HZ = 100
@@ -103,7 +106,7 @@ def sim_curve(plan: dict, cap_N: float, speed: float | None = None, overrides=No
     import mujoco
 
     from planner.physics import simulate as S
-    with _overridden(overrides):
+    with overridden(overrides):
         sim = S.LeverSim(plan)
         m, d = sim.model, sim.data
         speed = speed or S.PUSH_SPEED
@@ -150,43 +153,14 @@ def sim_curve(plan: dict, cap_N: float, speed: float | None = None, overrides=No
             bool(rows and rows[-1]["tilt"] > sim.tilt_needed)}
 
 
-class _overridden:
-    """Simulator settings changed for one measurement (module constants of ``simulate``,
-    and ``solref``: the contacts' time constant), restored afterwards."""
-
-    def __init__(self, overrides):
-        self.o = dict(overrides or {})
-
-    def __enter__(self):
-        from planner.physics import simulate as S
-        self.saved = {k: getattr(S, k) for k in self.o if k != "solref"}
-        for k, v in self.o.items():
-            if k != "solref":
-                setattr(S, k, v)
-        if "solref" in self.o:
-            self.build = S.build_xml
-            ref = self.o["solref"]
-            S.build_xml = lambda *a, **kw: self.build(*a, **kw).replace(
-                'solref="0.002 1"', f'solref="{ref} 1"')
-        return self
-
-    def __exit__(self, *exc):
-        from planner.physics import simulate as S
-        for k, v in self.saved.items():
-            setattr(S, k, v)
-        if "solref" in self.o:
-            S.build_xml = self.build
-
-
 def threshold(plan: dict, overrides=None) -> float | None:
     from planner.physics import simulate as S
-    with _overridden(overrides):
+    with overridden(overrides):
         return S.LeverSim(plan).threshold(S.planned_force(plan))
 
 
-# The variations of ``--convergence``: each changes one simulator setting.
-VARIANTS = {"as used": {}, "half push speed": {"PUSH_SPEED": 0.025},
-            "half time step": {"TIMESTEP": 5e-4}, "stiffer contacts": {"solref": 0.001}}
+# The settings of ``--convergence`` (``sim_settings.SETTINGS``): each changes one.
+CONVERGENCE = ("as used", "half push speed", "0.25 ms step", "stiffer contacts")
 
 
 def measure(path: Path, convergence: bool) -> dict:
@@ -196,8 +170,8 @@ def measure(path: Path, convergence: bool) -> dict:
     rec = {"plan": path.name, "name": plan["problem"]["name"], "planned_N": planned,
            "model": model_curve(plan),
            "sim": sim_curve(plan, 3.0 * planned)}
-    rec["threshold_N"] = {k: threshold(plan, v) for k, v in
-                          (VARIANTS.items() if convergence else [("as used", {})])}
+    rec["threshold_N"] = {k: threshold(plan, SETTINGS[k])
+                          for k in (CONVERGENCE if convergence else ("as used",))}
     return rec
 
 

@@ -32,13 +32,14 @@ from .stroke import ready_for
 
 # The lever push's step, and its noslip pass (MuJoCo's post-processing of the friction forces
 # that removes the slip its soft friction cones allow). Without them the threshold was partly
-# the simulator's: a push capped under a step the model's statics put at 32.2 N crept
-# through it, sticking contacts sliding slowly, and one capped above it could stall, its
-# servo's damper turning the lever's chatter on the slot ceiling into a force swinging
-# between 0 and twice the need (measured on 16 sweep designs and the examples,
-# docs/measurements.md "A push without creep"): sweep seed 2's threshold was 26 % under its
-# lift-off statics and the pedestal example's 20 % under its peak; with both they are 5 % and
-# 0.5 %, and a quarter-millisecond step or half the push speed moves the sixteen by 0-5 %.
+# the simulator's (16 sweep designs and the examples, docs/measurements.md "A push without
+# creep"): a contact held under its friction limit slipped slowly, so a push at a step crept
+# where it should stand or go (sweep seed 33, capped at its 32.2 N peak, crept too slowly for
+# the stall rule: threshold 34.2 N), and at a 1 ms step the servo's damper turned the lever's
+# chatter on the slot ceiling into a force swinging between 0 and twice the need (the
+# pedestal example, capped 20 % under its peak, got through on it). With both, the two are
+# 0.9 % and 0.5 % under the model's peak, and a step halved again moves eight of eleven
+# sweep designs by under 0.5 %, the others by 3-7 %.
 TIMESTEP = 5e-4
 NOSLIP_ITERATIONS = 20
 # A structure's stand from rest (no push, no friction-limited equilibrium to creep from).
