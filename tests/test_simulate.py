@@ -64,6 +64,9 @@ def test_every_solved_lever_example_tips_in_mujoco(plans, name):
     F = planned_force(plan)
     assert F == plan["mechanics"]["stroke"]["peak_hand_force_N"]
     assert sim.run(F).tipped
+    # And a tenth less does not: the peak is the force the push needs (before the noslip
+    # pass the pedestal's push, capped at 85 % of it, got through on MuJoCo's chatter).
+    assert not sim.run(0.9 * F).tipped
     zero = sim.run(0.0)
     assert not zero.tipped                         # it is the push that tips it, not settling
     assert not zero.stalled                        # and no push is none to stall
@@ -117,6 +120,9 @@ def test_simulate_finds_a_threshold_near_the_prediction(plans):
     sim = LeverSim(plans["krang_lever_50kg"])
     assert sim.run(thr).tipped and not sim.run(0.9 * thr).tipped
     assert 0 < thr <= rep["planned_force_N"]
+    # The model is sharp here: MuJoCo needs all but a few percent of the prediction (80.2 of
+    # 84.5 N before the noslip pass, 83.8 with it).
+    assert thr >= 0.97 * rep["planned_force_N"]
 
 
 def test_simulate_command_exit_codes(plans, run, tmp_path):
