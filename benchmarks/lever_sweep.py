@@ -86,14 +86,20 @@ def run_one(seed: int, timeout_s: float) -> dict:
 
 
 def summary(recs: list[dict]) -> dict:
+    from planner.physics.simulate import BISECTION_STEPS
     err = np.array([r["relative_error"] for r in recs if r.get("relative_error") is not None])
     out = {"problems": len(recs), "solved": sum(r["status"] == "solved" for r in recs),
            "simulated": int(len(err)),
            "tipped_with_planned": sum(bool(r.get("tipped_with_planned")) for r in recs)}
     if len(err):
+        # Under by more than the bisection's bracket (1/2^BISECTION_STEPS of the force it
+        # starts from, the planned one) is under for sure; less may be the bracket's rounding.
+        step = 2.0 ** -BISECTION_STEPS
         out.update(median_error=float(np.median(err)), worst_over=float(err.max()),
                    worst_under=float(err.min()), within_15=int(np.sum(np.abs(err) <= 0.15)),
-                   below_simulated=int(np.sum(err < 0)))
+                   from_0_to_15=int(np.sum((err >= 0) & (err <= 0.15))),
+                   below_simulated=int(np.sum(err < 0)),
+                   below_beyond_bisection=int(np.sum(err < -step)))
     return out
 
 
