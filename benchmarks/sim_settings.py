@@ -63,20 +63,22 @@ class overridden:
             S.build_xml = self.build
 
 
-def threshold(plan: dict, overrides: dict) -> float | None:
+def threshold(plan: dict, overrides: dict) -> tuple[float | None, bool]:
+    """The threshold (None: no tip at 1.5 ×) and whether it is only a bound (the load tipped
+    at 0.7 × already: the threshold is at most that)."""
     from planner.physics import simulate as S
     with overridden(overrides):
         sim = S.LeverSim(plan)
         planned = S.planned_force(plan)
         lo, hi = 0.7 * planned, 1.5 * planned
         if not sim.run(hi).tipped:
-            return None
+            return None, False
         if sim.run(lo).tipped:
-            return lo                           # at most this
+            return lo, True
         for _ in range(STEPS):
             mid = (lo + hi) / 2
             lo, hi = (lo, mid) if sim.run(mid).tipped else (mid, hi)
-        return hi
+        return hi, False
 
 
 def main() -> None:
@@ -90,9 +92,9 @@ def main() -> None:
         planned = planned_force(plan)
         for name in args.settings:
             t0 = time.perf_counter()
-            h = threshold(plan, SETTINGS[name])
+            h, at_most = threshold(plan, SETTINGS[name])
             print(json.dumps({"plan": path.name, "setting": name, "planned_N": round(planned, 3),
-                              "threshold_N": h and round(h, 3),
+                              "threshold_N": h and round(h, 3), "at_most": at_most,
                               "error": h and round(planned / h - 1, 4),
                               "s": round(time.perf_counter() - t0, 1)}), flush=True)
 
