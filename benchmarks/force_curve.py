@@ -100,57 +100,32 @@ def _contacts(sim, pairs) -> dict:
     return out
 
 
-def sim_curve(plan: dict, cap_N: float, speed: float | None = None, overrides=None) -> dict:
-    """One slow MuJoCo push with the servo's force capped at ``cap_N``: per record the time,
-    the load's tilt, the lever's turn, the servo's force and the contacts (``_contacts``)."""
-    import mujoco
-
+def sim_curve(plan: dict, cap_N: float, overrides=None) -> dict:
+    """One slow MuJoCo push (``LeverSim.run``) with the servo's force capped at ``cap_N``:
+    per record the time, the load's tilt, the lever's turn, the servo's force and the
+    contacts (``_contacts``)."""
     from planner.physics import simulate as S
     with overridden(overrides):
         sim = S.LeverSim(plan)
-        m, d = sim.model, sim.data
-        speed = speed or S.PUSH_SPEED
         pairs = _pairs(sim)
-        mujoco.mj_resetData(m, d)
-        mujoco.mj_forward(m, d)
-        z0 = d.xmat[sim.load_id].reshape(3, 3)[:, 2].copy()
-        x0 = d.xmat[sim.lever_id].reshape(3, 3)[:, 0].copy()
-        n_settle = int(S.SETTLE_S / S.TIMESTEP)
-        push_s = (2.0 * sim.stroke_m + 0.1) / speed
-        n_total = n_settle + int((push_s + S.HOLD_S) / S.TIMESTEP)
         every = max(1, int(1.0 / (RECORD_HZ * S.TIMESTEP)))
-        jac = np.zeros((3, m.nv))
-        start, rows, F = None, [], 0.0
-        servo = S.Servo(cap_N, push_s, speed)
-        for k in range(n_total):
-            d.qfrc_applied[:] = 0.0
-            R = d.xmat[sim.lever_id].reshape(3, 3)
-            point = d.xpos[sim.lever_id] + R @ sim.hand_L
-            F = 0.0
-            if k >= n_settle:
-                if start is None:
-                    start = point @ sim.u
-                mujoco.mj_jac(m, d, jac, None, point, sim.lever_id)
-                s, v = point @ sim.u - start, float(sim.u @ (jac @ d.qvel))
-                F = servo.force(s, v)
-                mujoco.mj_applyFT(m, d, F * sim.u, np.zeros(3), point, sim.lever_id,
-                                  d.qfrc_applied)
-            mujoco.mj_step(m, d)
-            z = d.xmat[sim.load_id].reshape(3, 3)[:, 2]
-            tilt = float(np.arccos(np.clip(z @ z0, -1.0, 1.0)))
-            if k >= n_settle and k % every == 0:
-                c = _contacts(sim, pairs)
-                x = d.xmat[sim.lever_id].reshape(3, 3)[:, 0]
-                rows.append({"t": k * S.TIMESTEP, "tilt": tilt, "F": F,
-                             "lever_turn": float(np.arccos(np.clip(x @ x0, -1.0, 1.0))),
-                             "contacts": {kk: {"F": v["F"].tolist(), "fn": v["fn"],
-                                               "ft": v["ft"], "n": v["n"],
-                                               "p": None if v["p"] is None else v["p"].tolist()}
-                                          for kk, v in c.items()}})
-            if tilt > sim.tilt_needed + S.TIPPED_PAST_RAD:
-                break
-    return {"rows": rows, "tilt_needed": sim.tilt_needed, "tipped":
-            bool(rows and rows[-1]["tilt"] > sim.tilt_needed)}
+        rows, x0 = [], []
+
+        def observe(t: float, tilt: float, F: float) -> None:
+            x = sim.data.xmat[sim.lever_id].reshape(3, 3)[:, 0].copy()
+            if not x0:
+                x0.append(x)             # the lever's axis where the push starts
+            if round(t / S.TIMESTEP) % every:
+                return
+            c = _contacts(sim, pairs)
+            rows.append({"t": t, "tilt": tilt, "F": F,
+                         "lever_turn": float(np.arccos(np.clip(x @ x0[0], -1.0, 1.0))),
+                         "contacts": {k: {"F": v["F"].tolist(), "fn": v["fn"], "ft": v["ft"],
+                                          "n": v["n"], "p": None if v["p"] is None
+                                          else v["p"].tolist()} for k, v in c.items()}})
+
+        run = sim.run(cap_N, observe=observe)
+    return {"rows": rows, "tilt_needed": sim.tilt_needed, "tipped": run.tipped}
 
 
 def threshold(plan: dict, overrides=None) -> float | None:

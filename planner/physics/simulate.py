@@ -228,8 +228,10 @@ class LeverSim:
         self.stroke_m = float(st.get("stroke_m") or 0.3)
         self.deadline: float | None = None
 
-    def run(self, force_N: float, record: int = 0) -> Run:
-        """One push held at ``force_N``; raises ``Timeout`` past ``self.deadline``."""
+    def run(self, force_N: float, record: int = 0, observe=None) -> Run:
+        """One push held at ``force_N``; raises ``Timeout`` past ``self.deadline``.
+        ``observe(t, tilt, F)``, if given, is called after each step of the push with its
+        time (s), the load's tilt and the servo's force (a caller recording contacts)."""
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         mujoco.mj_forward(m, d)
@@ -270,6 +272,8 @@ class LeverSim:
             z = d.xmat[self.load_id].reshape(3, 3)[:, 2]
             tilt = float(np.arccos(np.clip(z @ z0, -1.0, 1.0)))
             out.max_tilt_rad = max(out.max_tilt_rad, tilt)
+            if observe is not None and k >= n_settle:
+                observe(k * TIMESTEP, tilt, F)
             if every and k % every == 0:
                 out.frames.append((k * TIMESTEP, self.poses()))
             if tilt > self.tilt_needed + TIPPED_PAST_RAD and not out.tipped:
