@@ -104,6 +104,30 @@ def test_binary_file(tmp_path, run):
     assert res.exit_code == 31 and "p.yaml: binary file" in res.stderr
 
 
+def test_a_bad_character_after_wide_ones_is_on_its_line(tmp_path, run):
+    """libyaml reports where a character YAML forbids is in UTF-8 bytes: the line counted
+    from there, not from the characters, after text of two-byte ones."""
+    res = run("validate", _write(tmp_path, "name: \u00e9" * 40 + "\nb: 1\nc: \"\x01\"\n"))
+    assert res.exit_code == 31 and "p.yaml:3: broken YAML: character #x0001" in res.stderr
+
+
+def test_libyaml_reads_every_shipped_file_as_the_python_loader_does(monkeypatch):
+    """The C composer (the default where PyYAML has libyaml) and the pure-Python one give the
+    same data and the same line for every key, on every YAML file the project ships."""
+    import yaml
+    from conftest import ROOT
+    from planner.core import yamlio
+    files = sorted(p for d in ("planner", "domains", "objects", "examples", "benchmarks")
+                   for p in (ROOT / d).rglob("*.yaml"))
+    assert len(files) > 20 and yamlio._COMPOSER is yaml.CSafeLoader
+    for f in files:
+        data, marks = yamlio.load_yaml(f)
+        with monkeypatch.context() as m:
+            m.setattr(yamlio, "_COMPOSER", yaml.SafeLoader)
+            data_py, marks_py = yamlio.load_yaml(f)
+        assert data == data_py and marks._lines == marks_py._lines, f
+
+
 def test_missing_file(tmp_path, run):
     res = run("solve", tmp_path / "absent.yaml")
     assert res.exit_code == 31 and "absent.yaml: file not found" in res.stderr
