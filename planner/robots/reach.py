@@ -12,7 +12,6 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 from scipy.optimize import minimize
-from scipy.stats import qmc
 
 from ..core import budget
 from ..core.buffers import bound
@@ -124,6 +123,9 @@ def _extreme(chain: Chain, sign: float, force: float = 0.0, start=None):
         starts = np.stack(np.meshgrid(*grids, indexing="ij"), -1).reshape(-1, len(free)) \
             if free else np.zeros((1, 0))
     else:                       # a grid would be GRID^n: a fixed space-filling set instead
+        # Imported here: scipy.stats is a quarter of a second of import that `smplan
+        # validate`, which reaches this module through the constraint templates, never uses.
+        from scipy.stats import qmc
         starts = lo + qmc.Sobol(len(free), scramble=True, seed=0).random(MAX_STARTS) * (hi - lo)
     best, where = np.inf, None
     for z0 in ([start] if start is not None else
