@@ -125,6 +125,36 @@ def test_simulate_finds_a_threshold_near_the_prediction(plans):
     assert thr >= 0.97 * rep["planned_force_N"]
 
 
+class _Step(LeverSim):
+    """The bisection alone: a load that tips at ``at`` newtons or more, each run counted."""
+
+    def __init__(self, at):                 # no MuJoCo model: ``run`` is all it asks for
+        self.at, self.forces = at, []
+
+    def run(self, force_N, **_):
+        self.forces.append(force_N)
+        return type("Run", (), {"tipped": force_N >= self.at})()
+
+
+@pytest.mark.parametrize("at", [0.0, 10.0, 84.0, 84.9, 99.0, 130.0, 400.0])
+def test_threshold_bisection_starts_from_the_runs_it_is_given(at):
+    """``LeverSim.threshold`` brackets the threshold between the forces it knows (the plan's
+    and 85 % of it, as ``simulate`` gives them) and never runs those again: the threshold
+    to 1/1024 of the planned force, or None past 3x."""
+    F = 100.0
+    sim = _Step(at)
+    known = {F: F >= at, 0.85 * F: 0.85 * F >= at}
+    thr = sim.threshold(F, known)
+    runs = len(sim.forces)
+    assert not set(sim.forces) & set(known)
+    if at > 3 * F:
+        assert thr is None
+        return
+    assert at <= thr <= at + F / 1024 and sim.run(thr).tipped
+    if 0.85 * F < at <= F:
+        assert runs == 8      # 15 % of F halved to under 1/1024 of it
+
+
 def test_simulate_command_exit_codes(plans, run, tmp_path):
     p = tmp_path / "plan.json"
     p.write_text(json.dumps(plans["pedestal_arm_lever"]))

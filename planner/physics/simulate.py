@@ -290,20 +290,31 @@ class LeverSim:
         return {n: (d.xmat[i + 1].reshape(3, 3).copy(), d.xpos[i + 1].copy())
                 for i, n in enumerate(self.names)}
 
-    def threshold(self, hi_N: float) -> float | None:
-        """The smallest held force that tips the load (bisection to 0.1 % of ``hi_N``), or None
-        if even 3x ``hi_N`` does not."""
+    def threshold(self, hi_N: float, known: dict[float, bool] | None = None) -> float | None:
+        """The smallest held force that tips the load, to hi_N / 2**BISECTION_STEPS (0.1 %),
+        or None if even 3x ``hi_N`` does not. ``known`` maps forces already run to whether
+        they tipped, and the bracket starts between the largest that did not and the
+        smallest that did: ``simulate``'s runs at the planned force and at 85 % of it leave
+        15 % of it to halve when the one tips and the other does not, 8 runs where the
+        bracket from 0 took 12 (a run that does not tip is 2 s of MuJoCo time or more)."""
+        seen = dict(known or {})
+
+        def tips(f: float) -> bool:
+            if f not in seen:
+                seen[f] = self.run(f).tipped
+            return seen[f]
         hi = hi_N
-        while not self.run(hi).tipped:
+        while not tips(hi):
             hi *= 1.5
             if hi > 3 * hi_N:
                 return None
-        lo = 0.0
-        if self.run(lo).tipped:
+        hi = min(f for f, t in seen.items() if t)
+        lo = max([f for f, t in seen.items() if f < hi and not t], default=0.0)
+        if lo == 0.0 and tips(0.0):
             return 0.0
-        for _ in range(BISECTION_STEPS):
+        while hi - lo > hi_N / 2 ** BISECTION_STEPS:
             mid = (lo + hi) / 2
-            lo, hi = (lo, mid) if self.run(mid).tipped else (mid, hi)
+            lo, hi = (lo, mid) if tips(mid) else (mid, hi)
         return hi
 
 
@@ -361,7 +372,7 @@ def simulate(plan: dict, bisect: bool = True, n_frames: int = 0,
            "tipped_with_85_percent": less.tipped,
            "predicted_initial_force_N": plan["mechanics"]["hand_force_N"]}
     if bisect:
-        thr = sim.threshold(F)
+        thr = sim.threshold(F, {F: at_plan.tipped, 0.85 * F: less.tipped})
         out["simulated_threshold_N"] = thr
         out["prediction_error"] = None if not thr else (F - thr) / thr
     return out, at_plan.frames
