@@ -181,7 +181,7 @@ def _run(ctx, problem_path: str, seed, timeout):
 def solve_cmd(ctx, problem, output, seed, timeout, png, glb):
     """Plan one design; the plan JSON goes to stdout or -o."""
     from .inputs.problem import Status
-    from .output.plan import dumps
+    from .output.plan_file import dumps
     outcome = _run(ctx, problem, seed, timeout)
     text = dumps(outcome.plan)
     if png and outcome.status is Status.SOLVED:
@@ -240,7 +240,7 @@ def explain_cmd(ctx, problem, seed, timeout):
         if seed is not None or timeout is not None:
             raise click.UsageError("--seed and --timeout are for a problem file; a plan "
                                    "JSON is explained as written")
-        from .output.plan import read_plan
+        from .output.plan_file import read_plan
         plan = read_plan(Path(problem))
     else:
         plan = _run(ctx, problem, seed, timeout).plan
@@ -275,7 +275,7 @@ def explain_cmd(ctx, problem, seed, timeout):
 def validate_cmd(file):
     """Check a problem, domain, object, robot or plan file."""
     if file.endswith(".json"):
-        from .output.plan import read_plan
+        from .output.plan_file import read_plan
         read_plan(Path(file))
         kind = "plan"
     else:
@@ -295,7 +295,7 @@ def check_cmd(ctx, plan):
     from .api import EXIT_CODES, check_plan
     from .checks.verify import mesh_files_exist
     from .inputs.problem import Status
-    from .output.plan import read_plan
+    from .output.plan_file import read_plan
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         click.echo(f"{plan}: status {data['status']}: no design to check")
@@ -342,7 +342,7 @@ def show_cmd(plan, png, forces, glb):
 def _solved_plan(plan: str, what: str) -> dict:
     """A solved plan read from ``plan``, its mesh files present (bad input otherwise)."""
     from .checks.verify import mesh_files_exist
-    from .output.plan import read_plan
+    from .output.plan_file import read_plan
     data = read_plan(Path(plan))
     if data["status"] != "solved":
         raise BadInput(f"{plan}: status {data['status']}: no design to {what}")
@@ -420,7 +420,7 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output, timeout):
     # would add its import time to the overrun.
     from .api import EXIT_CODES
     from .inputs.problem import Status
-    from .output.plan import read_plan
+    from .output.plan_file import read_plan
     from .output.render import render_sim_frames
     from .physics.simulate import Timeout, simulate, simulate_structure
     started = process_started() if ctx.obj.get("own_process") else time.monotonic()

@@ -78,7 +78,7 @@ def solved_plan(solved, tmp_path_factory, worker_id):
     ask solving it under a lock (pytest-xdist's own recipe for a fixture run once), where
     ``solved`` solves once per worker (measured: 80 s of the suite's CPU were examples solved
     on both workers, the prism lever's 33 s twice). Each call reads its own copy."""
-    from planner.output.plan import dumps
+    from planner.output.plan_file import dumps
     if worker_id == "master":           # no xdist: the session's own cache is the run's
         return lambda name, seed=0: json.loads(dumps(solved(name, seed).plan))
     root = tmp_path_factory.getbasetemp().parent        # this run's, shared by its workers

@@ -13,7 +13,7 @@ from planner.core.interval import Interval, atan2
 from planner.model import lever_bound
 from planner.model.constraints import TEMPLATES
 from planner.model.continuous import Model
-from planner.output.plan import dumps
+from planner.output.plan_file import dumps
 from planner.search.algorithm import Attempt, SearchStats, _certify_late, _Failure, extend
 from planner.search.ground import applicable, apply, constants, initial_state
 

@@ -1,9 +1,13 @@
 """The CLI in-process: list, validate, solve to stdout, explain."""
 import json
+import subprocess
+import sys
 import tomllib
 
+import pytest
+
 from conftest import EXAMPLES, ROOT, shared
-from planner.output.plan import dumps
+from planner.output.plan_file import dumps
 
 
 def test_list_shows_builtins(run):
@@ -28,6 +32,33 @@ def test_validate_accepts_builtin_files(run):
               ROOT / "planner" / "robots" / "krang.yaml", EXAMPLES / "krang_lever_50kg.yaml"]:
         res = run("validate", f)
         assert res.exit_code == 0, res.stderr
+
+
+@pytest.mark.parametrize("command,heavy", [
+    (["--help"], ["trimesh", "scipy", "casadi", "mujoco", "matplotlib", "distributed"]),
+    # A problem's file needs its objects' meshes (trimesh) and the constraint templates,
+    # not the Sobol starts the search draws (scipy.stats), MuJoCo, plots or Dask.
+    (["validate", "examples/krang_lever_50kg.yaml"],
+     ["scipy.stats", "planner.search.solve", "mujoco", "matplotlib", "distributed"]),
+    # A plan file is JSON and its schema: no geometry, search or re-check.
+    (["validate", "PLAN"], ["trimesh", "scipy", "casadi", "planner.search.algorithm",
+                            "planner.checks.verify", "mujoco", "matplotlib"]),
+])
+def test_quick_commands_import_only_what_they_use(command, heavy, solved, tmp_path):
+    """What a command imports in a fresh interpreter (imports were most of `smplan
+    validate`'s time: 1.8-2.0 s on a plan file when it imported the plan's builder)."""
+    plan = tmp_path / "plan.json"
+    plan.write_text(dumps(solved("krang_lever_50kg").plan))
+    argv = [str(plan) if a == "PLAN" else str(ROOT / a) if a.startswith("examples/") else a
+            for a in command]
+    code = ("import sys\nfrom planner.cli import command\nsys.argv = ['smplan'] + %r\n"
+            "try:\n    command()\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
+            "print(sorted(sys.modules))" % argv)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=tmp_path, check=True).stdout
+    modules = set(json.loads(out.strip().splitlines()[-1].replace("'", '"')))
+    assert "click" in modules
+    assert not [m for m in heavy if m in modules]
 
 
 def test_explain_prints_a_table(run):

@@ -4,7 +4,7 @@ import pytest
 import yaml
 
 from conftest import EXAMPLES, SHARED, shared
-from planner.output.plan import dumps
+from planner.output.plan_file import dumps
 
 FILES = sorted(EXAMPLES.glob("*.yaml"))
 

@@ -10,7 +10,8 @@ from conftest import EXAMPLES
 from planner.api import check_plan, load
 from planner.checks.verify import analyse
 from planner.output.executor import build_executor, overturn_force_curve
-from planner.output.plan import build_plan, partial_plan, round_floats
+from planner.output.plan import build_plan, partial_plan
+from planner.output.plan_file import round_floats
 
 LEVER_100KG = EXAMPLES / "krang_lever_100kg.yaml"
 

@@ -174,7 +174,7 @@ def test_solve_with_a_tolerance_finds_a_design_that_passes_it(tmp_path, run, pla
     """3 mm and 0.005 rad already refuse the design of the plain problem (its stroke ends at
     the edge of Krang's reach); the search goes on to one that works at every corner, and
     the plan says so. ``smplan check`` repeats the corners from the plan alone."""
-    from planner.output.plan import dumps
+    from planner.output.plan_file import dumps
     assert tight.exit_code == 0, tight.plan["explanation"]
     plan = tight.plan
     assert plan["scene"]["tolerance"] == {"position": 0.003, "yaw": 0.005, "friction": None}

@@ -23,7 +23,7 @@ import trimesh
 from conftest import EXAMPLES
 from planner.checks.scene import Scene
 from planner.core.geometry import quat_to_R
-from planner.output.plan import dumps
+from planner.output.plan_file import dumps
 from planner.robots import robot_config
 from planner.robots.kinematics import frames
 from planner.viewer.glb import Y_UP

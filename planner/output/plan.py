@@ -1,27 +1,21 @@
-"""Plan JSON ``smplan/plan@1``: built from a search result, written, read and schema-checked.
-
-Floats are rounded to 10 significant digits, and magnitudes below 1e-9 (nanometres,
-nanonewtons: round-off, such as the gap of a contact that holds exactly) are written as 0, so
-that the same problem and seed give the same bytes (apart from ``stats.time_s``) whatever noise
-the last bits carry.
+"""Plan JSON ``smplan/plan@1`` built from a search result; ``plan_file`` writes, reads and
+schema-checks it. Floats are rounded to 10 significant digits, and magnitudes below 1e-9
+(nanometres, nanonewtons: round-off, such as the gap of a contact that holds exactly) are
+written as 0, so that the same problem and seed give the same bytes (apart from
+``stats.time_s``) whatever noise the last bits carry.
 """
 from __future__ import annotations
 
-import json
 import math
-from pathlib import Path
 
 import casadi as ca
-import jsonschema
 import numpy as np
 
 from .. import __version__
 from ..checks.scene import Scene
 from ..checks.verify import Analysis
 from ..checks.verify_structure import structure_figures
-from ..core.errors import PlanFileError
 from ..core.geometry import R_to_quat
-from ..core.resources import schema_path
 from ..core.tolerances import TOL
 from ..inputs.problem import Problem, Status
 from ..model.constraints import TEMPLATES, json_arg
@@ -29,8 +23,7 @@ from ..model.continuous import scene_box
 from ..search.algorithm import SearchResult, roles_of
 from ..search.ground import constants
 from .executor import build_executor
-
-FORMAT = "smplan/plan@1"
+from .plan_file import FORMAT, round_floats
 
 
 def scene_block(problem: Problem) -> dict:
@@ -263,56 +256,3 @@ def _attempt(a) -> dict:
             "best_residual": a.residual if np.isfinite(a.residual) else None, "seed": a.seed,
             "skipped_by_cache": a.cached, "design_ok": a.design_ok,
             "proof": {"certificate": a.proof, "lm_runs": a.restarts}}
-
-
-ROUND_OFF = 1e-9
-
-
-def round_floats(v, digits: int = 10):
-    if isinstance(v, float):
-        if not np.isfinite(v):
-            return None
-        if abs(v) < ROUND_OFF:
-            return 0.0
-        r = float(f"{v:.{digits}g}")
-        return 0.0 if r == 0 else r
-    if isinstance(v, (np.floating, np.integer)):
-        return round_floats(v.item(), digits)
-    if isinstance(v, dict):
-        return {k: round_floats(x, digits) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [round_floats(x, digits) for x in v]
-    return v
-
-
-def dumps(plan: dict) -> str:
-    return json.dumps(plan, indent=2) + "\n"
-
-
-def schema() -> dict:
-    return json.loads(schema_path("plan.schema.json").read_text())
-
-
-def read_plan(path: Path) -> dict:
-    name = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise PlanFileError(f"cannot read plan: {exc.strerror}", file=name) from None
-    try:
-        plan = json.loads(raw.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        line = getattr(exc, "lineno", None)
-        raise PlanFileError(f"not valid JSON: {getattr(exc, 'msg', exc)}", file=name,
-                            line=line) from None
-    validate_plan(plan, name)
-    return plan
-
-
-def validate_plan(plan: dict, name: str = "<plan>") -> None:
-    errors = sorted(jsonschema.Draft202012Validator(schema()).iter_errors(plan),
-                    key=lambda e: list(e.absolute_path))
-    if errors:
-        e = errors[0]
-        key = ".".join(str(p) for p in e.absolute_path) or None
-        raise PlanFileError(f"does not match {FORMAT}: {e.message}", file=name, key=key)
