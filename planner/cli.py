@@ -128,10 +128,14 @@ class _Progress:
         self.shown = False
 
     def __call__(self, stats, node: str) -> None:
+        """The search's progress (``plan_search``'s callback)."""
+        self.show(f"nodes {stats.nodes_expanded}  solves {stats.solves}  "
+                  f"restarts {stats.restarts}  {node[-60:]}")
+
+    def show(self, text: str) -> None:
         if not self.enabled:
             return
-        line = (f"\r{time.monotonic() - self.t0:6.1f}s  nodes {stats.nodes_expanded}  "
-                f"solves {stats.solves}  restarts {stats.restarts}  {node[-60:]}")
+        line = f"\r{time.monotonic() - self.t0:6.1f}s  {text}"
         click.echo(line[:120].ljust(120), err=True, nl=False)
         self.shown = True
 
@@ -430,10 +434,16 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output, timeout):
         raise BadInput(f"{plan}: status {data['status']}: no design to simulate")
     structure = bool(data.get("structure"))
     n_frames = SIM_FRAMES if frames else 0
+    progress = _Progress(sys.stderr.isatty() and not ctx.obj.get("quiet"))
     try:
-        rep, recorded = (simulate_structure(data, n_frames, deadline=deadline) if structure
-                         else simulate(data, not no_bisect, n_frames, deadline)
-                         if data.get("mechanics") else (None, None))
+        try:
+            rep, recorded = (simulate_structure(data, n_frames, deadline=deadline,
+                                                progress=progress.show) if structure
+                             else simulate(data, not no_bisect, n_frames, deadline,
+                                           progress.show)
+                             if data.get("mechanics") else (None, None))
+        finally:
+            progress.close()
     except Timeout:
         click.echo(f"{plan}: the time budget (--timeout {timeout:g} s) ran out before the "
                    "simulation ended", err=True)

@@ -113,9 +113,15 @@ def test_a_push_capped_below_the_step_stalls_and_does_not_creep_through(plans):
 
 
 def test_simulate_finds_a_threshold_near_the_prediction(plans):
-    rep, _ = simulate(plans["krang_lever_50kg"])
+    told = []
+    rep, _ = simulate(plans["krang_lever_50kg"], progress=told.append)
     thr = rep["simulated_threshold_N"]
     assert rep["tipped_with_planned_force"]
+    # The progress line hears of every push before it runs, the planned force's first and
+    # the threshold's among them: 10 pushes, 2 before the bisection and 8 in it.
+    F = rep["planned_force_N"]
+    assert len(told) == 10 and told[0] == f"MuJoCo push 1, capped at {F:.4g} N"
+    assert any(t.endswith(f"capped at {thr:.4g} N") for t in told)
     # Bisection brackets it: the load does not tip just below and does just above.
     sim = LeverSim(plans["krang_lever_50kg"])
     assert sim.run(thr).tipped and not sim.run(0.9 * thr).tipped
@@ -385,9 +391,13 @@ def test_a_stairs_that_falls_only_at_a_corner_is_reported_falling(stairs, run, t
     mass = plan["structure"]["vehicle_mass_kg"]
     plan["structure"] = {**structure_figures(Scene(plan)), "vehicle_mass_kg": mass}
     assert not verify_plan(plan)["ok"]
-    rep, _ = simulate_structure(plan)
+    told = []
+    rep, _ = simulate_structure(plan, progress=told.append)
     assert not rep["stood"]
     assert rep["runs"][0]["placement"] == "centre" and rep["runs"][0]["stood"]
+    n = len(rep["runs"])
+    assert told == [f"MuJoCo run {i + 1} of {n}: {r['placement']}" for i, r in
+                    enumerate(rep["runs"])]
     fell = {(r["spot"], r["placement"]) for r in rep["runs"] if not r["stood"]}
     assert fell == {(0, "front-left"), (0, "front-right")}
     worst = rep["runs"][rep["worst_run"]]

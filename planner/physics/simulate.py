@@ -227,11 +227,17 @@ class LeverSim:
         self.names = [self.model.body(i).name for i in range(1, self.model.nbody)]
         self.stroke_m = float(st.get("stroke_m") or 0.3)
         self.deadline: float | None = None
+        # progress(text), if set, is told of each push before it runs (the CLI's line).
+        self.progress = None
+        self.pushes = 0
 
     def run(self, force_N: float, record: int = 0, observe=None) -> Run:
         """One push held at ``force_N``; raises ``Timeout`` past ``self.deadline``.
         ``observe(t, tilt, F)``, if given, is called after each step of the push with its
         time (s), the load's tilt and the servo's force (a caller recording contacts)."""
+        self.pushes += 1
+        if self.progress is not None:
+            self.progress(f"MuJoCo push {self.pushes}, capped at {force_N:.4g} N")
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         mujoco.mj_forward(m, d)
@@ -353,15 +359,16 @@ def planned_force(plan: dict) -> float:
 
 
 def simulate(plan: dict, bisect: bool = True, n_frames: int = 0,
-             deadline: float | None = None) -> tuple[dict, list]:
+             deadline: float | None = None, progress=None) -> tuple[dict, list]:
     """Run the planned push; report whether the load tipped, the simulated threshold force and
     the predicted one. Returns the report and ``n_frames`` poses of the planned push, (time,
     {body: (R, p)}), for the caller to draw (``render.render_sim_frames``). Raises
-    ``Timeout`` once ``deadline`` (``time.monotonic``) passes."""
+    ``Timeout`` once ``deadline`` (``time.monotonic``) passes. ``progress(text)``, if given,
+    is told of each MuJoCo run before it starts."""
     if plan.get("status") != "solved" or not plan.get("mechanics"):
         raise ValueError("simulate needs a solved lever plan")
     sim = LeverSim(plan)
-    sim.deadline = deadline
+    sim.deadline, sim.progress = deadline, progress
     F = planned_force(plan)
     at_plan = sim.run(F, record=n_frames)
     less = sim.run(0.85 * F)
@@ -389,7 +396,7 @@ STILL_RAD = 0.02
 
 
 def simulate_structure(plan: dict, n_frames: int = 0, duration_s: float = STAND_S,
-                       deadline: float | None = None) -> tuple[dict, list]:
+                       deadline: float | None = None, progress=None) -> tuple[dict, list]:
     """Build the design in MuJoCo with the fixed objects as part of the world and run it
     ``duration_s`` from rest once per vehicle placement (``placements.placements``: a vehicle
     at every tread's or plank's centre at once, then one alone at each tread corner or plank
@@ -398,11 +405,14 @@ def simulate_structure(plan: dict, n_frames: int = 0, duration_s: float = STAND_
     ``n_frames`` poses, (time, {body: (R, p)}), of one run for the caller to draw
     (``render.render_sim_frames``): the worst run if one did not stand, else the centre run
     (``frames_run`` in the report). Raises ``Timeout`` once ``deadline`` (``time.monotonic``)
-    passes."""
+    passes. ``progress(text)``, if given, is told of each run before it starts."""
     if plan.get("status") != "solved" or not plan.get("structure"):
         raise ValueError("simulate_structure needs a solved stairs, ramp or bridge plan")
     stands, runs = [], []
-    for pl in placements(plan):
+    every = placements(plan)
+    for i, pl in enumerate(every):
+        if progress is not None:
+            progress(f"MuJoCo run {i + 1} of {len(every)}: {pl.label}")
         st = _stand(plan, list(pl.vehicles), n_frames, duration_s, deadline)
         stands.append(st)
         runs.append({"placement": pl.label, "spot": pl.spot, "on": pl.on, "stood": st.stood,
