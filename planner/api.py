@@ -16,9 +16,10 @@ import numpy as np
 
 from .checks.scene import Check
 from .checks.verify import Analysis, analyse, verify_plan
+from .core.status import EXIT_CODES, Status
 from .core.threads import one_blas_thread
 from .core.tolerances import TOL
-from .inputs.problem import Problem, Status, load_problem
+from .inputs.problem import Problem, load_problem
 from .model.constraints import TEMPLATES
 from .output.executor import check_executor
 from .output.plan import build_plan, partial_plan
@@ -29,10 +30,6 @@ from .search.solve import (Refusal, SolveResult, along_conditions, compiled, des
                            solve_node)
 
 log = logging.getLogger(__name__)
-
-EXIT_CODES = {Status.SOLVED: 0, Status.INFEASIBLE: 10, Status.INCOMPLETE: 12,
-              Status.TIMEOUT: 23}
-
 
 @dataclass
 class Outcome:

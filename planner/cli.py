@@ -184,7 +184,7 @@ def _run(ctx, problem_path: str, seed, timeout):
 @_guard
 def solve_cmd(ctx, problem, output, seed, timeout, png, glb):
     """Plan one design; the plan JSON goes to stdout or -o."""
-    from .inputs.problem import Status
+    from .core.status import Status
     from .output.plan_file import dumps
     outcome = _run(ctx, problem, seed, timeout)
     text = dumps(outcome.plan)
@@ -238,8 +238,7 @@ def explain_cmd(ctx, problem, seed, timeout):
     """Why there is no design: each role assignment tried and what failed. PROBLEM is a
     problem file (solved here) or a plan JSON that `smplan solve -o` wrote (read, not solved
     again: an exhausted search can take a minute)."""
-    from .api import EXIT_CODES
-    from .inputs.problem import Status
+    from .core.status import EXIT_CODES, Status
     if problem.endswith(".json"):
         if seed is not None or timeout is not None:
             raise click.UsageError("--seed and --timeout are for a problem file; a plan "
@@ -296,9 +295,9 @@ def validate_cmd(file):
 @_guard
 def check_cmd(ctx, plan):
     """Re-verify a plan from its numbers alone."""
-    from .api import EXIT_CODES, check_plan
+    from .api import check_plan
     from .checks.verify import mesh_files_exist
-    from .inputs.problem import Status
+    from .core.status import EXIT_CODES, Status
     from .output.plan_file import read_plan
     data = read_plan(Path(plan))
     if data["status"] != "solved":
@@ -420,10 +419,7 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output, timeout):
     ramp, bridge: does the structure stand still for 2 s with a test vehicle on it? Exit 0 if
     it does, 1 if not."""
     import json
-    # EXIT_CODES up front, not in the Timeout branch: importing planner.api past the deadline
-    # would add its import time to the overrun.
-    from .api import EXIT_CODES
-    from .inputs.problem import Status
+    from .core.status import EXIT_CODES, Status
     from .output.plan_file import read_plan
     from .output.render import render_sim_frames
     from .physics.simulate import Timeout, simulate, simulate_structure

@@ -34,6 +34,19 @@ def test_validate_accepts_builtin_files(run):
         assert res.exit_code == 0, res.stderr
 
 
+def _imported(argv: list[str], cwd) -> tuple[int, set[str]]:
+    """The exit code of ``smplan ARGV`` run in a fresh interpreter and the modules it had
+    imported by then."""
+    code = ("import sys\nfrom planner.cli import command\nsys.argv = ['smplan'] + %r\n"
+            "try:\n    command()\nexcept SystemExit as e:\n    code = e.code or 0\n"
+            "print(code, ' '.join(sorted(sys.modules)))" % argv)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=cwd, check=True).stdout.strip().splitlines()[-1].split()
+    return int(out[0]), set(out[1:])
+
+
+# Imports were most of these commands' time: `smplan validate plan.json` took 1.8-2.0 s and
+# `smplan explain plan.json` 2.0 s when reading a plan imported the plan's builder.
 @pytest.mark.parametrize("command,heavy", [
     (["--help"], ["trimesh", "scipy", "casadi", "mujoco", "matplotlib", "distributed"]),
     # A problem's file needs its objects' meshes (trimesh) and the constraint templates,
@@ -44,21 +57,26 @@ def test_validate_accepts_builtin_files(run):
     (["validate", "PLAN"], ["trimesh", "scipy", "casadi", "planner.search.algorithm",
                             "planner.checks.verify", "mujoco", "matplotlib"]),
 ])
-def test_quick_commands_import_only_what_they_use(command, heavy, solved, tmp_path):
-    """What a command imports in a fresh interpreter (imports were most of `smplan
-    validate`'s time: 1.8-2.0 s on a plan file when it imported the plan's builder)."""
+def test_quick_commands_import_only_what_they_use(command, heavy, solved_plan, tmp_path):
     plan = tmp_path / "plan.json"
-    plan.write_text(dumps(solved("krang_lever_50kg").plan))
+    plan.write_text(dumps(solved_plan("krang_lever_50kg")))
     argv = [str(plan) if a == "PLAN" else str(ROOT / a) if a.startswith("examples/") else a
             for a in command]
-    code = ("import sys\nfrom planner.cli import command\nsys.argv = ['smplan'] + %r\n"
-            "try:\n    command()\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
-            "print(sorted(sys.modules))" % argv)
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         cwd=tmp_path, check=True).stdout
-    modules = set(json.loads(out.strip().splitlines()[-1].replace("'", '"')))
-    assert "click" in modules
+    code, modules = _imported(argv, tmp_path)
+    assert code == 0 and "click" in modules
     assert not [m for m in heavy if m in modules]
+
+
+@shared("krang_lever_500kg_no_design")
+def test_explaining_a_written_plan_imports_no_planner(solved_plan, tmp_path):
+    """`smplan explain plan.json` reads the plan and prints its attempts: the search, the
+    geometry and the solvers stay unimported, and the exit code is still the status's."""
+    plan = tmp_path / "plan.json"
+    plan.write_text(dumps(solved_plan("krang_lever_500kg_no_design")))
+    code, modules = _imported(["explain", str(plan)], tmp_path)
+    assert code == 10 and "planner.output.plan_file" in modules
+    assert not [m for m in ["trimesh", "scipy", "casadi", "planner.search.algorithm",
+                            "planner.inputs.problem", "planner.api"] if m in modules]
 
 
 def test_explain_prints_a_table(run):

@@ -13,7 +13,7 @@ from planner.checks.scene import Scene
 from planner.checks.verify_lever import lever_setup
 from planner.api import load, solve, solve_file
 from planner.core.errors import InputError
-from planner.inputs.problem import Status
+from planner.core.status import Status
 from planner.model.continuous import Model
 from planner.physics.stroke import trace
 from planner.search.algorithm import extend

@@ -10,7 +10,7 @@ import yaml
 from conftest import EXAMPLES
 from planner.api import load, solve, solve_file
 from planner.checks.verify import verify_plan
-from planner.inputs.problem import Status
+from planner.core.status import Status
 from planner.model.continuous import Model, length_residual
 from planner.physics.simulate import Timeout, simulate_structure, vehicles
 from planner.search.ground import applicable, initial_state

@@ -5,7 +5,6 @@ Everything downstream trusts a ``Problem``: names are unique, masses and sizes p
 """
 from __future__ import annotations
 
-import enum
 import hashlib
 import json
 from collections.abc import Callable, Mapping
@@ -20,6 +19,7 @@ import trimesh
 from ..core.errors import InputError, ProblemError
 from ..core.geometry import rpy_to_R
 from ..core.resources import robots_dir
+from ..core.status import Status
 from ..core.validate import Reader, in_range
 from ..core.yamlio import Marks, did_you_mean, load_yaml
 from ..robots import Robot, builtin_robots, load_robot
@@ -28,13 +28,6 @@ from .domain import Domain, load_domain, resolve_domain, builtin_domains
 from .objects import SHAPE_KEYS, builtin_catalog, load_entry, read_shape_fields
 from .slot import Slot, make_slot
 from .tolerance import Tolerance, read_tolerance
-
-
-class Status(enum.Enum):
-    SOLVED = "solved"
-    INFEASIBLE = "infeasible"
-    INCOMPLETE = "incomplete"
-    TIMEOUT = "timeout"
 
 
 TOP_KEYS = ("smplan", "name", "description", "domain", "robot", "seed", "world", "objects",

@@ -16,8 +16,9 @@ from ..checks.scene import Scene
 from ..checks.verify import Analysis
 from ..checks.verify_structure import structure_figures
 from ..core.geometry import R_to_quat
+from ..core.status import Status
 from ..core.tolerances import TOL
-from ..inputs.problem import Problem, Status
+from ..inputs.problem import Problem
 from ..model.constraints import TEMPLATES, json_arg
 from ..model.continuous import scene_box
 from ..search.algorithm import SearchResult, roles_of

@@ -20,8 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core import budget
+from ..core.status import Status
 from ..core.tolerances import TOL
-from ..inputs.problem import Problem, Status
+from ..inputs.problem import Problem
 from ..model.constraints import TEMPLATES
 from ..model.continuous import Model
 from ..physics.collision import penetrations
