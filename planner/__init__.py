@@ -16,7 +16,8 @@ The pipeline, one subpackage per layer; a module imports only from its own layer
   imports nothing of it (only physics and the shared geometry).
 - ``output`` and ``viewer``: plan JSON, executor steps, pictures, the 3-D viewer: read search
   results and the re-check's scene.
-- ``api``: one solve, load to plan, and ``check_plan`` (the re-check with the executor's).
+- ``api``: one solve, load to plan; ``check_plan`` (the re-check with the executor's, from
+  ``output.executor``).
 - ``bench`` and ``scan``: batch runs and depth scans, built on the api.
 - ``cli``: the command line on top of everything.
 """

@@ -14,14 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .checks.scene import Check
-from .checks.verify import Analysis, analyse, verify_plan
+from .checks.verify import Analysis, analyse
 from .core.status import EXIT_CODES, Status
 from .core.threads import one_blas_thread
 from .core.tolerances import TOL
 from .inputs.problem import Problem, load_problem
 from .model.constraints import TEMPLATES
-from .output.executor import check_executor
+from .output.executor import check_plan  # noqa: F401  (the library's entry point)
 from .output.plan import build_plan, partial_plan
 from .search.algorithm import VARIANTS, SearchResult, plan_search
 from .search.ground import check_static_args, path_key
@@ -335,21 +334,6 @@ def _tightened(model, m: float):
     tight.residuals = [dataclasses.replace(r, limit=r.limit * (1 - m)) if r.polish else r
                        for r in model.residuals]
     return tight
-
-
-def check_plan(plan: dict) -> dict:
-    """The re-check of a written plan (``smplan check``), as its ``verification`` block: the
-    design's (``verify.verify_plan``) and, where the plan lists executor steps, each step as
-    rebuilt from the plan's numbers and within the robot's limits (``executor.check_executor``).
-    The two are composed here, above both: the executor reads the re-check's scene, so the
-    re-check cannot call the executor."""
-    v = verify_plan(plan)
-    if plan.get("executor"):
-        steps = [Check(name, 1.0 if ok else 0.0, "==", 1.0, 0.0).json()
-                 for name, ok, _ in check_executor(plan)]
-        v["checks"] += steps
-        v["ok"] = v["ok"] and all(c["ok"] for c in steps)
-    return v
 
 
 def solve_file(path: Path | str, seed: int | None = None, timeout_s: float | None = None,

@@ -295,7 +295,7 @@ def validate_cmd(file):
 @_guard
 def check_cmd(ctx, plan):
     """Re-verify a plan from its numbers alone."""
-    from .api import check_plan
+    from .output.executor import check_plan
     from .checks.verify import mesh_files_exist
     from .core.status import EXIT_CODES, Status
     from .output.plan_file import read_plan

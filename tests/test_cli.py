@@ -56,6 +56,9 @@ def _imported(argv: list[str], cwd) -> tuple[int, set[str]]:
     # A plan file is JSON and its schema: no geometry, search or re-check.
     (["validate", "PLAN"], ["trimesh", "scipy", "casadi", "planner.search.algorithm",
                             "planner.checks.verify", "mujoco", "matplotlib"]),
+    # The re-check and the executor's steps from a plan's numbers: not the search.
+    (["check", "PLAN"], ["planner.search.algorithm", "planner.search.solve", "planner.api",
+                         "scipy.stats", "mujoco", "matplotlib"]),
 ])
 def test_quick_commands_import_only_what_they_use(command, heavy, solved_plan, tmp_path):
     plan = tmp_path / "plan.json"

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks.scene import Scene
-from ..checks.verify import stroke_of
+from ..checks.scene import Check, Scene
+from ..checks.verify import stroke_of, verify_plan
 from ..core.geometry import R_align, R_to_quat, quat_to_R
 from ..physics.stroke import ready_for
 from ..robots import load_robot
@@ -259,3 +259,19 @@ def check_executor(plan: dict) -> list[tuple[str, bool, str]]:
                     f"{r.get('peak_force_N', r.get('grip_force_N', r.get('arm_load_N', r.get('force_N', 0)))):.1f} N "
                     f"of {r.get('limit_N', float('nan')):.0f} N" if "limit_N" in r else ""))
     return out
+
+
+def check_plan(plan: dict) -> dict:
+    """The re-check of a written plan (``smplan check``), as its ``verification`` block: the
+    design's (``verify.verify_plan``) and, where the plan lists executor steps, each step as
+    rebuilt from the plan's numbers and within the robot's limits (``executor.check_executor``).
+    The two are composed here, above the re-check: the executor reads the re-check's scene,
+    so the re-check cannot call the executor (and here ``smplan check`` needs neither the
+    search nor the plan's builder, which ``planner.api`` imports)."""
+    v = verify_plan(plan)
+    if plan.get("executor"):
+        steps = [Check(name, 1.0 if ok else 0.0, "==", 1.0, 0.0).json()
+                 for name, ok, _ in check_executor(plan)]
+        v["checks"] += steps
+        v["ok"] = v["ok"] and all(c["ok"] for c in steps)
+    return v
