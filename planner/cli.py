@@ -203,7 +203,7 @@ def solve_cmd(ctx, problem, output, seed, timeout, png, glb):
 
 
 def _summary(plan: dict) -> str:
-    from .output.plan import force_line
+    from .output.plan_file import force_line
     st = plan["stats"]
     head = (f"{plan['problem']['name']}: {plan['status']} in {st['time_s']:.3f} s "
             f"({st['nodes_expanded']} nodes, {st['solves']} solves, {st['restarts']} restarts)")

@@ -59,6 +59,9 @@ def _imported(argv: list[str], cwd) -> tuple[int, set[str]]:
     # The re-check and the executor's steps from a plan's numbers: not the search.
     (["check", "PLAN"], ["planner.search.algorithm", "planner.search.solve", "planner.api",
                          "scipy.stats", "mujoco", "matplotlib"]),
+    # A picture of the plan: matplotlib and the re-check's scene, not MuJoCo or the search.
+    (["show", "PLAN", "--png", "x.png"], ["planner.search.algorithm", "planner.api",
+                                          "mujoco", "planner.physics.simulate"]),
 ])
 def test_quick_commands_import_only_what_they_use(command, heavy, solved_plan, tmp_path):
     plan = tmp_path / "plan.json"

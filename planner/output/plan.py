@@ -112,19 +112,6 @@ def mechanics_block(model, x) -> dict | None:
                       "ideal_mechanical_advantage": float(v["effort_arm_m"][0] / v["load_arm_m"][0])}}
 
 
-def force_line(mechanics: dict) -> str:
-    """The hand force in a line (the summary, the picture's caption): at lift-off, and where
-    the plan follows a stroke, its peak, which is what the limit is held against (a 50 kg
-    design's 44 N at lift-off rises to 85 N where the slot's ceiling takes over)."""
-    m, fmax = mechanics, mechanics["max_hand_force_N"]
-    peak = (m.get("stroke") or {}).get("peak_hand_force_N")
-    if peak is None:
-        return (f"hand force {m['hand_force_N']:.1f} N of {fmax:.0f} N "
-                f"(margin {100 * m['force_margin']:.0f} %)")
-    return (f"hand force {m['hand_force_N']:.1f} N at lift-off, peak {peak:.1f} N of "
-            f"{fmax:.0f} N (margin {100 * (fmax - peak) / fmax:.0f} %)")
-
-
 def robot_block(problem: Problem, model, x, mech: dict | None) -> dict | None:
     r = problem.robot
     if r is None:

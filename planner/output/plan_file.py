@@ -1,7 +1,7 @@
-"""Plan files, ``smplan/plan@1``: written, read and checked against the schema, apart from
-the plan's building (``plan``), so that reading one needs json and jsonschema only:
-``smplan validate plan.json`` imported the search, the re-check and trimesh with it (1.8-2.0
-s a command).
+"""Plan files, ``smplan/plan@1``: written, read, checked against the schema and summed up in
+a line, apart from the plan's building (``plan``), so that reading one needs json and
+jsonschema only: ``smplan validate plan.json`` imported the search, the re-check and trimesh
+with it (1.8-2.0 s a command).
 
 Floats are rounded to 10 significant digits, and magnitudes below ROUND_OFF written as 0
 (``round_floats``; why in ``plan``'s docstring).
@@ -18,6 +18,21 @@ from ..core.errors import PlanFileError
 from ..core.resources import schema_path
 
 FORMAT = "smplan/plan@1"
+
+
+def force_line(mechanics: dict) -> str:
+    """The hand force in a line (the summary, the picture's caption): at lift-off, and where
+    the plan follows a stroke, its peak, which is what the limit is held against (a 50 kg
+    design's 44 N at lift-off rises to 85 N where the slot's ceiling takes over)."""
+    m, fmax = mechanics, mechanics["max_hand_force_N"]
+    peak = (m.get("stroke") or {}).get("peak_hand_force_N")
+    if peak is None:
+        return (f"hand force {m['hand_force_N']:.1f} N of {fmax:.0f} N "
+                f"(margin {100 * m['force_margin']:.0f} %)")
+    return (f"hand force {m['hand_force_N']:.1f} N at lift-off, peak {peak:.1f} N of "
+            f"{fmax:.0f} N (margin {100 * (fmax - peak) / fmax:.0f} %)")
+
+
 ROUND_OFF = 1e-9
 
 

@@ -10,10 +10,10 @@ from scipy.spatial import ConvexHull
 
 from ..checks.scene import Scene
 from ..core.geometry import climb_frame
-from ..physics.simulate import planned_force
+from ..physics.stroke import planned_force
 from ..robots import robot_config
 from ..robots.kinematics import frames
-from .plan import force_line
+from .plan_file import force_line
 
 ROLE_COLORS = {"load": "#c0504d", "fulcrum": "#9bbb59", "lever": "#d9a441"}
 

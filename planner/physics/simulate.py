@@ -28,7 +28,7 @@ from ..inputs.catalog import make_mesh
 from ..inputs.slot import make_slot
 from .placements import placements, vehicles  # noqa: F401  (vehicles: re-exported)
 from .shared_geometry import tip_over_angle
-from .stroke import ready_for
+from .stroke import planned_force
 
 # The lever push's step, and its noslip pass (MuJoCo's post-processing of the friction forces
 # that removes the slip its soft friction cones allow). Without them the threshold was partly
@@ -348,14 +348,6 @@ def _tip_over(plan: dict, load: str) -> float:
     spec = plan["scene"]["objects"][load]
     c = _quat_R(spec["quaternion_wxyz"]) @ np.array(spec["com"]) + np.array(spec["position"])
     return tip_over_angle(np.array(mech["pivot_point"]), np.array(mech["pivot_axis"]), c)
-
-
-def planned_force(plan: dict) -> float:
-    """The force the plan tells the robot to push with: the stroke's peak, else lift-off's;
-    under a tolerance box the worst corner's peak if larger (the executor's push step)."""
-    mech = plan["mechanics"]
-    st = mech.get("stroke") or {}
-    return ready_for(plan, st.get("peak_hand_force_N") or mech["hand_force_N"])
 
 
 def simulate(plan: dict, bisect: bool = True, n_frames: int = 0,

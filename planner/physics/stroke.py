@@ -400,6 +400,15 @@ def ready_for(plan: dict, peak_N: float) -> float:
     return float(peak_N)
 
 
+def planned_force(plan: dict) -> float:
+    """The force the plan tells the robot to push with: the stroke's peak, else lift-off's;
+    under a tolerance box the worst corner's peak if larger (the executor's push step, and
+    what ``simulate`` pushes with)."""
+    mech = plan["mechanics"]
+    st = mech.get("stroke") or {}
+    return ready_for(plan, st.get("peak_hand_force_N") or mech["hand_force_N"])
+
+
 def robot_reach(plan: dict):
     """``reach`` for ``run``: re-solve the robot's pose for the hand at a stroke step, by
     Levenberg–Marquardt from the previous step's pose over the base position, the lean and
