@@ -73,6 +73,8 @@ def compare(comp, x0: np.ndarray, batch: int, reps: int) -> dict:
     Js = mapped(run_rj, J_out, m * n)
     same = all(np.array_equal(comp.J(x)[:m], J.reshape(n, m).T * comp.w[:, None])
                for x, J in zip(X, Js))
+    rs = mapped(run_r, r_only, m)
+    same = same and all(np.array_equal(comp.r(x)[:m], r * comp.w) for x, r in zip(X, rs))
     out = {"n": n, "m": m, "same": same,
            "J": timed(lambda: one_by_one("J"), reps), "r": timed(lambda: one_by_one("r"), reps),
            "J_map": timed(lambda: mapped(run_rj, J_out, m * n), reps),

@@ -143,6 +143,11 @@ class _Progress:
         if self.shown:
             click.echo("\r" + " " * 120 + "\r", err=True, nl=False)
 
+    @classmethod
+    def of(cls, ctx) -> "_Progress":
+        """The command's line: on when stderr is a terminal and not ``--quiet``."""
+        return cls(sys.stderr.isatty() and not ctx.obj.get("quiet"))
+
 
 def process_started() -> float:
     """When this process started, on ``time.monotonic``'s clock: ``--timeout`` counts the
@@ -162,7 +167,7 @@ def _run(ctx, problem_path: str, seed, timeout):
     # the command, not the process, unless this process is the command.
     started = process_started() if ctx.obj.get("own_process") else time.monotonic()
     problem = load(problem_path, seed)
-    progress = _Progress(sys.stderr.isatty() and not ctx.obj["quiet"])
+    progress = _Progress.of(ctx)
     try:
         return solve(problem, timeout, progress, problem_path, started)
     finally:
@@ -430,7 +435,7 @@ def simulate_cmd(ctx, plan, frames, no_bisect, output, timeout):
         raise BadInput(f"{plan}: status {data['status']}: no design to simulate")
     structure = bool(data.get("structure"))
     n_frames = SIM_FRAMES if frames else 0
-    progress = _Progress(sys.stderr.isatty() and not ctx.obj.get("quiet"))
+    progress = _Progress.of(ctx)
     try:
         try:
             rep, recorded = (simulate_structure(data, n_frames, deadline=deadline,

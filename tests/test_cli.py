@@ -65,7 +65,8 @@ def _imported(argv: list[str], cwd) -> tuple[int, set[str]]:
 ])
 def test_quick_commands_import_only_what_they_use(command, heavy, solved_plan, tmp_path):
     plan = tmp_path / "plan.json"
-    plan.write_text(dumps(solved_plan("krang_lever_50kg")))
+    if "PLAN" in command:
+        plan.write_text(dumps(solved_plan("krang_lever_50kg")))
     argv = [str(plan) if a == "PLAN" else str(ROOT / a) if a.startswith("examples/") else a
             for a in command]
     code, modules = _imported(argv, tmp_path)

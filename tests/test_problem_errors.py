@@ -1,6 +1,7 @@
 """Bad input: one clear line naming file, line and key; exit 31; never a traceback."""
 import pytest
 import trimesh
+import yaml
 
 from conftest import EXAMPLES
 
@@ -105,16 +106,28 @@ def test_binary_file(tmp_path, run):
 
 
 def test_a_bad_character_after_wide_ones_is_on_its_line(tmp_path, run):
-    """libyaml reports where a character YAML forbids is in UTF-8 bytes: the line counted
-    from there, not from the characters, after text of two-byte ones."""
+    """A character YAML forbids, after text of two-byte ones, is reported on its line
+    (libyaml counts where it is in UTF-8 bytes, the Python loader in characters)."""
     res = run("validate", _write(tmp_path, "name: \u00e9" * 40 + "\nb: 1\nc: \"\x01\"\n"))
     assert res.exit_code == 31 and "p.yaml:3: broken YAML: character #x0001" in res.stderr
 
 
+@pytest.mark.parametrize("text,message", [
+    ("a: &x 1\nb: *y\n", "p.yaml:2: broken YAML: found undefined alias 'y'"),
+    ("a: 1\n\tb: 2\n", "p.yaml:2: broken YAML: found character '\\t' that cannot start any token"),
+])
+def test_broken_yaml_says_what_is_wrong(tmp_path, run, text, message):
+    """A broken file's message is the Python loader's, which names what libyaml's leaves
+    out (the alias, the character)."""
+    res = run("validate", _write(tmp_path, text))
+    assert res.exit_code == 31 and message in res.stderr, res.stderr
+
+
+@pytest.mark.skipif(not getattr(yaml, "__with_libyaml__", False),
+                    reason="PyYAML built without libyaml: one loader only")
 def test_libyaml_reads_every_shipped_file_as_the_python_loader_does(monkeypatch):
     """The C composer (the default where PyYAML has libyaml) and the pure-Python one give the
     same data and the same line for every key, on every YAML file the project ships."""
-    import yaml
     from conftest import ROOT
     from planner.core import yamlio
     files = sorted(p for d in ("planner", "domains", "objects", "examples", "benchmarks")

@@ -132,17 +132,19 @@ def test_simulate_finds_a_threshold_near_the_prediction(plans):
 
 
 class _Step(LeverSim):
-    """The bisection alone: a load that tips at ``at`` newtons or more, each run counted."""
+    """The bisection alone: a load that tips at ``at`` newtons or more, but for the forces in
+    [stall[0], stall[1]) (where it stalls), each run counted."""
 
-    def __init__(self, at):                 # no MuJoCo model: ``run`` is all it asks for
-        self.at, self.forces = at, []
+    def __init__(self, at, stall=(0.0, 0.0)):      # no MuJoCo model: ``run`` is all it asks
+        self.at, self.stall, self.forces = at, stall, []
 
     def run(self, force_N, **_):
         self.forces.append(force_N)
-        return type("Run", (), {"tipped": force_N >= self.at})()
+        tipped = force_N >= self.at and not self.stall[0] <= force_N < self.stall[1]
+        return type("Run", (), {"tipped": tipped})()
 
 
-@pytest.mark.parametrize("at", [0.0, 10.0, 84.0, 84.9, 99.0, 130.0, 400.0])
+@pytest.mark.parametrize("at", [0.0, 10.0, 84.0, 84.9, 99.0, 130.0, 260.0, 300.0, 400.0])
 def test_threshold_bisection_starts_from_the_runs_it_is_given(at):
     """``LeverSim.threshold`` brackets the threshold between the forces it knows (the plan's
     and 85 % of it, as ``simulate`` gives them) and never runs those again: the threshold
@@ -159,6 +161,17 @@ def test_threshold_bisection_starts_from_the_runs_it_is_given(at):
     assert at <= thr <= at + F / 1024 and sim.run(thr).tipped
     if 0.85 * F < at <= F:
         assert runs == 8      # 15 % of F halved to under 1/1024 of it
+
+
+def test_threshold_bisection_keeps_above_a_force_that_did_not_tip():
+    """Tipping need not be monotonic in the force (sweep seed 13's design tips at 45.3 N,
+    stalls at 45.6 N and tips at 45.9 N): where 85 % of the planned force tips and the
+    planned force does not, the threshold is the crossing above the planned force, not one
+    below a force that failed."""
+    F = 100.0
+    sim = _Step(80.0, stall=(95.0, 140.0))
+    thr = sim.threshold(F, {F: False, 0.85 * F: True})
+    assert 140.0 <= thr <= 140.0 + F / 1024
 
 
 def test_simulate_command_exit_codes(plans, run, tmp_path):

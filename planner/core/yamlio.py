@@ -3,8 +3,8 @@
 ``load_yaml`` returns plain Python data plus a ``Marks`` table mapping a key path such as
 ``("objects", 2, "mass")`` to its 1-based line. Only the safe loader is used: libyaml's
 (``CSafeLoader``: the same resolver, its parser in C) where PyYAML was built with it, which
-composes the shipped YAML files 15x faster than the pure-Python ``SafeLoader`` (the
-fallback).
+composes the shipped YAML files 15x faster than the pure-Python ``SafeLoader``; that one
+where it was not, and for the message of a broken file.
 """
 from __future__ import annotations
 
@@ -92,18 +92,20 @@ def load_yaml(path: Path, cls: type[InputError] = InputError) -> tuple[Any, Mark
         raise cls(f"not UTF-8 text (byte {exc.start})", file=name) from None
     marks = Marks(name)
     try:
-        node = yaml.compose(text, Loader=_COMPOSER)
+        try:
+            node = yaml.compose(text, Loader=_COMPOSER)
+        except yaml.YAMLError:
+            # libyaml's messages say less (no alias's name, no offending character): the
+            # Python loader, on the rare broken file, says what is wrong.
+            node = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         raise cls(f"broken YAML: {exc.problem or exc.context}",
                   file=name, line=mark.line + 1 if mark else None) from None
     except yaml.reader.ReaderError as exc:
         ch = exc.character if isinstance(exc.character, int) else ord(exc.character or "?")
-        # libyaml counts the position in UTF-8 bytes, the Python reader in characters.
-        before = text[:exc.position] if _COMPOSER is yaml.SafeLoader else \
-            raw[:exc.position].decode("utf-8", "replace")
         raise cls(f"broken YAML: character #x{ch:04x} is not allowed in YAML text", file=name,
-                  line=before.count("\n") + 1) from None
+                  line=text[:exc.position].count("\n") + 1) from None
     except yaml.YAMLError as exc:
         raise cls("broken YAML: " + " ".join(str(exc).split()), file=name) from None
     if node is None:

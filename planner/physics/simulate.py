@@ -299,10 +299,9 @@ class LeverSim:
     def threshold(self, hi_N: float, known: dict[float, bool] | None = None) -> float | None:
         """The smallest held force that tips the load, to hi_N / 2**BISECTION_STEPS (0.1 %),
         or None if even 3x ``hi_N`` does not. ``known`` maps forces already run to whether
-        they tipped, and the bracket starts between the largest that did not and the
-        smallest that did: ``simulate``'s runs at the planned force and at 85 % of it leave
-        15 % of it to halve when the one tips and the other does not, 8 runs where the
-        bracket from 0 took 12 (a run that does not tip is 2 s of MuJoCo time or more)."""
+        they tipped: ``simulate``'s runs at the planned force and at 85 % of it leave 15 % of
+        it to halve when the one tips and the other does not, 8 runs where the bracket from 0
+        took 12 (a run that does not tip is 2 s of MuJoCo time or more)."""
         seen = dict(known or {})
 
         def tips(f: float) -> bool:
@@ -311,11 +310,15 @@ class LeverSim:
             return seen[f]
         hi = hi_N
         while not tips(hi):
-            hi *= 1.5
-            if hi > 3 * hi_N:
+            if hi >= 3 * hi_N:
                 return None
-        hi = min(f for f, t in seen.items() if t)
+            hi = min(1.5 * hi, 3 * hi_N)
+        # From the largest force below that did not tip to the least above it that did: where
+        # tipping is not monotonic in the force (sweep seed 13's design tips at 45.3 N, stalls
+        # at 45.6 N and tips at 45.9 N), a force that tipped below one that did not is not
+        # taken for the threshold.
         lo = max([f for f, t in seen.items() if f < hi and not t], default=0.0)
+        hi = min(f for f, t in seen.items() if t and lo < f <= hi)
         if lo == 0.0 and tips(0.0):
             return 0.0
         while hi - lo > hi_N / 2 ** BISECTION_STEPS:

@@ -393,7 +393,7 @@ def _fulcrum_stays(s: Setup, R_on_lever, worst, C=None) -> None:
 def ready_for(plan: dict, peak_N: float) -> float:
     """The push force the robot must be ready for, given the planned pose's peak: under a
     tolerance box the worst corner's peak if larger (placed anywhere in the box, the robot
-    cannot know where). The executor's push step and ``simulate.planned_force`` hold it."""
+    cannot know where). The executor's push step and ``planned_force`` hold it."""
     box = (plan.get("verification") or {}).get("tolerance")
     if box and box.get("worst_peak_hand_force_N") is not None:
         return max(float(peak_N), float(box["worst_peak_hand_force_N"]))
