@@ -287,10 +287,25 @@ def validate_cmd(file):
         read_plan(Path(file))
         kind = "plan"
     else:
-        from .inputs.problem import load_any_input
-        from .model.constraints import TEMPLATES
-        from .search.ground import check_static_args
-        kind = load_any_input(Path(file), TEMPLATES, check_static_args)
+        # Each kind's own loader only: a domain, object or robot file needs no problem's
+        # meshes, and a robot file no constraint templates.
+        from .inputs.kinds import input_kind
+        kind = input_kind(Path(file))
+        if kind == "problem":
+            from .inputs.problem import load_problem
+            from .model.constraints import TEMPLATES
+            from .search.ground import check_static_args
+            check_static_args(load_problem(Path(file), TEMPLATES))
+        elif kind == "domain":
+            from .inputs.domain import load_domain
+            from .model.constraints import TEMPLATES
+            load_domain(Path(file), TEMPLATES)
+        elif kind == "object":
+            from .inputs.objects import load_entry
+            load_entry(Path(file))
+        else:
+            from .robots import load_robot
+            load_robot(Path(file))
     click.echo(f"{file}: valid {kind} file")
 
 

@@ -53,6 +53,14 @@ def _imported(argv: list[str], cwd) -> tuple[int, set[str]]:
     # not the Sobol starts the search draws (scipy.stats), MuJoCo, plots or Dask.
     (["validate", "examples/krang_lever_50kg.yaml"],
      ["scipy.stats", "planner.search.solve", "mujoco", "matplotlib", "distributed"]),
+    # A domain file needs the constraint templates, a robot or object file its own loader:
+    # none the problem's meshes.
+    (["validate", "domains/lever.yaml"], ["trimesh", "scipy", "planner.inputs.problem",
+                                          "planner.search.solve", "mujoco"]),
+    (["validate", "planner/robots/krang.yaml"], ["trimesh", "scipy", "planner.model.constraints",
+                                                 "planner.inputs.problem", "mujoco"]),
+    (["validate", "objects/cinder_block.yaml"], ["trimesh", "scipy", "casadi",
+                                                 "planner.inputs.problem", "mujoco"]),
     # A plan file is JSON and its schema: no geometry, search or re-check.
     (["validate", "PLAN"], ["trimesh", "scipy", "casadi", "planner.search.algorithm",
                             "planner.checks.verify", "mujoco", "matplotlib"]),
@@ -67,8 +75,7 @@ def test_quick_commands_import_only_what_they_use(command, heavy, solved_plan, t
     plan = tmp_path / "plan.json"
     if "PLAN" in command:
         plan.write_text(dumps(solved_plan("krang_lever_50kg")))
-    argv = [str(plan) if a == "PLAN" else str(ROOT / a) if a.startswith("examples/") else a
-            for a in command]
+    argv = [str(plan) if a == "PLAN" else str(ROOT / a) if "/" in a else a for a in command]
     code, modules = _imported(argv, tmp_path)
     assert code == 0 and "click" in modules
     assert not [m for m in heavy if m in modules]

@@ -16,7 +16,6 @@ import numpy as np
 import trimesh
 from scipy.spatial import ConvexHull
 
-SHAPES = ("box", "prism", "cylinder", "mesh")
 _GEOM_TOL = 1e-6          # relative to the shape's size: coincident vertices and normals
 
 

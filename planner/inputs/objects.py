@@ -9,7 +9,8 @@ from ..core.errors import CatalogError
 from ..core.resources import builtin_names, objects_dir
 from ..core.validate import Reader
 from ..core.yamlio import load_yaml
-from .catalog import SHAPES
+
+SHAPES = ("box", "prism", "cylinder", "mesh")
 
 # Keys an object may carry, in a catalog entry and (with more) in a problem file.
 SHAPE_KEYS = ("shape", "size", "mass", "density", "com", "file", "friction")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import trimesh
 
-from ..core.errors import InputError, ProblemError
+from ..core.errors import ProblemError
 from ..core.geometry import rpy_to_R
 from ..core.resources import robots_dir
 from ..core.status import Status
@@ -25,7 +25,7 @@ from ..core.yamlio import Marks, did_you_mean, load_yaml
 from ..robots import Robot, builtin_robots, load_robot
 from .catalog import Body, make_body
 from .domain import Domain, load_domain, resolve_domain, builtin_domains
-from .objects import SHAPE_KEYS, builtin_catalog, load_entry, read_shape_fields
+from .objects import SHAPE_KEYS, builtin_catalog, read_shape_fields
 from .slot import Slot, make_slot
 from .tolerance import Tolerance, read_tolerance
 
@@ -394,28 +394,3 @@ def _reach(t: Reader) -> dict:
     if t.has("facing"):
         out["facing"] = t.number("facing", within="angle")
     return out
-
-
-def load_any_input(path: Path, templates: Mapping[str, Any],
-                   problem_check: Callable[[Problem], None] | None = None) -> str:
-    """Validate a problem, domain, object or robot file by its format key; return its kind.
-    ``templates``: as for ``load_problem``; ``problem_check``: further checks of a problem
-    (the search's of the actions' arguments), given the loaded problem."""
-    data, _ = load_yaml(path, InputError)
-    if isinstance(data, dict):
-        if "smplan" in data:
-            problem = load_problem(path, templates)
-            if problem_check is not None:
-                problem_check(problem)
-            return "problem"
-        if "smplan_domain" in data:
-            load_domain(path, templates)
-            return "domain"
-        if "smplan_object" in data:
-            load_entry(path)
-            return "object"
-        if "smplan_robot" in data:
-            load_robot(path)
-            return "robot"
-    raise InputError("not a smplan file: expected one of the keys smplan, smplan_domain, "
-                     "smplan_object, smplan_robot", file=str(path))

@@ -8,13 +8,16 @@ from __future__ import annotations
 import dataclasses
 import functools
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from ..core.geometry import R_align, Rz, climb_frame, quat_to_R
 from ..core.tolerances import TOL
-from ..inputs.problem import Problem
+
+if TYPE_CHECKING:       # for the annotations only: the problem's module imports trimesh
+    from ..inputs.problem import Problem
 
 
 @dataclass(frozen=True)

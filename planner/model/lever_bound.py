@@ -32,7 +32,6 @@ from dataclasses import dataclass, fields, replace
 
 import casadi as ca
 import numpy as np
-from scipy.spatial import ConvexHull
 
 from ..core.interval import Interval, atan2
 from ..core.tolerances import TOL
@@ -501,6 +500,9 @@ def _outline(ws) -> dict:
     the plane relative to the edge: the corners of their convex polygon (the edge's own
     projects to the origin, a corner of it) but the origin, counter-clockwise, the origin's
     two neighbours, and the others relative to each of those."""
+    # Imported here: scipy.spatial is most of the constraint templates' import, which
+    # `smplan list` and `validate` (a domain file, a problem) pay and never use.
+    from scipy.spatial import ConvexHull
     P = np.vstack([np.zeros((1, 2)), np.round(np.asarray(ws, float), 12)])
     order = list(ConvexHull(P).vertices)
     if 0 not in order:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import minimize
 
 from ..core import budget
 from ..core.buffers import bound
@@ -80,6 +79,10 @@ def _stance(chain: Chain):
 def _extreme(chain: Chain, sign: float, force: float = 0.0, start=None):
     """min of sign * hand height (see ``hand_height_range``), pushing down with ``force``,
     and where (None if nowhere); from ``start`` alone when given."""
+    # Imported here, as scipy.stats below: SciPy's optimize and stats are most of a second of
+    # import that `smplan validate` and `list`, which reach this module through the
+    # constraint templates, never use.
+    from scipy.optimize import minimize
     free = [i for i, j in enumerate(chain.joints) if not j.braked]
     balancing = chain.base.kind == "balancing"
     ml = chain.base.max_lean_rad if balancing else 0.0
@@ -123,8 +126,6 @@ def _extreme(chain: Chain, sign: float, force: float = 0.0, start=None):
         starts = np.stack(np.meshgrid(*grids, indexing="ij"), -1).reshape(-1, len(free)) \
             if free else np.zeros((1, 0))
     else:                       # a grid would be GRID^n: a fixed space-filling set instead
-        # Imported here: scipy.stats is a quarter of a second of import that `smplan
-        # validate`, which reaches this module through the constraint templates, never uses.
         from scipy.stats import qmc
         starts = lo + qmc.Sobol(len(free), scramble=True, seed=0).random(MAX_STARTS) * (hi - lo)
     best, where = np.inf, None
