@@ -315,9 +315,9 @@ def validate_cmd(file):
 @_guard
 def check_cmd(ctx, plan):
     """Re-verify a plan from its numbers alone."""
-    from .output.executor import check_plan
     from .checks.verify import mesh_files_exist
     from .core.status import EXIT_CODES, Status
+    from .output.executor import check_plan
     from .output.plan_file import read_plan
     data = read_plan(Path(plan))
     if data["status"] != "solved":

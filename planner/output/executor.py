@@ -264,7 +264,7 @@ def check_executor(plan: dict) -> list[tuple[str, bool, str]]:
 def check_plan(plan: dict) -> dict:
     """The re-check of a written plan (``smplan check``), as its ``verification`` block: the
     design's (``verify.verify_plan``) and, where the plan lists executor steps, each step as
-    rebuilt from the plan's numbers and within the robot's limits (``executor.check_executor``).
+    rebuilt from the plan's numbers and within the robot's limits (``check_executor``).
     The two are composed here, above the re-check: the executor reads the re-check's scene,
     so the re-check cannot call the executor (and here ``smplan check`` needs neither the
     search nor the plan's builder, which ``planner.api`` imports)."""
